@@ -1,0 +1,40 @@
+include(GoogleTest)
+
+# Where the paper's real scenes live for tests that want them (absent for a user's clone:
+# those tests skip with a message). Override with -DGS_SCENE_DIR=... or the env var.
+set(GS_SCENE_DIR "${CMAKE_SOURCE_DIR}/../shared/scenes" CACHE PATH "Directory of real scene meshes")
+
+# gs_add_gtest(NAME SOURCES ... LIBS ... [LABELS ...] [TIMEOUT s])
+# One GoogleTest binary; each TEST becomes a ctest test carrying the labels.
+function(gs_add_gtest name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
+  gs_set_warnings(${name})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  set(labels unit)
+  if(ARG_LABELS)
+    set(labels ${ARG_LABELS})
+  endif()
+  gtest_discover_tests(${name}
+    DISCOVERY_MODE PRE_TEST
+    DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "${labels}" TIMEOUT ${ARG_TIMEOUT}
+               ENVIRONMENT "GS_SCENE_DIR=${GS_SCENE_DIR};GS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;GS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+endfunction()
+
+# gs_add_benchmark(NAME SOURCES ... LIBS ...): built by the test command, never run by ctest.
+function(gs_add_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark)
+  gs_set_warnings(${name})
+endfunction()
+
+foreach(module protocol mapping planner sim_clients server bench)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
