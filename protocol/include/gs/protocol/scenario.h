@@ -15,14 +15,14 @@
 namespace gs::protocol {
 
 struct SceneSpec {
-  std::string builtin;                       // name of a procedural scene, or empty
-  std::string mesh;                          // mesh file (Assimp), relative or absolute, or empty
-  double scale = 1.0;                        // uniform scale applied to the mesh
-  std::optional<Eigen::Vector3d> fit;        // fit the mesh's bounding box into this box (m)
+  std::string builtin;                 // name of a procedural scene, or empty
+  std::string mesh;                    // mesh file (Assimp), relative or absolute, or empty
+  double scale = 1.0;                  // uniform scale applied to the mesh
+  std::optional<Eigen::Vector3d> fit;  // fit the mesh's bounding box into this box (m)
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();  // applied after scale/fit (m)
-  char up = 'z';                             // the file's up axis: 'x', 'y' or 'z'
-  bool center_xy = false;                    // move the bbox centre to x = y = 0 before translation
-  bool ground_to_zero = false;               // move the bbox floor to z = 0 before translation
+  char up = 'z';                                          // the file's up axis: 'x', 'y' or 'z'
+  bool center_xy = false;       // move the bbox centre to x = y = 0 before translation
+  bool ground_to_zero = false;  // move the bbox floor to z = 0 before translation
 };
 
 struct BoundsSpec {
@@ -31,10 +31,10 @@ struct BoundsSpec {
 };
 
 struct MapSpec {
-  double voxel = 0.3;           // r_v (m)
-  double w_th = 0.3;            // W_th: weight above which a voxel is known
-  int truncation_voxels = 4;    // truncation distance in voxels
-  double max_weight = 1e4;      // weights saturate here
+  double voxel = 0.3;         // r_v (m)
+  double w_th = 0.3;          // W_th: weight above which a voxel is known
+  int truncation_voxels = 4;  // truncation distance in voxels
+  double max_weight = 1e4;    // weights saturate here
 };
 
 struct CameraSpec {
@@ -42,16 +42,16 @@ struct CameraSpec {
   int height = 434;
   double fx = 376.0;
   double fy = 376.0;
-  double cx = -1.0;             // < 0: image centre ((width - 1) / 2)
+  double cx = -1.0;  // < 0: image centre ((width - 1) / 2)
   double cy = -1.0;
-  double min_range = 1.6;       // m; depth outside [min, max] is 0 (no return)
+  double min_range = 1.6;  // m; depth outside [min, max] is 0 (no return)
   double max_range = 8.0;
-  double fov_h_deg = 90.0;      // informative: checked against fx / width
+  double fov_h_deg = 90.0;  // informative: checked against fx / width
   double fov_v_deg = 60.0;
-  double e_d = 0.1;             // disparity error (px)
-  double baseline = 0.11;       // stereo baseline B (m)
+  double e_d = 0.1;        // disparity error (px)
+  double baseline = 0.11;  // stereo baseline B (m)
   bool noise = true;
-  bool smoothing = true;        // 3x3 smoothing of the noisy depth map
+  bool smoothing = true;  // 3x3 smoothing of the noisy depth map
 };
 
 struct UavSpec {
@@ -64,15 +64,15 @@ struct UavSpec {
 };
 
 struct PlannerSpec {
-  double delta_pose = 4.7;        // m
-  double d_v = 2.0;               // m
-  double d_v_max = 5.0;           // m
-  double lambda_tc = 0.3;         // inter-cluster penalty (1/m)
-  double lambda_ic = 0.03;        // intra-cluster penalty (1/m)
-  double replan_fraction = 0.5;   // replan when this share of scheduled ISEs is done
-  double aggregation_eps = 0.5;   // m: poses closer than this may merge
+  double delta_pose = 4.7;              // m
+  double d_v = 2.0;                     // m
+  double d_v_max = 5.0;                 // m
+  double lambda_tc = 0.3;               // inter-cluster penalty (1/m)
+  double lambda_ic = 0.03;              // intra-cluster penalty (1/m)
+  double replan_fraction = 0.5;         // replan when this share of scheduled ISEs is done
+  double aggregation_eps = 0.5;         // m: poses closer than this may merge
   double aggregation_angle_deg = 20.0;  // and whose directions differ by less than this
-  std::string algorithm = "tsga"; // tsga | nnb
+  std::string algorithm = "tsga";       // tsga | nnb
 };
 
 struct UavStartSpec {
@@ -89,8 +89,8 @@ struct Scenario {
   UavSpec uav;
   PlannerSpec planner;
   std::vector<UavStartSpec> uavs;
-  double timeout_s = 7200.0;      // sim-time limit of a mission
-  std::filesystem::path file_dir; // folder of the YAML file (for relative mesh paths)
+  double timeout_s = 7200.0;       // sim-time limit of a mission
+  std::filesystem::path file_dir;  // folder of the YAML file (for relative mesh paths)
 
   double cxOrCentre() const { return camera.cx >= 0 ? camera.cx : (camera.width - 1) / 2.0; }
   double cyOrCentre() const { return camera.cy >= 0 ? camera.cy : (camera.height - 1) / 2.0; }
