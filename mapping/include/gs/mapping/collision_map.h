@@ -1,0 +1,55 @@
+// CollisionMap: clearance queries for the planner. Keeps, for every known-empty voxel, the
+// Euclidean distance from its centre to the nearest occupied-or-unknown voxel centre, capped
+// at Config::max_distance (an ESDF of the non-free space). Unknown space — including blocks
+// never observed — counts as obstacle ("cautious navigation"). Updated incrementally from the
+// changed blocks: only blocks within max_distance of a change are recomputed.
+#pragma once
+
+#include "gs/mapping/tsdf_layer.h"
+#include "gs/mapping/types.h"
+
+#include <array>
+#include <memory>
+#include <span>
+#include <unordered_map>
+
+namespace gs::mapping {
+
+class CollisionMap {
+ public:
+  struct Config {
+    double max_distance = 2.0;  // [m] distances saturate here; must exceed query radii
+    bool outside_bounds_is_obstacle = false;  // treat space outside mission bounds as blocked
+  };
+
+  CollisionMap(const TsdfLayer* layer, const Config& config = Config());  // layer not owned
+
+  const Config& config() const { return config_; }
+  void update(std::span<const BlockIndex> changed_blocks);
+  void recomputeAll();
+
+  // Distance [m] from the centre of the voxel containing p_W to the nearest obstacle voxel
+  // centre, in [0, max_distance]; 0 when that voxel is itself occupied or unknown.
+  double distance(const Eigen::Vector3d& p_W) const;
+
+  // True when no occupied-or-unknown voxel centre lies within `radius` of p_W (conservative:
+  // uses distance(p) minus the offset of p from its voxel centre). radius must not exceed
+  // max_distance minus one voxel diagonal, or the answer is false.
+  bool isSphereFree(const Eigen::Vector3d& p_W, double radius) const;
+
+  // Sphere sweep from a to b: every point of the segment passes isSphereFree. Steps by the
+  // available clearance, so long free segments cost few look-ups.
+  bool isSegmentFree(const Eigen::Vector3d& a_W, const Eigen::Vector3d& b_W, double radius) const;
+
+  std::size_t numBlocks() const { return blocks_.size(); }
+
+ private:
+  using DistanceBlock = std::array<float, kVoxelsPerBlock>;
+  void recompute(std::span<const BlockIndex> dirty_blocks);
+
+  const TsdfLayer* layer_;
+  Config config_;
+  std::unordered_map<BlockIndex, std::unique_ptr<DistanceBlock>, Index3Hash> blocks_;
+};
+
+}  // namespace gs::mapping

@@ -1,0 +1,62 @@
+// Mapper: the facade the ground station uses. Owns the TSDF layer and everything derived from
+// it (ISE set, mesh, collision map) and keeps them consistent after each integrated frame.
+// Not thread-safe: call from one thread (or guard externally); take layer().clone() to hand a
+// snapshot to a planner running elsewhere.
+#pragma once
+
+#include "gs/mapping/collision_map.h"
+#include "gs/mapping/ise.h"
+#include "gs/mapping/mesh_layer.h"
+#include "gs/mapping/ray_cast.h"
+#include "gs/mapping/tsdf_integrator.h"
+#include "gs/mapping/tsdf_layer.h"
+#include "gs/mapping/types.h"
+
+#include <string>
+#include <vector>
+
+namespace gs::mapping {
+
+class Mapper {
+ public:
+  struct Config {
+    TsdfLayer::Config layer;
+    TsdfIntegrator::Config integrator;
+    MeshLayer::Config mesh;
+    CollisionMap::Config collision;
+    bool update_mesh = true;
+    bool update_ises = true;
+    bool update_collision = true;
+  };
+
+  explicit Mapper(const Config& config = Config());
+
+  // Validates and integrates one frame, then updates the enabled derived layers from the
+  // changed blocks. On error nothing changes and result.status names the problem.
+  IntegrationResult integrate(const DepthFrame& frame);
+
+  const TsdfLayer& layer() const { return layer_; }
+  IseTracker& ises() { return ises_; }
+  const IseTracker& ises() const { return ises_; }
+  const MeshLayer& mesh() const { return mesh_; }
+  const CollisionMap& collision() const { return collision_; }
+  const Config& config() const { return config_; }
+
+  Status save(const std::string& path) const;
+  Status load(const std::string& path);  // replaces the layer and rebuilds derived layers
+
+  double lastDerivedUpdateMs() const { return last_derived_ms_; }  // mesh + ISE + collision
+
+ private:
+  void rebuildDerived();
+
+  Config config_;
+  TsdfLayer layer_;
+  TsdfIntegrator integrator_;
+  IseTracker ises_;
+  MeshLayer mesh_;
+  CollisionMap collision_;
+  double last_derived_ms_ = 0.0;
+};
+
+}  // namespace gs::mapping

@@ -1,0 +1,65 @@
+// TsdfIntegrator: ray-cast integration of one depth frame into a TsdfLayer (voxblox-style
+// "merged" integration). Pixels whose end points fall into the same voxel are bundled into one
+// ray carrying their count, so far surfaces do not cost one ray per pixel. Each voxel a ray
+// crosses within the truncation band gets phi = projective distance to the (mean) end point
+// clipped to ±tau; with carving, voxels from the sensor to the band are updated as free space;
+// with clearing, no-return pixels (and returns beyond max range) carve free space up to the
+// camera's max range. Each update adds weight count/z², z = voxel-sensor distance (paper IV-A).
+//
+// Threads split the work by block; each voxel receives its updates in a fixed order, so the
+// result is bit-identical for any num_threads.
+#pragma once
+
+#include "gs/mapping/tsdf_layer.h"
+#include "gs/mapping/types.h"
+
+#include <cstddef>
+#include <vector>
+
+namespace gs::mapping {
+
+struct IntegrationStats {
+  std::size_t surface_pixels = 0;   // returns in [min_range, max_range]
+  std::size_t clearing_pixels = 0;  // no-return / beyond-range pixels used for clearing
+  std::size_t rays = 0;             // bundled rays actually cast
+  std::size_t blocks_touched = 0;
+  double milliseconds = 0.0;
+};
+
+struct IntegrationResult {
+  Status status;                           // on error nothing was modified
+  std::vector<BlockIndex> changed_blocks;  // sorted by Index3Less
+  IntegrationStats stats;
+  bool ok() const { return status.ok(); }
+};
+
+class TsdfIntegrator {
+ public:
+  struct Config {
+    bool carving = true;            // update free space from the sensor to the band
+    bool clearing = true;           // no-return pixels carve free space to max range
+    bool bundle_rays = true;        // merge pixels ending in the same voxel
+    double max_ray_length = 0.0;    // extra cap on ray length [m]; 0 = camera max_range
+    double max_sane_depth = 100.0;  // any depth above this (or negative/Inf) refuses the frame
+    int num_threads = 1;
+  };
+
+  // The layer is not owned and must outlive the integrator.
+  TsdfIntegrator(TsdfLayer* layer, const Config& config = Config());
+
+  const Config& config() const { return config_; }
+  void setNumThreads(int n) { config_.num_threads = n < 1 ? 1 : n; }
+
+  IntegrationResult integrate(const DepthFrame& frame);
+
+  // Checks pose (finite, orthonormal rotation), intrinsics (positive focal lengths,
+  // 0 <= min_range < max_range, finite), sizes (width*height == data size, exactly one depth
+  // buffer) and depth values (finite, >= 0, <= max_sane_depth).
+  static Status validate(const DepthFrame& frame, const Config& config);
+
+ private:
+  TsdfLayer* layer_;
+  Config config_;
+};
+
+}  // namespace gs::mapping
