@@ -1,0 +1,6 @@
+gs_add_library(gs_server
+  SOURCES
+    src/event_bus.cpp
+    src/http_api.cpp
+  PUBLIC_LIBS nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE_LIBS PkgConfig::HTTPLIB spdlog::spdlog)
