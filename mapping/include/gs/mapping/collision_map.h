@@ -15,12 +15,14 @@
 
 namespace gs::mapping {
 
+struct CollisionMapConfig {
+  double max_distance = 2.0;                // [m] distances saturate here; must exceed query radii
+  bool outside_bounds_is_obstacle = false;  // treat space outside mission bounds as blocked
+};
+
 class CollisionMap {
  public:
-  struct Config {
-    double max_distance = 2.0;  // [m] distances saturate here; must exceed query radii
-    bool outside_bounds_is_obstacle = false;  // treat space outside mission bounds as blocked
-  };
+  using Config = CollisionMapConfig;
 
   CollisionMap(const TsdfLayer* layer, const Config& config = Config());  // layer not owned
 

@@ -17,17 +17,19 @@
 
 namespace gs::mapping {
 
+struct MapperConfig {
+  TsdfLayer::Config layer;
+  TsdfIntegrator::Config integrator;
+  MeshLayer::Config mesh;
+  CollisionMap::Config collision;
+  bool update_mesh = true;
+  bool update_ises = true;
+  bool update_collision = true;
+};
+
 class Mapper {
  public:
-  struct Config {
-    TsdfLayer::Config layer;
-    TsdfIntegrator::Config integrator;
-    MeshLayer::Config mesh;
-    CollisionMap::Config collision;
-    bool update_mesh = true;
-    bool update_ises = true;
-    bool update_collision = true;
-  };
+  using Config = MapperConfig;
 
   explicit Mapper(const Config& config = Config());
 

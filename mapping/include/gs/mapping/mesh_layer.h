@@ -23,11 +23,13 @@ struct Mesh {
   std::vector<std::array<std::uint32_t, 3>> triangles;
 };
 
+struct MeshLayerConfig {
+  float min_corner_weight = 0.3f;  // a cube is meshed only if all 8 corners reach this weight
+};
+
 class MeshLayer {
  public:
-  struct Config {
-    float min_corner_weight = 0.3f;  // a cube is meshed only if all 8 corners reach this weight
-  };
+  using Config = MeshLayerConfig;
 
   MeshLayer(const TsdfLayer* layer, const Config& config = Config());  // layer not owned
 

@@ -33,16 +33,18 @@ struct IntegrationResult {
   bool ok() const { return status.ok(); }
 };
 
+struct TsdfIntegratorConfig {
+  bool carving = true;           // update free space from the sensor to the band
+  bool clearing = true;          // no-return pixels carve free space to max range
+  bool bundle_rays = true;       // merge pixels ending in the same voxel
+  double max_ray_length = 0.0;   // extra cap on ray length [m]; 0 = camera max_range
+  double max_sane_depth = 50.0;  // any depth above this (or negative/Inf) refuses the frame
+  int num_threads = 1;
+};
+
 class TsdfIntegrator {
  public:
-  struct Config {
-    bool carving = true;            // update free space from the sensor to the band
-    bool clearing = true;           // no-return pixels carve free space to max range
-    bool bundle_rays = true;        // merge pixels ending in the same voxel
-    double max_ray_length = 0.0;    // extra cap on ray length [m]; 0 = camera max_range
-    double max_sane_depth = 100.0;  // any depth above this (or negative/Inf) refuses the frame
-    int num_threads = 1;
-  };
+  using Config = TsdfIntegratorConfig;
 
   // The layer is not owned and must outlive the integrator.
   TsdfIntegrator(TsdfLayer* layer, const Config& config = Config());

@@ -32,15 +32,17 @@ struct TsdfBlock {
   const TsdfVoxel& at(int x, int y, int z) const { return voxels[linearIndex(x, y, z)]; }
 };
 
+struct TsdfLayerConfig {
+  double voxel_size = 0.3;    // r_v [m] (Table I: 0.3 scenario 1, 0.15 scenario 2)
+  int truncation_voxels = 4;  // truncation band tau = truncation_voxels * r_v
+  float max_weight = 1.0e4f;  // weights saturate here so old data can still be revised
+  float w_th = 0.3f;          // W_th: a voxel is known when w >= W_th (Table I)
+  Aabb bounds;                // mission bounds; nothing outside is ever an ISE
+};
+
 class TsdfLayer {
  public:
-  struct Config {
-    double voxel_size = 0.3;    // r_v [m] (Table I: 0.3 scenario 1, 0.15 scenario 2)
-    int truncation_voxels = 4;  // truncation band tau = truncation_voxels * r_v
-    float max_weight = 1.0e4f;  // weights saturate here so old data can still be revised
-    float w_th = 0.3f;          // W_th: a voxel is known when w >= W_th (Table I)
-    Aabb bounds;                // mission bounds; nothing outside is ever an ISE
-  };
+  using Config = TsdfLayerConfig;
 
   explicit TsdfLayer(const Config& config = Config());
   TsdfLayer(TsdfLayer&&) noexcept = default;

@@ -1,0 +1,352 @@
+#include "gs/mapping/tsdf_integrator.h"
+
+#include "gs/mapping/ray_cast.h"
+#include "parallel.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <unordered_map>
+
+namespace gs::mapping {
+namespace {
+
+// Packs a grid index into 63 bits (21 per axis, ±1M cells); bit 63 flags clearing rays.
+constexpr int kKeyBits = 21;
+constexpr std::int64_t kKeyOffset = std::int64_t{1} << (kKeyBits - 1);
+constexpr std::uint64_t kKeyMask = (std::uint64_t{1} << kKeyBits) - 1;
+constexpr std::uint64_t kClearingBit = std::uint64_t{1} << 63;
+
+std::uint64_t packKey(const Index3& i) {
+  return (static_cast<std::uint64_t>(i.x() + kKeyOffset) & kKeyMask) |
+         ((static_cast<std::uint64_t>(i.y() + kKeyOffset) & kKeyMask) << kKeyBits) |
+         ((static_cast<std::uint64_t>(i.z() + kKeyOffset) & kKeyMask) << (2 * kKeyBits));
+}
+
+Index3 unpackKey(std::uint64_t k) {
+  return {
+      static_cast<int>(static_cast<std::int64_t>(k & kKeyMask) - kKeyOffset),
+      static_cast<int>(static_cast<std::int64_t>((k >> kKeyBits) & kKeyMask) - kKeyOffset),
+      static_cast<int>(static_cast<std::int64_t>((k >> (2 * kKeyBits)) & kKeyMask) - kKeyOffset)};
+}
+
+// End points are summed in fixed point (2^-20 m) so that bundle means do not depend on the
+// order (and therefore the thread split) in which pixels are accumulated.
+constexpr double kFixedScale = 1048576.0;
+
+struct Accum {
+  std::int64_t sum[3] = {0, 0, 0};
+  std::uint32_t count = 0;
+};
+
+struct Ray {
+  Eigen::Vector3d end_W;
+  float count = 1.0f;
+  bool clearing = false;
+};
+
+struct PixelEnd {
+  Eigen::Vector3d p_W;
+  bool clearing;
+};
+
+bool isOrthonormal(const Eigen::Matrix3d& R) {
+  return (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-4 &&
+         R.determinant() > 0.0;
+}
+
+}  // namespace
+
+TsdfIntegrator::TsdfIntegrator(TsdfLayer* layer, const Config& config)
+    : layer_(layer), config_(config) {
+  if (config_.num_threads < 1) config_.num_threads = 1;
+}
+
+Status TsdfIntegrator::validate(const DepthFrame& f, const Config& config) {
+  if (!f.T_W_C.matrix().allFinite()) {
+    return Status::error(ErrorCode::kBadPose, "pose: T_W_C contains NaN/Inf");
+  }
+  if (!isOrthonormal(f.T_W_C.linear())) {
+    return Status::error(ErrorCode::kBadPose,
+                         "pose: rotation is not orthonormal (non-unit quaternion?)");
+  }
+  const Eigen::RowVector4d last = f.T_W_C.matrix().row(3);
+  if ((last - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9) {
+    return Status::error(ErrorCode::kBadPose, "pose: last row of T_W_C is not [0 0 0 1]");
+  }
+  const CameraIntrinsics& k = f.intrinsics;
+  if (!(std::isfinite(k.fx) && std::isfinite(k.fy) && k.fx > 0.0 && k.fy > 0.0)) {
+    return Status::error(ErrorCode::kBadIntrinsics, "intrinsics: fx and fy must be > 0 and finite");
+  }
+  if (!(std::isfinite(k.cx) && std::isfinite(k.cy))) {
+    return Status::error(ErrorCode::kBadIntrinsics, "intrinsics: cx/cy are not finite");
+  }
+  if (!(std::isfinite(k.min_range) && std::isfinite(k.max_range) && k.min_range >= 0.0 &&
+        k.max_range > k.min_range && k.max_range <= config.max_sane_depth)) {
+    return Status::error(ErrorCode::kBadIntrinsics,
+                         "intrinsics: need 0 <= min_range < max_range <= max_sane_depth");
+  }
+  if (f.width <= 0 || f.height <= 0 || f.width > 100000 || f.height > 100000) {
+    return Status::error(ErrorCode::kSizeMismatch, "size: width and height must be positive");
+  }
+  const std::size_t n = static_cast<std::size_t>(f.width) * static_cast<std::size_t>(f.height);
+  const bool has_mm = !f.depth_mm.empty();
+  const bool has_m = !f.depth_m.empty();
+  if (has_mm == has_m) {
+    return Status::error(ErrorCode::kSizeMismatch,
+                         "size: exactly one of depth_mm / depth_m must be given");
+  }
+  const std::size_t got = has_mm ? f.depth_mm.size() : f.depth_m.size();
+  if (got != n) {
+    return Status::error(
+        ErrorCode::kSizeMismatch,
+        "size: depth has " + std::to_string(got) + " values, width*height is " + std::to_string(n));
+  }
+  if (has_mm) {
+    const double max_mm = config.max_sane_depth * 1000.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (f.depth_mm[i] > max_mm) {
+        return Status::error(ErrorCode::kBadDepth, "depth: pixel " + std::to_string(i) + " is " +
+                                                       std::to_string(f.depth_mm[i]) +
+                                                       " mm, beyond max_sane_depth");
+      }
+    }
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      const float d = f.depth_m[i];
+      if (std::isnan(d)) continue;  // no return
+      if (!(d >= 0.0f) || !(d <= config.max_sane_depth)) {
+        return Status::error(ErrorCode::kBadDepth, "depth: pixel " + std::to_string(i) + " is " +
+                                                       std::to_string(d) +
+                                                       " m (negative, Inf or beyond sane)");
+      }
+    }
+  }
+  return Status::success();
+}
+
+IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
+  const auto t_start = std::chrono::steady_clock::now();
+  IntegrationResult result;
+  result.status = validate(f, config_);
+  if (!result.ok()) return result;
+
+  const double v = layer_->voxelSize();
+  const double inv_v = 1.0 / v;
+  const double tau = layer_->truncation();
+  const double block_size = layer_->blockSize();
+  const float max_weight = layer_->config().max_weight;
+  const CameraIntrinsics& k = f.intrinsics;
+  double max_z = k.max_range;
+  const Eigen::Matrix3d R = f.T_W_C.linear();
+  const Eigen::Vector3d o_W = f.T_W_C.translation();
+  const int threads = config_.num_threads;
+  const bool bundle = config_.bundle_rays;
+
+  // --- 1. Pixels to (bundled) rays. Rows are split over threads. ---------------------------
+  struct Local {
+    std::unordered_map<std::uint64_t, Accum> bundles;
+    std::vector<Ray> rays;  // unbundled mode, in pixel order
+    std::size_t surface = 0, clearing = 0;
+  };
+  std::vector<Local> locals(static_cast<std::size_t>(threads));
+  parallelFor(static_cast<std::size_t>(f.height), threads,
+              [&](int t, std::size_t row_begin, std::size_t row_end) {
+                Local& L = locals[static_cast<std::size_t>(t)];
+                std::uint64_t run_key = 0;
+                Accum run;
+                auto flush = [&] {
+                  if (run.count == 0) return;
+                  Accum& a = L.bundles[run_key];
+                  for (int i = 0; i < 3; ++i) a.sum[i] += run.sum[i];
+                  a.count += run.count;
+                  run = Accum();
+                };
+                for (std::size_t row = row_begin; row < row_end; ++row) {
+                  const double y = (static_cast<double>(row) - k.cy) / k.fy;
+                  for (int u = 0; u < f.width; ++u) {
+                    const std::size_t i =
+                        row * static_cast<std::size_t>(f.width) + static_cast<std::size_t>(u);
+                    double d = f.depth_mm.empty() ? static_cast<double>(f.depth_m[i])
+                                                  : f.depth_mm[i] * 1e-3;
+                    bool clearing = false;
+                    if (!(d > 0.0) || d > max_z) {  // no return (0 / NaN) or beyond range
+                      if (!config_.clearing) continue;
+                      d = max_z;
+                      clearing = true;
+                    } else if (d < k.min_range) {
+                      continue;
+                    }
+                    const double x = (static_cast<double>(u) - k.cx) / k.fx;
+                    Eigen::Vector3d p_C(x * d, y * d, d);
+                    if (config_.max_ray_length > 0.0) {
+                      const double len = p_C.norm();
+                      if (len > config_.max_ray_length) {
+                        if (!config_.clearing) continue;
+                        p_C *= config_.max_ray_length / len;
+                        clearing = true;
+                      }
+                    }
+                    const Eigen::Vector3d p_W = R * p_C + o_W;
+                    if (clearing) {
+                      ++L.clearing;
+                    } else {
+                      ++L.surface;
+                    }
+                    if (!bundle) {
+                      L.rays.push_back({p_W, 1.0f, clearing});
+                      continue;
+                    }
+                    const Index3 vi(static_cast<int>(std::floor(p_W.x() * inv_v)),
+                                    static_cast<int>(std::floor(p_W.y() * inv_v)),
+                                    static_cast<int>(std::floor(p_W.z() * inv_v)));
+                    const std::uint64_t key = packKey(vi) | (clearing ? kClearingBit : 0);
+                    if (key != run_key) {
+                      flush();
+                      run_key = key;
+                    }
+                    for (int a = 0; a < 3; ++a) run.sum[a] += std::llround(p_W[a] * kFixedScale);
+                    ++run.count;
+                  }
+                }
+                flush();
+              });
+
+  std::vector<Ray> rays;
+  for (const Local& L : locals) {
+    result.stats.surface_pixels += L.surface;
+    result.stats.clearing_pixels += L.clearing;
+  }
+  if (bundle) {
+    std::unordered_map<std::uint64_t, Accum>& merged = locals[0].bundles;
+    for (std::size_t t = 1; t < locals.size(); ++t) {
+      for (const auto& [key, a] : locals[t].bundles) {
+        Accum& m = merged[key];
+        for (int i = 0; i < 3; ++i) m.sum[i] += a.sum[i];
+        m.count += a.count;
+      }
+    }
+    std::vector<std::pair<std::uint64_t, Accum>> sorted(merged.begin(), merged.end());
+    std::sort(sorted.begin(), sorted.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    rays.reserve(sorted.size());
+    for (const auto& [key, a] : sorted) {
+      Eigen::Vector3d mean;
+      for (int i = 0; i < 3; ++i) {
+        mean[i] = static_cast<double>(a.sum[i]) / (kFixedScale * static_cast<double>(a.count));
+      }
+      rays.push_back({mean, static_cast<float>(a.count), (key & kClearingBit) != 0});
+    }
+  } else {
+    for (Local& L : locals) rays.insert(rays.end(), L.rays.begin(), L.rays.end());
+  }
+  result.stats.rays = rays.size();
+
+  // Segment of ray r (parameter t in metres from the sensor) that updates voxels.
+  auto segment = [&](const Ray& r, Eigen::Vector3d* dir, double* t0, double* t1) {
+    const Eigen::Vector3d d = r.end_W - o_W;
+    const double len = d.norm();
+    if (!(len > 1e-9)) return false;
+    *dir = d / len;
+    if (r.clearing) {
+      *t0 = 0.0;
+      *t1 = len;
+    } else {
+      *t0 = config_.carving ? 0.0 : std::max(0.0, len - tau);
+      *t1 = len + tau;
+    }
+    return true;
+  };
+
+  // --- 2. Which rays cross which block (block-level DDA), ray ids ascending per block. ---
+  std::vector<std::unordered_map<std::uint64_t, std::vector<std::uint32_t>>> block_rays(
+      static_cast<std::size_t>(threads));
+  parallelFor(rays.size(), threads, [&](int t, std::size_t begin, std::size_t end) {
+    auto& map = block_rays[static_cast<std::size_t>(t)];
+    for (std::size_t i = begin; i < end; ++i) {
+      Eigen::Vector3d dir;
+      double t0, t1;
+      if (!segment(rays[i], &dir, &t0, &t1)) continue;
+      traverseGrid(o_W + dir * t0, o_W + dir * t1, block_size,
+                   [&](const Index3& b, double, double) {
+                     map[packKey(b)].push_back(static_cast<std::uint32_t>(i));
+                     return true;
+                   });
+    }
+  });
+  auto& all = block_rays[0];
+  for (std::size_t t = 1; t < block_rays.size(); ++t) {
+    for (auto& [key, ids] : block_rays[t]) {
+      auto& dst = all[key];
+      dst.insert(dst.end(), ids.begin(), ids.end());
+    }
+  }
+  struct Work {
+    BlockIndex index;
+    TsdfBlock* block;
+    const std::vector<std::uint32_t>* rays;
+  };
+  std::vector<Work> work;
+  work.reserve(all.size());
+  for (const auto& [key, ids] : all) work.push_back({unpackKey(key), nullptr, &ids});
+  std::sort(work.begin(), work.end(),
+            [](const Work& a, const Work& b) { return Index3Less()(a.index, b.index); });
+  for (Work& w : work) w.block = &layer_->allocateBlock(w.index);
+
+  // --- 3. Per-block voxel updates: one thread owns a block, rays applied in id order. ------
+  const double min_z = v;
+  parallelFor(work.size(), threads, [&](int, std::size_t begin, std::size_t end) {
+    for (std::size_t wi = begin; wi < end; ++wi) {
+      const Work& w = work[wi];
+      const Eigen::Vector3i base = w.index * kBlockSide;
+      const Eigen::Vector3d lo = base.cast<double>() * v;
+      const Eigen::Vector3d hi = lo + Eigen::Vector3d::Constant(block_size);
+      for (const std::uint32_t ri : *w.rays) {
+        const Ray& r = rays[ri];
+        Eigen::Vector3d dir;
+        double s0, s1;
+        if (!segment(r, &dir, &s0, &s1)) continue;
+        // Clip the segment to the block (slab test).
+        for (int a = 0; a < 3; ++a) {
+          if (dir[a] != 0.0) {
+            double ta = (lo[a] - o_W[a]) / dir[a];
+            double tb = (hi[a] - o_W[a]) / dir[a];
+            if (ta > tb) std::swap(ta, tb);
+            s0 = std::max(s0, ta);
+            s1 = std::min(s1, tb);
+          } else if (o_W[a] < lo[a] || o_W[a] > hi[a]) {
+            s1 = -1.0;
+          }
+        }
+        if (!(s1 > s0)) continue;
+        const double len = (r.end_W - o_W).norm();
+        traverseGrid(o_W + dir * s0, o_W + dir * s1, v, [&](const Index3& g, double, double) {
+          const Index3 l = g - base;
+          if ((l.array() < 0).any() || (l.array() >= kBlockSide).any()) return true;
+          const Eigen::Vector3d c = (g.cast<double>().array() + 0.5).matrix() * v;
+          const Eigen::Vector3d oc = c - o_W;
+          double sdf = r.clearing ? tau : len - oc.dot(dir);
+          if (sdf < -tau) return true;
+          sdf = std::min(sdf, tau);
+          const double z = std::max(oc.norm(), min_z);
+          const float w_inc = static_cast<float>(r.count / (z * z));
+          TsdfVoxel& vox = w.block->at(l.x(), l.y(), l.z());
+          const float new_w = vox.weight + w_inc;
+          vox.distance = (vox.distance * vox.weight + static_cast<float>(sdf) * w_inc) / new_w;
+          vox.weight = std::min(new_w, max_weight);
+          return true;
+        });
+      }
+    }
+  });
+
+  result.changed_blocks.reserve(work.size());
+  for (const Work& w : work) result.changed_blocks.push_back(w.index);
+  result.stats.blocks_touched = work.size();
+  result.stats.milliseconds =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
+  return result;
+}
+
+}  // namespace gs::mapping

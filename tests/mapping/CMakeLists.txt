@@ -1,0 +1,1 @@
+gs_add_gtest(test_tsdf_integrator SOURCES test_tsdf_integrator.cc LIBS gs_mapping)

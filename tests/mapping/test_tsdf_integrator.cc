@@ -1,0 +1,237 @@
+#include "gs/mapping/tsdf_integrator.h"
+
+#include "analytic_scene.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace gs::mapping {
+namespace {
+
+using testing::AnalyticScene;
+using testing::RenderedFrame;
+
+TsdfLayer::Config layerConfig(double voxel) {
+  TsdfLayer::Config c;
+  c.voxel_size = voxel;
+  return c;
+}
+
+AnalyticScene wallScene() {
+  AnalyticScene s;
+  s.planes.push_back({Eigen::Vector3d(-1, 0, 0), -5.0});  // wall x = 5, free side x < 5
+  return s;
+}
+
+TEST(TsdfIntegrator, FrontalWallDistancesMatchAnalyticWithinBand) {
+  TsdfLayer layer(layerConfig(0.1));
+  TsdfIntegrator integrator(&layer);
+  const AnalyticScene scene = wallScene();
+  const auto k = testing::defaultIntrinsics(160, 120, 200, 0.2, 8.0);
+  RenderedFrame f;
+  testing::render(scene, testing::lookAt({0, 0, 0}, {1, 0, 0}), k, 160, 120, &f);
+  const IntegrationResult r = integrator.integrate(f.frame);
+  ASSERT_TRUE(r.ok()) << r.status.message;
+  EXPECT_GT(r.changed_blocks.size(), 10u);
+  EXPECT_GT(r.stats.rays, 0u);
+  EXPECT_LT(r.stats.rays, r.stats.surface_pixels);  // bundling merged pixels
+
+  double sum_sq = 0.0;
+  int n = 0;
+  layer.forEachBlock([&](const BlockIndex& b, const TsdfBlock& block) {
+    for (int z = 0; z < kBlockSide; ++z)
+      for (int y = 0; y < kBlockSide; ++y)
+        for (int x = 0; x < kBlockSide; ++x) {
+          const TsdfVoxel& v = block.at(x, y, z);
+          if (!layer.isKnown(v)) continue;
+          const double sdf =
+              scene.signedDistance(layer.voxelCenter(TsdfLayer::globalOf(b, x, y, z)));
+          if (std::abs(sdf) > 2 * layer.voxelSize()) continue;
+          sum_sq += (v.distance - sdf) * (v.distance - sdf);
+          ++n;
+        }
+  });
+  ASSERT_GT(n, 100);
+  EXPECT_LT(std::sqrt(sum_sq / n), 0.2 * layer.voxelSize());
+}
+
+TEST(TsdfIntegrator, FreeSpaceBeforeSurfaceUnknownBehindAndBeyond) {
+  TsdfLayer layer(layerConfig(0.1));
+  TsdfIntegrator integrator(&layer);
+  const auto k = testing::defaultIntrinsics(160, 120, 200, 0.2, 8.0);
+  RenderedFrame f;
+  testing::render(wallScene(), testing::lookAt({0, 0, 0}, {1, 0, 0}), k, 160, 120, &f);
+  ASSERT_TRUE(integrator.integrate(f.frame).ok());
+  for (double x = 0.5; x < 5.0 - layer.truncation() - 0.1; x += 0.1) {
+    EXPECT_EQ(layer.state(layer.voxelIndexOf({x, 0.05, 0.05})), VoxelState::kEmpty) << x;
+  }
+  EXPECT_EQ(layer.state(layer.voxelIndexOf({5.05, 0.05, 0.05})), VoxelState::kOccupied);
+  for (double x = 5.0 + layer.truncation() + 0.15; x < 7.0; x += 0.1) {
+    EXPECT_EQ(layer.state(layer.voxelIndexOf({x, 0.05, 0.05})), VoxelState::kUnknown) << x;
+  }
+  EXPECT_EQ(layer.state(layer.voxelIndexOf({-1.0, 0.0, 0.0})), VoxelState::kUnknown);
+  EXPECT_EQ(layer.state(layer.voxelIndexOf({2.0, 0.0, 3.0})), VoxelState::kUnknown);  // outside FOV
+}
+
+TEST(TsdfIntegrator, ClearingCarvesNoReturnPixelsToMaxRange) {
+  const auto k = testing::defaultIntrinsics(80, 60, 100, 0.2, 6.0);
+  RenderedFrame f;
+  testing::render(AnalyticScene(), testing::lookAt({0, 0, 0}, {1, 0, 0}), k, 80, 60, &f);
+  for (bool clearing : {true, false}) {
+    TsdfLayer layer(layerConfig(0.2));
+    TsdfIntegrator::Config ic;
+    ic.clearing = clearing;
+    TsdfIntegrator integrator(&layer, ic);
+    ASSERT_TRUE(integrator.integrate(f.frame).ok());
+    const VoxelState s = layer.state(layer.voxelIndexOf({4.0, 0.1, 0.1}));
+    EXPECT_EQ(s, clearing ? VoxelState::kEmpty : VoxelState::kUnknown);
+    EXPECT_EQ(layer.state(layer.voxelIndexOf({7.0, 0.1, 0.1})), VoxelState::kUnknown);
+  }
+}
+
+TEST(TsdfIntegrator, MillimetreAndMetreInputsAgreeOnStates) {
+  const auto k = testing::defaultIntrinsics(80, 60, 100, 0.2, 8.0);
+  RenderedFrame f;
+  testing::render(wallScene(), testing::lookAt({0, 0, 0}, {1, 0, 0}), k, 80, 60, &f);
+  std::vector<std::uint16_t> mm(f.depth_m.size());
+  for (std::size_t i = 0; i < mm.size(); ++i) {
+    mm[i] = static_cast<std::uint16_t>(std::lround(f.depth_m[i] * 1000.0f));
+  }
+  DepthFrame fm = f.frame;
+  fm.depth_m = {};
+  fm.depth_mm = mm;
+  TsdfLayer a(layerConfig(0.2)), b(layerConfig(0.2));
+  ASSERT_TRUE(TsdfIntegrator(&a).integrate(f.frame).ok());
+  ASSERT_TRUE(TsdfIntegrator(&b).integrate(fm).ok());
+  EXPECT_EQ(a.blockIndices(), b.blockIndices());
+  for (double x = 0.5; x < 6.0; x += 0.2) {
+    const auto v = a.voxelIndexOf({x, 0.1, 0.1});
+    EXPECT_EQ(a.state(v), b.state(v)) << x;
+  }
+}
+
+AnalyticScene mixedScene() {
+  AnalyticScene s;
+  s.planes.push_back({Eigen::Vector3d(0, 0, 1), 0.0});  // ground
+  s.spheres.push_back({Eigen::Vector3d(4, 1, 1), 1.0});
+  s.boxes.push_back({Eigen::Vector3d(5, -3, 0), Eigen::Vector3d(7, -1, 3)});
+  return s;
+}
+
+TEST(TsdfIntegrator, BitIdenticalForOneTwoFourThreads) {
+  const auto k = testing::defaultIntrinsics(200, 120, 120, 0.3, 8.0);
+  std::vector<Eigen::Isometry3d> poses = {testing::lookAt({0, 0, 1.5}, {5, 0, 1}),
+                                          testing::lookAt({1, 3, 2}, {5, -1, 1}),
+                                          testing::lookAt({0, -5, 1}, {5, 0, 1})};
+  for (bool bundle : {true, false}) {
+    std::uint64_t reference = 0;
+    for (int threads : {1, 2, 4}) {
+      TsdfLayer layer(layerConfig(0.15));
+      TsdfIntegrator::Config ic;
+      ic.num_threads = threads;
+      ic.bundle_rays = bundle;
+      TsdfIntegrator integrator(&layer, ic);
+      for (const auto& T : poses) {
+        RenderedFrame f;
+        testing::render(mixedScene(), T, k, 200, 120, &f);
+        ASSERT_TRUE(integrator.integrate(f.frame).ok());
+      }
+      ASSERT_GT(layer.numBlocks(), 0u);
+      if (threads == 1) {
+        reference = layer.checksum();
+      } else {
+        EXPECT_EQ(layer.checksum(), reference) << threads << " threads, bundle " << bundle;
+      }
+    }
+  }
+}
+
+class BadInput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    k_ = testing::defaultIntrinsics(40, 30, 50, 0.2, 8.0);
+    testing::render(wallScene(), testing::lookAt({0, 0, 0}, {1, 0, 0}), k_, 40, 30, &good_);
+    ASSERT_TRUE(integrator_.integrate(good_.frame).ok());
+    before_ = layer_.checksum();
+  }
+  void expectRefused(const DepthFrame& f, ErrorCode code, const std::string& word) {
+    const IntegrationResult r = integrator_.integrate(f);
+    EXPECT_FALSE(r.ok());
+    EXPECT_EQ(r.status.code, code) << r.status.message;
+    EXPECT_NE(r.status.message.find(word), std::string::npos) << r.status.message;
+    EXPECT_TRUE(r.changed_blocks.empty());
+    EXPECT_EQ(layer_.checksum(), before_);
+  }
+  TsdfLayer layer_{layerConfig(0.2)};
+  TsdfIntegrator integrator_{&layer_};
+  CameraIntrinsics k_;
+  RenderedFrame good_;
+  std::uint64_t before_ = 0;
+};
+
+TEST_F(BadInput, NanPose) {
+  DepthFrame f = good_.frame;
+  f.T_W_C.translation().x() = std::numeric_limits<double>::quiet_NaN();
+  expectRefused(f, ErrorCode::kBadPose, "NaN");
+}
+
+TEST_F(BadInput, InfRotation) {
+  DepthFrame f = good_.frame;
+  f.T_W_C.linear()(0, 1) = std::numeric_limits<double>::infinity();
+  expectRefused(f, ErrorCode::kBadPose, "pose");
+}
+
+TEST_F(BadInput, NonUnitQuaternion) {
+  DepthFrame f = good_.frame;
+  const Eigen::Quaterniond q(1.2, 0.1, 0.0, 0.0);  // not normalised
+  f.T_W_C.linear() = q.toRotationMatrix();
+  expectRefused(f, ErrorCode::kBadPose, "orthonormal");
+  Eigen::Isometry3d T;
+  const Status s = makePose(Eigen::Vector3d::Zero(), q, &T);
+  EXPECT_EQ(s.code, ErrorCode::kBadPose);
+  EXPECT_NE(s.message.find("unit"), std::string::npos);
+  EXPECT_TRUE(makePose(Eigen::Vector3d::Zero(), q.normalized(), &T).ok());
+}
+
+TEST_F(BadInput, ZeroOrNegativeIntrinsics) {
+  DepthFrame f = good_.frame;
+  f.intrinsics.fx = 0.0;
+  expectRefused(f, ErrorCode::kBadIntrinsics, "fx");
+  f = good_.frame;
+  f.intrinsics.fy = -10.0;
+  expectRefused(f, ErrorCode::kBadIntrinsics, "fy");
+  f = good_.frame;
+  f.intrinsics.max_range = 0.1;  // below min_range
+  expectRefused(f, ErrorCode::kBadIntrinsics, "range");
+}
+
+TEST_F(BadInput, SizeMismatch) {
+  DepthFrame f = good_.frame;
+  f.width = 41;
+  expectRefused(f, ErrorCode::kSizeMismatch, "width*height");
+  f = good_.frame;
+  f.depth_m = {};
+  expectRefused(f, ErrorCode::kSizeMismatch, "exactly one");
+}
+
+TEST_F(BadInput, AbsurdDepth) {
+  std::vector<float> d = good_.depth_m;
+  d[17] = 1.0e6f;
+  DepthFrame f = good_.frame;
+  f.depth_m = d;
+  expectRefused(f, ErrorCode::kBadDepth, "pixel 17");
+  d[17] = -1.0f;
+  expectRefused(f, ErrorCode::kBadDepth, "pixel 17");
+  d[17] = std::numeric_limits<float>::infinity();
+  expectRefused(f, ErrorCode::kBadDepth, "pixel 17");
+  std::vector<std::uint16_t> mm(d.size(), 5000);
+  mm[3] = 60000;  // 60 m from an 8 m camera
+  f.depth_m = {};
+  f.depth_mm = mm;
+  expectRefused(f, ErrorCode::kBadDepth, "pixel 3");
+}
+
+}  // namespace
+}  // namespace gs::mapping
