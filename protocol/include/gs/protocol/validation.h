@@ -1,0 +1,61 @@
+#pragma once
+// Strict checks of every field that crosses a process boundary. Each function returns the
+// first offending field (dotted path, e.g. "camera.fx", "waypoints[3].z") and the reason.
+
+#include <cstdint>
+#include <unordered_map>
+
+#include "gs/protocol/messages.h"
+#include "gs/protocol/result.h"
+
+namespace gs::protocol {
+
+struct ValidationLimits {
+  uint32_t max_image_side = 4096;       // pixels, width and height
+  double max_range_m = 100.0;           // camera max range ceiling
+  double coordinate_bound_m = 10000.0;  // |x|, |y|, |z| of every position
+  double max_speed_mps = 100.0;         // |velocity| components
+  double quaternion_tolerance = 1e-3;   // | |q| - 1 |
+  size_t max_waypoints = 100000;        // matches the IDL bound
+  uint32_t max_uav_id = 255;            // ids are 0..max_uav_id
+  double max_distance_flown_m = 1e7;
+};
+
+Status validateUavId(uint32_t uav_id, const ValidationLimits& limits = {},
+                     const char* field = "uav_id");
+Status validateProtocolVersion(uint32_t version, const char* field = "protocol_version");
+Status validatePosition(const Eigen::Vector3d& p, const std::string& field,
+                        const ValidationLimits& limits = {});
+Status validatePose(const Pose& pose, const std::string& field,
+                    const ValidationLimits& limits = {});
+Status validateCamera(const CameraModel& camera, const std::string& field = "camera",
+                      const ValidationLimits& limits = {});
+Status validateDepthImage(const DepthImage& image, const std::string& field = "image",
+                          const ValidationLimits& limits = {});
+
+Status validate(const UavHello& m, const ValidationLimits& limits = {});
+Status validate(const DepthFrame& m, const ValidationLimits& limits = {});
+Status validate(const UavState& m, const ValidationLimits& limits = {});
+Status validate(const PathAssignment& m, const ValidationLimits& limits = {});
+Status validate(const MissionState& m, const ValidationLimits& limits = {});
+Status validate(const ClockTick& m, const ValidationLimits& limits = {});
+Status validate(const StepDone& m, const ValidationLimits& limits = {});
+
+// A frame whose image size differs from the camera its UAV registered with.
+Status validateFrameMatchesCamera(const DepthFrame& frame, const CameraModel& camera);
+
+// Per-UAV strictly increasing sequence numbers. Not thread-safe: one per ingestion thread.
+class SequenceTracker {
+ public:
+  // Accepts and records seq if it is greater than the last accepted one for this UAV.
+  Status accept(uint32_t uav_id, uint64_t seq, const char* field = "seq");
+  // Forgets a UAV, e.g. when it re-registers after being lost and restarts its counter.
+  void reset(uint32_t uav_id) { last_.erase(uav_id); }
+  bool has(uint32_t uav_id) const { return last_.count(uav_id) != 0; }
+  uint64_t last(uint32_t uav_id) const;
+
+ private:
+  std::unordered_map<uint32_t, uint64_t> last_;
+};
+
+}  // namespace gs::protocol

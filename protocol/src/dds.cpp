@@ -1,0 +1,386 @@
+#include "gs/protocol/dds.h"
+
+#include <dds/dds.h>
+
+#include <map>
+#include <thread>
+
+#include "idl_convert.h"
+
+namespace gs::protocol {
+namespace {
+
+Error ddsError(const std::string& what, dds_return_t rc) {
+  return makeError("dds", what + " failed: " + dds_strretcode(rc));
+}
+
+// Cyclone allows one explicit dds_create_domain per id and process; participants created in
+// this process share it, and the last one out deletes it.
+struct DomainRegistry {
+  std::mutex mutex;
+  std::map<uint32_t, std::pair<dds_entity_t, int>> domains;  // id -> (handle, users)
+
+  static DomainRegistry& get() {
+    static DomainRegistry registry;
+    return registry;
+  }
+};
+
+enum class Durability { kVolatile, kTransientLocal };
+
+struct QosSpec {
+  Durability durability = Durability::kVolatile;
+  int history_depth = 1;  // <= 0: keep all
+  bool liveliness = false;
+};
+
+dds_qos_t* makeQos(const QosSpec& spec, const DdsConfig& config) {
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(config.write_blocking.count()));
+  dds_qset_durability(qos, spec.durability == Durability::kTransientLocal
+                               ? DDS_DURABILITY_TRANSIENT_LOCAL
+                               : DDS_DURABILITY_VOLATILE);
+  if (spec.history_depth <= 0) {
+    dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+  } else {
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, spec.history_depth);
+  }
+  if (spec.liveliness) {
+    dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(config.liveliness_lease.count()));
+  }
+  return qos;
+}
+
+template <typename Msg>
+struct Traits;
+
+#define GS_TRAITS(MSG, INDEX, KEYED, DURABILITY, DEPTH, LIVELINESS)                    \
+  template <>                                                                          \
+  struct Traits<MSG> {                                                                 \
+    using Idl = gs_idl_##MSG;                                                          \
+    static constexpr int kIndex = INDEX;                                               \
+    static constexpr bool kKeyed = KEYED;                                              \
+    static constexpr const char* kName = "gs_" #MSG;                                   \
+    static const dds_topic_descriptor_t* descriptor() { return &gs_idl_##MSG##_desc; } \
+    static QosSpec qos() { return {DURABILITY, DEPTH, LIVELINESS}; }                   \
+  };
+
+GS_TRAITS(UavHello, 0, true, Durability::kTransientLocal, 1, false)
+GS_TRAITS(DepthFrame, 1, false, Durability::kVolatile, 0, false)
+GS_TRAITS(UavState, 2, true, Durability::kVolatile, 4, true)
+GS_TRAITS(PathAssignment, 3, true, Durability::kTransientLocal, 1, false)
+GS_TRAITS(MissionState, 4, false, Durability::kTransientLocal, 1, false)
+GS_TRAITS(ClockTick, 5, false, Durability::kTransientLocal, 1, false)
+GS_TRAITS(StepDone, 6, true, Durability::kVolatile, 1, false)
+#undef GS_TRAITS
+
+template <typename Msg>
+uint32_t keyOf(const typename Traits<Msg>::Idl& sample) {
+  if constexpr (Traits<Msg>::kKeyed) {
+    return sample.uav_id;
+  } else {
+    (void)sample;
+    return 0;
+  }
+}
+
+bool waitUntil(std::chrono::milliseconds timeout, const auto& predicate) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!predicate()) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+}  // namespace
+
+template <typename Msg>
+const char* topicName() {
+  return Traits<Msg>::kName;
+}
+
+// ---------------------------------------------------------------- Participant
+
+Result<std::shared_ptr<Participant>> Participant::create(const DdsConfig& config) {
+  if (auto e = validateDdsConfig(config)) return *e;
+  std::shared_ptr<Participant> p(new Participant(config));
+  if (config.network != DdsNetwork::kEnvironment) {
+    DomainRegistry& reg = DomainRegistry::get();
+    std::lock_guard lock(reg.mutex);
+    auto it = reg.domains.find(config.domain_id);
+    if (it != reg.domains.end()) {
+      ++it->second.second;
+      p->owns_domain_ = true;
+    } else {
+      const std::string xml = cycloneConfigXml(config);
+      const dds_entity_t domain = dds_create_domain(config.domain_id, xml.c_str());
+      if (domain > 0) {
+        reg.domains[config.domain_id] = {domain, 1};
+        p->owns_domain_ = true;
+      } else if (domain != DDS_RETCODE_PRECONDITION_NOT_MET) {
+        // PRECONDITION_NOT_MET: the domain exists, created outside this wrapper: join it.
+        return ddsError("dds_create_domain(" + std::to_string(config.domain_id) + ")", domain);
+      }
+    }
+  }
+  // From here on the destructor releases whatever was acquired.
+  p->participant_ = dds_create_participant(config.domain_id, nullptr, nullptr);
+  if (p->participant_ < 0) {
+    const dds_return_t rc = p->participant_;
+    p->participant_ = 0;
+    return ddsError("dds_create_participant", rc);
+  }
+  dds_qos_t* qos = nullptr;
+  if (!config.partition.empty()) {
+    qos = dds_create_qos();
+    dds_qset_partition1(qos, config.partition.c_str());
+  }
+  p->publisher_ = dds_create_publisher(p->participant_, qos, nullptr);
+  p->subscriber_ = dds_create_subscriber(p->participant_, qos, nullptr);
+  if (qos) dds_delete_qos(qos);
+  if (p->publisher_ < 0) return ddsError("dds_create_publisher", p->publisher_);
+  if (p->subscriber_ < 0) return ddsError("dds_create_subscriber", p->subscriber_);
+  return p;
+}
+
+Participant::~Participant() {
+  if (participant_ > 0) dds_delete(participant_);  // deletes every child entity
+  if (owns_domain_) {
+    DomainRegistry& reg = DomainRegistry::get();
+    std::lock_guard lock(reg.mutex);
+    auto it = reg.domains.find(config_.domain_id);
+    if (it != reg.domains.end() && --it->second.second == 0) {
+      dds_delete(it->second.first);
+      reg.domains.erase(it);
+    }
+  }
+}
+
+Result<int32_t> Participant::topic(int index, const void* descriptor, const char* name) {
+  std::lock_guard lock(topics_mutex_);
+  if (topics_[index] > 0) return topics_[index];
+  const dds_entity_t t = dds_create_topic(
+      participant_, static_cast<const dds_topic_descriptor_t*>(descriptor), name, nullptr, nullptr);
+  if (t < 0) return ddsError(std::string("dds_create_topic(") + name + ")", t);
+  topics_[index] = t;
+  return t;
+}
+
+// ---------------------------------------------------------------- Writer
+
+template <typename Msg>
+Result<Writer<Msg>> Writer<Msg>::create(std::shared_ptr<Participant> participant) {
+  if (!participant) return makeError("dds", "null participant");
+  using T = Traits<Msg>;
+  auto topic = participant->topic(T::kIndex, T::descriptor(), T::kName);
+  if (!topic) return topic.error();
+  dds_qos_t* qos = makeQos(T::qos(), participant->config());
+  const dds_entity_t w = dds_create_writer(participant->publisher(), *topic, qos, nullptr);
+  dds_delete_qos(qos);
+  if (w < 0) return ddsError(std::string("dds_create_writer(") + T::kName + ")", w);
+  Writer writer;
+  writer.participant_ = std::move(participant);
+  writer.writer_ = w;
+  return writer;
+}
+
+template <typename Msg>
+Writer<Msg>::Writer(Writer&& other) noexcept
+    : participant_(std::move(other.participant_)), writer_(other.writer_) {
+  other.writer_ = 0;
+}
+
+template <typename Msg>
+Writer<Msg>& Writer<Msg>::operator=(Writer&& other) noexcept {
+  if (this != &other) {
+    if (writer_ > 0) dds_delete(writer_);
+    participant_ = std::move(other.participant_);
+    writer_ = other.writer_;
+    other.writer_ = 0;
+  }
+  return *this;
+}
+
+template <typename Msg>
+Writer<Msg>::~Writer() {
+  if (writer_ > 0) dds_delete(writer_);
+}
+
+template <typename Msg>
+Status Writer<Msg>::write(const Msg& message) {
+  if (writer_ <= 0) return makeError("dds", "writer not open");
+  if (auto e = validate(message, participant_->config().limits)) return e;
+  idl::Encoded<Msg> encoded;
+  idl::encode(message, encoded);
+  const dds_return_t rc = dds_write(writer_, &encoded.sample);
+  if (rc < 0) return ddsError(std::string("dds_write(") + Traits<Msg>::kName + ")", rc);
+  return std::nullopt;
+}
+
+template <typename Msg>
+Status Writer<Msg>::unregister(uint32_t uav_id) {
+  if constexpr (!Traits<Msg>::kKeyed) {
+    (void)uav_id;
+    return makeError("dds", std::string(Traits<Msg>::kName) + " is not keyed by UAV");
+  } else {
+    if (writer_ <= 0) return makeError("dds", "writer not open");
+    typename Traits<Msg>::Idl sample{};
+    sample.uav_id = uav_id;
+    const dds_return_t rc = dds_unregister_instance(writer_, &sample);
+    if (rc < 0) return ddsError("dds_unregister_instance", rc);
+    return std::nullopt;
+  }
+}
+
+template <typename Msg>
+uint32_t Writer<Msg>::matchedReaders() const {
+  dds_publication_matched_status_t st{};
+  if (writer_ <= 0 || dds_get_publication_matched_status(writer_, &st) < 0) return 0;
+  return st.current_count;
+}
+
+template <typename Msg>
+bool Writer<Msg>::waitForReaders(uint32_t count, std::chrono::milliseconds timeout) const {
+  return waitUntil(timeout, [&] { return matchedReaders() >= count; });
+}
+
+template <typename Msg>
+bool Writer<Msg>::waitForAcks(std::chrono::milliseconds timeout) const {
+  if (writer_ <= 0) return false;
+  return dds_wait_for_acks(writer_, DDS_MSECS(timeout.count())) == DDS_RETCODE_OK;
+}
+
+// ---------------------------------------------------------------- Reader
+
+template <typename Msg>
+Result<Reader<Msg>> Reader<Msg>::create(std::shared_ptr<Participant> participant) {
+  if (!participant) return makeError("dds", "null participant");
+  using T = Traits<Msg>;
+  auto topic = participant->topic(T::kIndex, T::descriptor(), T::kName);
+  if (!topic) return topic.error();
+  Reader reader;
+  reader.participant_ = participant;
+  dds_qos_t* qos = makeQos(T::qos(), participant->config());
+  reader.reader_ = dds_create_reader(participant->subscriber(), *topic, qos, nullptr);
+  dds_delete_qos(qos);
+  if (reader.reader_ < 0) {
+    const dds_return_t rc = reader.reader_;
+    reader.reader_ = 0;
+    return ddsError(std::string("dds_create_reader(") + T::kName + ")", rc);
+  }
+  reader.condition_ = dds_create_readcondition(reader.reader_, DDS_ANY_STATE);
+  reader.waitset_ = dds_create_waitset(participant->handle());
+  if (reader.condition_ < 0) return ddsError("dds_create_readcondition", reader.condition_);
+  if (reader.waitset_ < 0) return ddsError("dds_create_waitset", reader.waitset_);
+  const dds_return_t rc = dds_waitset_attach(reader.waitset_, reader.condition_, 0);
+  if (rc < 0) return ddsError("dds_waitset_attach", rc);
+  return reader;
+}
+
+template <typename Msg>
+Reader<Msg>::Reader(Reader&& other) noexcept
+    : participant_(std::move(other.participant_)),
+      reader_(other.reader_),
+      waitset_(other.waitset_),
+      condition_(other.condition_) {
+  other.reader_ = other.waitset_ = other.condition_ = 0;
+}
+
+template <typename Msg>
+Reader<Msg>& Reader<Msg>::operator=(Reader&& other) noexcept {
+  if (this != &other) {
+    close();
+    participant_ = std::move(other.participant_);
+    reader_ = other.reader_;
+    waitset_ = other.waitset_;
+    condition_ = other.condition_;
+    other.reader_ = other.waitset_ = other.condition_ = 0;
+  }
+  return *this;
+}
+
+template <typename Msg>
+void Reader<Msg>::close() {
+  // Deleting the reader deletes its read condition; the waitset belongs to the participant.
+  if (waitset_ > 0) dds_delete(waitset_);
+  if (reader_ > 0) dds_delete(reader_);
+  reader_ = waitset_ = condition_ = 0;
+}
+
+template <typename Msg>
+Reader<Msg>::~Reader() {
+  close();
+}
+
+template <typename Msg>
+Batch<Msg> Reader<Msg>::take(size_t max_samples) {
+  using Idl = typename Traits<Msg>::Idl;
+  Batch<Msg> batch;
+  if (reader_ <= 0 || max_samples == 0) return batch;
+  std::vector<void*> samples(max_samples, nullptr);  // null first pointer: DDS lends memory
+  std::vector<dds_sample_info_t> infos(max_samples);
+  const dds_return_t n = dds_take(reader_, samples.data(), infos.data(), max_samples,
+                                  static_cast<uint32_t>(max_samples));
+  if (n < 0) {
+    batch.rejected.push_back(ddsError("dds_take", n));
+    return batch;
+  }
+  const ValidationLimits& limits = participant_->config().limits;
+  for (dds_return_t i = 0; i < n; ++i) {
+    const Idl& sample = *static_cast<const Idl*>(samples[i]);
+    if (!infos[i].valid_data) {
+      // Invalid samples carry only the key: they announce an instance state change.
+      if (Traits<Msg>::kKeyed && infos[i].instance_state != DDS_IST_ALIVE) {
+        batch.gone.push_back(keyOf<Msg>(sample));
+      }
+      continue;
+    }
+    Result<Msg> decoded = idl::decode(sample);
+    if (!decoded) {
+      batch.rejected.push_back(decoded.error());
+      continue;
+    }
+    if (auto e = validate(*decoded, limits)) {
+      batch.rejected.push_back(*e);
+      continue;
+    }
+    batch.messages.push_back(std::move(decoded).value());
+  }
+  dds_return_loan(reader_, samples.data(), n);
+  return batch;
+}
+
+template <typename Msg>
+bool Reader<Msg>::waitForData(std::chrono::milliseconds timeout) {
+  if (waitset_ <= 0) return false;
+  return dds_waitset_wait(waitset_, nullptr, 0, DDS_MSECS(timeout.count())) > 0;
+}
+
+template <typename Msg>
+uint32_t Reader<Msg>::matchedWriters() const {
+  dds_subscription_matched_status_t st{};
+  if (reader_ <= 0 || dds_get_subscription_matched_status(reader_, &st) < 0) return 0;
+  return st.current_count;
+}
+
+template <typename Msg>
+bool Reader<Msg>::waitForWriters(uint32_t count, std::chrono::milliseconds timeout) const {
+  return waitUntil(timeout, [&] { return matchedWriters() >= count; });
+}
+
+#define GS_INSTANTIATE(MSG)              \
+  template const char* topicName<MSG>(); \
+  template class Writer<MSG>;            \
+  template class Reader<MSG>;
+
+GS_INSTANTIATE(UavHello)
+GS_INSTANTIATE(DepthFrame)
+GS_INSTANTIATE(UavState)
+GS_INSTANTIATE(PathAssignment)
+GS_INSTANTIATE(MissionState)
+GS_INSTANTIATE(ClockTick)
+GS_INSTANTIATE(StepDone)
+#undef GS_INSTANTIATE
+
+}  // namespace gs::protocol
