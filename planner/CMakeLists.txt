@@ -1,0 +1,12 @@
+# gs_planner: next-best-view planning, called with a map snapshot; no I/O, no threads of its own.
+# Add new sources to this list.
+set(GS_PLANNER_SOURCES
+  src/map_view.cpp
+  src/roadmap/lazy_prm_star_graph.cpp
+  src/roadmap/roadmap.cpp
+  src/tsp/local_search.cpp
+  src/tsp/atsp.cpp
+)
+
+gs_add_library(gs_planner SOURCES ${GS_PLANNER_SOURCES}
+  PUBLIC_LIBS gs_mapping gs_ompl Eigen3::Eigen)
