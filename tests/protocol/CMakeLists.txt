@@ -1,0 +1,5 @@
+gs_add_gtest(test_protocol_validation SOURCES test_validation.cpp LIBS gs_protocol)
+gs_add_gtest(test_protocol_json SOURCES test_json.cpp LIBS gs_protocol)
+gs_add_gtest(test_protocol_idl_convert SOURCES test_idl_convert.cpp LIBS gs_protocol_internal)
+gs_add_gtest(test_protocol_dds_config SOURCES test_dds_config.cpp LIBS gs_protocol)
+gs_add_gtest(test_protocol_dds SOURCES test_dds.cpp LIBS gs_protocol TIMEOUT 120)
