@@ -1,0 +1,1 @@
+gs_add_benchmark(bench_protocol SOURCES bench_protocol.cpp LIBS gs_protocol_internal)
