@@ -1,0 +1,63 @@
+#include "gs/planner/map_view.h"
+
+#include "gs/mapping/ray_cast.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace gs::planner {
+
+bool isSegmentFree(const PlannerMap& map, const Eigen::Vector3d& a_W, const Eigen::Vector3d& b_W) {
+  if (!isFinite(a_W) || !isFinite(b_W)) return false;
+  const double length = (b_W - a_W).norm();
+  const double step = map.motionResolution();
+  const int n = std::max(1, static_cast<int>(std::ceil(length / step)));
+  for (int i = 0; i <= n; ++i) {
+    const double t = static_cast<double>(i) / n;
+    if (!map.isPoseFree(a_W + t * (b_W - a_W))) return false;
+  }
+  return true;
+}
+
+LayerMapView::LayerMapView(const mapping::TsdfLayer* layer, const mapping::CollisionMap* collision,
+                           const Config& config)
+    : layer_(layer), collision_(collision), config_(config) {}
+
+bool LayerMapView::isPoseFree(const Eigen::Vector3d& p_W) const {
+  if (!isFinite(p_W)) return false;
+  if (!config_.bounds.contains(p_W)) return false;
+  if (p_W.z() < config_.min_altitude) return false;
+  return collision_->isSphereFree(p_W, config_.collision_radius);
+}
+
+bool LayerMapView::isLineOfSightClear(const Eigen::Vector3d& from_W,
+                                      const mapping::GlobalVoxelIndex& target) const {
+  if (!isFinite(from_W)) return false;
+  const double r = layer_->voxelSize();
+  const Eigen::Vector3d to_W = layer_->voxelCenter(target);
+  // Cache the last block: consecutive voxels of a ray mostly share a block, which saves one
+  // hash look-up per voxel.
+  mapping::BlockIndex cached_index(0, 0, 0);
+  const mapping::TsdfBlock* cached = nullptr;
+  bool have_cache = false;
+  bool clear = true;
+  mapping::traverseGrid(from_W, to_W, r, [&](const mapping::Index3& v, double, double) {
+    if (v == target) return false;
+    const mapping::BlockIndex b = mapping::TsdfLayer::blockOf(v);
+    if (!have_cache || b != cached_index) {
+      cached_index = b;
+      cached = layer_->block(b);
+      have_cache = true;
+    }
+    if (cached == nullptr) return true;  // never observed: unknown, transparent
+    const mapping::Index3 l = mapping::TsdfLayer::localOf(v);
+    if (layer_->stateOf(cached->at(l.x(), l.y(), l.z())) == mapping::VoxelState::kOccupied) {
+      clear = false;
+      return false;
+    }
+    return true;
+  });
+  return clear;
+}
+
+}  // namespace gs::planner

@@ -1,0 +1,502 @@
+#include "gs/planner/roadmap/roadmap.h"
+
+#include "gs/mapping/ray_cast.h"
+#include "roadmap/lazy_prm_star_graph.h"
+
+#include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/util/Console.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <deque>
+#include <mutex>
+#include <queue>
+#include <random>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace gs::planner {
+namespace {
+
+constexpr std::uint8_t kUnknown = 0;
+constexpr std::uint8_t kValid = 1;
+constexpr std::uint8_t kInvalid = 2;
+constexpr std::uint32_t kOverlayBit = 0x80000000u;  // edge ids with this bit are query edges
+constexpr double kGridCell = 2.0;                   // [m] neighbour grids
+
+struct Adjacent {
+  std::uint32_t to;
+  std::uint32_t edge;
+};
+
+struct Edge {
+  std::uint32_t a;
+  std::uint32_t b;
+  double length;
+};
+
+mapping::Index3 cellOf(const Eigen::Vector3d& p, double cell) {
+  return {static_cast<int>(std::floor(p.x() / cell)), static_cast<int>(std::floor(p.y() / cell)),
+          static_cast<int>(std::floor(p.z() / cell))};
+}
+
+using Grid = std::unordered_map<mapping::Index3, std::vector<std::uint32_t>, mapping::Index3Hash>;
+
+template <typename F>  // F(std::uint32_t id)
+void forEachInRadius(const Grid& grid, const Eigen::Vector3d& p, double radius, double cell,
+                     F&& f) {
+  const mapping::Index3 lo = cellOf(p - Eigen::Vector3d::Constant(radius), cell);
+  const mapping::Index3 hi = cellOf(p + Eigen::Vector3d::Constant(radius), cell);
+  for (int z = lo.z(); z <= hi.z(); ++z)
+    for (int y = lo.y(); y <= hi.y(); ++y)
+      for (int x = lo.x(); x <= hi.x(); ++x) {
+        const auto it = grid.find(mapping::Index3(x, y, z));
+        if (it == grid.end()) continue;
+        for (std::uint32_t id : it->second) f(id);
+      }
+}
+
+double segmentPointDistance(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                            const Eigen::Vector3d& p) {
+  const Eigen::Vector3d d = b - a;
+  const double len2 = d.squaredNorm();
+  const double t = len2 > 0.0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+  return (a + t * d - p).norm();
+}
+
+bool clearOfObstacles(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                      std::span<const SphereObstacle> obstacles) {
+  for (const auto& o : obstacles) {
+    if (segmentPointDistance(a, b, o.center_W) < o.radius) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+struct Roadmap::Impl {
+  const PlannerMap* map = nullptr;
+  ompl::base::SpaceInformationPtr si;
+  std::shared_ptr<detail::LazyPrmStarGraph> prm;
+  std::mt19937_64 rng;
+
+  // Vertices: milestones [0, num_milestones), then the round's queries.
+  std::vector<Eigen::Vector3d> position;
+  std::vector<const ompl::base::State*> state;
+  mutable std::deque<std::atomic<std::uint8_t>> vertex_validity;
+  std::size_t num_milestones = 0;
+  std::vector<ompl::base::State*> query_states;  // owned here
+
+  std::vector<Edge> edges;  // milestone-milestone (persistent)
+  mutable std::deque<std::atomic<std::uint8_t>> edge_validity;
+  std::vector<std::vector<Adjacent>> adjacency;  // per milestone
+
+  std::vector<Edge> query_edges;  // edges touching a query (per round)
+  mutable std::deque<std::atomic<std::uint8_t>> query_edge_validity;
+  std::vector<std::vector<Adjacent>> query_adjacency;  // per vertex
+
+  Grid milestone_grid;
+  Grid query_grid;
+  std::size_t last_invalidated = 0;
+
+  bool vertexValid(std::uint32_t v) const {
+    auto& flag = vertex_validity[v];
+    std::uint8_t s = flag.load(std::memory_order_relaxed);
+    if (s == kUnknown) {
+      s = si->isValid(state[v]) ? kValid : kInvalid;
+      flag.store(s, std::memory_order_relaxed);
+    }
+    return s == kValid;
+  }
+
+  // Concurrent searches may validate the same edge twice; both compute the same answer, and the
+  // flag is atomic, so the race is benign.
+  bool edgeValid(std::uint32_t edge_id) const {
+    const bool overlay = (edge_id & kOverlayBit) != 0;
+    const std::uint32_t i = edge_id & ~kOverlayBit;
+    const Edge& e = overlay ? query_edges[i] : edges[i];
+    auto& flag = overlay ? query_edge_validity[i] : edge_validity[i];
+    std::uint8_t s = flag.load(std::memory_order_relaxed);
+    if (s == kUnknown) {
+      const bool ok =
+          vertexValid(e.a) && vertexValid(e.b) && si->checkMotion(state[e.a], state[e.b]);
+      s = ok ? kValid : kInvalid;
+      flag.store(s, std::memory_order_relaxed);
+    }
+    return s == kValid;
+  }
+
+  double edgeLength(std::uint32_t edge_id) const {
+    const std::uint32_t i = edge_id & ~kOverlayBit;
+    return (edge_id & kOverlayBit) ? query_edges[i].length : edges[i].length;
+  }
+
+  template <typename F>  // F(const Adjacent&)
+  void forEachAdjacent(std::uint32_t v, F&& f) const {
+    if (v < num_milestones) {
+      for (const Adjacent& a : adjacency[v]) f(a);
+    }
+    for (const Adjacent& a : query_adjacency[v]) f(a);
+  }
+
+  std::uint32_t addMilestone(const Eigen::Vector3d& p) {
+    std::vector<std::uint32_t> neighbours;
+    const ompl::base::State* s = nullptr;
+    const std::uint32_t id = prm->add(p, &neighbours, &s);
+    position.push_back(p);
+    state.push_back(s);
+    vertex_validity.emplace_back(kUnknown);
+    adjacency.emplace_back();
+    query_adjacency.emplace_back();
+    for (std::uint32_t n : neighbours) {
+      const auto e = static_cast<std::uint32_t>(edges.size());
+      edges.push_back({id, n, (p - position[n]).norm()});
+      edge_validity.emplace_back(kUnknown);
+      adjacency[id].push_back({n, e});
+      adjacency[n].push_back({id, e});
+    }
+    milestone_grid[cellOf(p, kGridCell)].push_back(id);
+    num_milestones = position.size();
+    return id;
+  }
+
+  void clearQueries() {
+    for (ompl::base::State* s : query_states) si->freeState(s);
+    query_states.clear();
+    position.resize(num_milestones);
+    state.resize(num_milestones);
+    while (vertex_validity.size() > num_milestones) vertex_validity.pop_back();
+    query_edges.clear();
+    query_edge_validity.clear();
+    query_adjacency.assign(num_milestones, {});
+    query_grid.clear();
+  }
+
+  void addQueryEdge(std::uint32_t a, std::uint32_t b) {
+    const auto e = static_cast<std::uint32_t>(query_edges.size()) | kOverlayBit;
+    query_edges.push_back({a, b, (position[a] - position[b]).norm()});
+    query_edge_validity.emplace_back(kUnknown);
+    query_adjacency[a].push_back({b, e});
+    query_adjacency[b].push_back({a, e});
+  }
+};
+
+Roadmap::Roadmap(const PlannerMap* map, const Config& config)
+    : map_(map), config_(config), impl_(std::make_unique<Impl>()) {
+  const Aabb& b = config_.bounds;
+  if (map_ == nullptr) {
+    status_ = Status::error(ErrorCode::kBadArgument, "roadmap: map is null");
+    return;
+  }
+  if (!b.min.allFinite() || !b.max.allFinite() || !((b.max - b.min).array() > 0.0).all()) {
+    status_ =
+        Status::error(ErrorCode::kBadArgument, "roadmap: bounds must be finite and non-empty");
+    return;
+  }
+  if (!(config_.milestone_density > 0.0) || !(config_.query_milestone_radius > 0.0) ||
+      !(config_.query_query_radius >= 0.0) || !(config_.densify_radius > 0.0) ||
+      !(config_.invalidation_margin >= 0.0) || config_.query_milestone_neighbours < 1) {
+    status_ = Status::error(ErrorCode::kBadArgument,
+                            "roadmap: radii, density and counts must be positive");
+    return;
+  }
+  // OMPL's INFORM messages would flood the station's log on every setup.
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+  auto space = std::make_shared<ompl::base::RealVectorStateSpace>(3);
+  ompl::base::RealVectorBounds rb(3);
+  for (int i = 0; i < 3; ++i) {
+    rb.setLow(i, b.min[i]);
+    rb.setHigh(i, b.max[i]);
+  }
+  space->setBounds(rb);
+  impl_->map = map_;
+  impl_->si = std::make_shared<ompl::base::SpaceInformation>(space);
+  impl_->si->setStateValidityChecker(
+      std::make_shared<detail::MapStateValidityChecker>(impl_->si, map_));
+  impl_->si->setMotionValidator(std::make_shared<detail::MapMotionValidator>(impl_->si, map_));
+  impl_->si->setup();
+  impl_->prm = std::make_shared<detail::LazyPrmStarGraph>(impl_->si);
+  impl_->prm->setProblemDefinition(std::make_shared<ompl::base::ProblemDefinition>(impl_->si));
+  impl_->prm->setup();
+  impl_->rng.seed(config_.seed);
+}
+
+Roadmap::~Roadmap() {
+  if (impl_ && impl_->si) impl_->clearQueries();
+}
+
+std::size_t Roadmap::grow(std::size_t max_new) {
+  if (!status_.ok()) return 0;
+  impl_->clearQueries();
+  const Eigen::Vector3d extent = config_.bounds.max - config_.bounds.min;
+  const double target_d = std::min(static_cast<double>(config_.max_milestones),
+                                   config_.milestone_density * extent.prod());
+  const auto target = static_cast<std::size_t>(target_d);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::size_t added = 0;
+  while (impl_->num_milestones < target && added < max_new) {
+    Eigen::Vector3d p;
+    for (int i = 0; i < 3; ++i) p[i] = config_.bounds.min[i] + u01(impl_->rng) * extent[i];
+    impl_->addMilestone(p);
+    ++added;
+  }
+  return added;
+}
+
+std::size_t Roadmap::densify(std::span<const Eigen::Vector3d> points_W) {
+  if (!status_.ok()) return 0;
+  impl_->clearQueries();
+  std::uniform_real_distribution<double> u11(-1.0, 1.0);
+  std::size_t added = 0;
+  const double r = config_.densify_radius;
+  for (const Eigen::Vector3d& p : points_W) {
+    if (!isFinite(p) || !config_.bounds.contains(p)) continue;
+    if (impl_->num_milestones >= config_.max_milestones) break;
+    int free = 0;
+    forEachInRadius(impl_->milestone_grid, p, r, kGridCell, [&](std::uint32_t id) {
+      if ((impl_->position[id] - p).norm() <= r && impl_->vertexValid(id)) ++free;
+    });
+    for (int k = 0; k < config_.densify_samples && free < config_.min_free_neighbours; ++k) {
+      Eigen::Vector3d q;
+      do {
+        q = Eigen::Vector3d(u11(impl_->rng), u11(impl_->rng), u11(impl_->rng));
+      } while (q.squaredNorm() > 1.0);
+      q = p + r * q;
+      // Only free samples are worth a milestone here: the point is to connect a sparse spot.
+      if (!config_.bounds.contains(q) || !map_->isPoseFree(q)) continue;
+      impl_->addMilestone(q);
+      ++added;
+      ++free;
+    }
+  }
+  return added;
+}
+
+void Roadmap::invalidate(std::span<const mapping::BlockIndex> changed_blocks, double block_size) {
+  if (!status_.ok() || !(block_size > 0.0)) return;
+  const double cell = block_size;
+  const double m = config_.invalidation_margin;
+  std::unordered_set<mapping::Index3, mapping::Index3Hash> dirty;
+  for (const mapping::BlockIndex& b : changed_blocks) {
+    const Eigen::Vector3d lo = b.cast<double>() * block_size - Eigen::Vector3d::Constant(m);
+    const Eigen::Vector3d hi =
+        (b.cast<double>() + Eigen::Vector3d::Ones()) * block_size + Eigen::Vector3d::Constant(m);
+    const mapping::Index3 clo = cellOf(lo, cell);
+    const mapping::Index3 chi = cellOf(hi, cell);
+    for (int z = clo.z(); z <= chi.z(); ++z)
+      for (int y = clo.y(); y <= chi.y(); ++y)
+        for (int x = clo.x(); x <= chi.x(); ++x) dirty.insert(mapping::Index3(x, y, z));
+  }
+  if (dirty.empty()) return;
+  for (std::size_t v = 0; v < impl_->vertex_validity.size(); ++v) {
+    if (dirty.count(cellOf(impl_->position[v], cell))) impl_->vertex_validity[v].store(kUnknown);
+  }
+  std::size_t reset = 0;
+  auto touch = [&](const Edge& e, std::atomic<std::uint8_t>& flag) {
+    if (flag.load() == kUnknown) return;
+    bool hit = false;
+    mapping::traverseGrid(impl_->position[e.a], impl_->position[e.b], cell,
+                          [&](const mapping::Index3& c, double, double) {
+                            hit = dirty.count(c) != 0;
+                            return !hit;
+                          });
+    if (hit) {
+      flag.store(kUnknown);
+      ++reset;
+    }
+  };
+  for (std::size_t i = 0; i < impl_->edges.size(); ++i)
+    touch(impl_->edges[i], impl_->edge_validity[i]);
+  for (std::size_t i = 0; i < impl_->query_edges.size(); ++i)
+    touch(impl_->query_edges[i], impl_->query_edge_validity[i]);
+  impl_->last_invalidated = reset;
+}
+
+void Roadmap::invalidateAll() {
+  for (auto& f : impl_->vertex_validity) f.store(kUnknown);
+  for (auto& f : impl_->edge_validity) f.store(kUnknown);
+  for (auto& f : impl_->query_edge_validity) f.store(kUnknown);
+  impl_->last_invalidated = impl_->edges.size() + impl_->query_edges.size();
+}
+
+void Roadmap::clearQueries() {
+  if (status_.ok()) impl_->clearQueries();
+}
+
+Status Roadmap::addQuery(const Eigen::Vector3d& p_W, QueryId* id) {
+  if (!status_.ok()) return status_;
+  if (!isFinite(p_W))
+    return Status::error(ErrorCode::kBadArgument, "roadmap: query point is not finite");
+  if (!config_.bounds.contains(p_W))
+    return Status::error(ErrorCode::kBadArgument, "roadmap: query point is outside the bounds");
+  if (!map_->isPoseFree(p_W))
+    return Status::error(ErrorCode::kBadPose, "roadmap: query point is not in free space");
+  Impl& m = *impl_;
+  if (m.query_adjacency.size() < m.num_milestones) m.query_adjacency.resize(m.num_milestones);
+  ompl::base::State* s = m.si->allocState();
+  auto* rs = s->as<ompl::base::RealVectorStateSpace::StateType>();
+  for (int i = 0; i < 3; ++i) rs->values[i] = p_W[i];
+  m.query_states.push_back(s);
+  const auto v = static_cast<std::uint32_t>(m.position.size());
+  m.position.push_back(p_W);
+  m.state.push_back(s);
+  m.vertex_validity.emplace_back(kValid);
+  m.query_adjacency.emplace_back();
+
+  std::vector<std::pair<double, std::uint32_t>> near;
+  forEachInRadius(m.milestone_grid, p_W, config_.query_milestone_radius, kGridCell,
+                  [&](std::uint32_t id) {
+                    const double d = (m.position[id] - p_W).norm();
+                    if (d <= config_.query_milestone_radius) near.emplace_back(d, id);
+                  });
+  std::sort(near.begin(), near.end());
+  int connected = 0;
+  for (const auto& [d, id] : near) {
+    if (connected >= config_.query_milestone_neighbours) break;
+    if (!m.vertexValid(id)) continue;
+    m.addQueryEdge(v, id);
+    ++connected;
+  }
+  const double rq = config_.query_query_radius;
+  forEachInRadius(m.query_grid, p_W, rq, std::max(rq, 0.5), [&](std::uint32_t other) {
+    if ((m.position[other] - p_W).norm() <= rq) m.addQueryEdge(v, other);
+  });
+  m.query_grid[cellOf(p_W, std::max(rq, 0.5))].push_back(v);
+  *id = static_cast<QueryId>(v - m.num_milestones);
+  return Status::success();
+}
+
+std::size_t Roadmap::numQueries() const { return impl_->position.size() - impl_->num_milestones; }
+
+Eigen::Vector3d Roadmap::queryPosition(QueryId id) const {
+  return impl_->position[impl_->num_milestones + id];
+}
+
+SearchResult Roadmap::search(std::span<const QueryId> sources, double max_distance) const {
+  SearchResult result;
+  const Impl& m = *impl_;
+  const std::size_t nq = numQueries();
+  result.query_distance.assign(nq, kUnreachable);
+  result.query_origin.assign(nq, 0);
+  if (!status_.ok()) return result;
+  const std::size_t n = m.position.size();
+  std::vector<double> dist(n, kUnreachable);
+  std::vector<std::uint32_t> origin(n, 0);
+  using Item = std::pair<double, std::uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
+  for (QueryId q : sources) {
+    if (q >= nq) continue;
+    const auto v = static_cast<std::uint32_t>(m.num_milestones + q);
+    dist[v] = 0.0;
+    origin[v] = q;
+    heap.emplace(0.0, v);
+  }
+  while (!heap.empty()) {
+    const double d = heap.top().first;
+    const std::uint32_t v = heap.top().second;
+    heap.pop();
+    if (d > dist[v]) continue;
+    if (d > max_distance) break;
+    if (v >= m.num_milestones) {
+      result.query_distance[v - m.num_milestones] = d;
+      result.query_origin[v - m.num_milestones] = origin[v];
+    }
+    m.forEachAdjacent(v, [&](const Adjacent& a) {
+      const double nd = d + m.edgeLength(a.edge);
+      if (nd >= dist[a.to] || nd > max_distance) return;
+      if (!m.edgeValid(a.edge)) return;
+      dist[a.to] = nd;
+      origin[a.to] = origin[v];
+      heap.emplace(nd, a.to);
+    });
+  }
+  return result;
+}
+
+Status Roadmap::findPath(QueryId from, QueryId to, std::span<const SphereObstacle> obstacles,
+                         RoadmapPath* path) const {
+  if (!status_.ok()) return status_;
+  const Impl& m = *impl_;
+  const std::size_t nq = numQueries();
+  if (from >= nq || to >= nq)
+    return Status::error(ErrorCode::kBadArgument, "roadmap: unknown query id");
+  for (const auto& o : obstacles) {
+    if (!isFinite(o.center_W) || !std::isfinite(o.radius))
+      return Status::error(ErrorCode::kBadArgument, "roadmap: obstacle is not finite");
+  }
+  const std::size_t n = m.position.size();
+  const auto src = static_cast<std::uint32_t>(m.num_milestones + from);
+  const auto dst = static_cast<std::uint32_t>(m.num_milestones + to);
+  std::vector<double> dist(n, kUnreachable);
+  std::vector<std::uint32_t> prev(n, UINT32_MAX);
+  using Item = std::pair<double, std::uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
+  dist[src] = 0.0;
+  heap.emplace(0.0, src);
+  while (!heap.empty()) {
+    const double d = heap.top().first;
+    const std::uint32_t v = heap.top().second;
+    heap.pop();
+    if (d > dist[v]) continue;
+    if (v == dst) break;
+    m.forEachAdjacent(v, [&](const Adjacent& a) {
+      const double nd = d + m.edgeLength(a.edge);
+      if (nd >= dist[a.to]) return;
+      if (!m.edgeValid(a.edge)) return;
+      if (!clearOfObstacles(m.position[v], m.position[a.to], obstacles)) return;
+      dist[a.to] = nd;
+      prev[a.to] = v;
+      heap.emplace(nd, a.to);
+    });
+  }
+  if (!std::isfinite(dist[dst])) {
+    return Status::error(ErrorCode::kBadPose,
+                         "roadmap: no collision-free path between the queries");
+  }
+  std::vector<Eigen::Vector3d> raw;
+  for (std::uint32_t v = dst; v != UINT32_MAX; v = prev[v]) raw.push_back(m.position[v]);
+  std::reverse(raw.begin(), raw.end());
+
+  auto segmentOk = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return clearOfObstacles(a, b, obstacles) && isSegmentFree(*map_, a, b);
+  };
+  // Greedy shortcut: from each kept waypoint jump to the farthest one in direct, free sight.
+  RoadmapPath out;
+  out.graph_length = dist[dst];
+  out.waypoints_W.push_back(raw.front());
+  std::size_t i = 0;
+  while (i + 1 < raw.size()) {
+    std::size_t j = raw.size() - 1;
+    while (j > i + 1 && !segmentOk(raw[i], raw[j])) --j;
+    out.waypoints_W.push_back(raw[j]);
+    i = j;
+  }
+  // Final dense re-check of what the UAV will fly (the graph edges were cached validity).
+  for (std::size_t k = 0; k + 1 < out.waypoints_W.size(); ++k) {
+    if (!segmentOk(out.waypoints_W[k], out.waypoints_W[k + 1])) {
+      return Status::error(ErrorCode::kBadPose,
+                           "roadmap: path failed the final collision re-check");
+    }
+    out.length += (out.waypoints_W[k + 1] - out.waypoints_W[k]).norm();
+  }
+  *path = std::move(out);
+  return Status::success();
+}
+
+RoadmapStats Roadmap::stats() const {
+  RoadmapStats s;
+  const Impl& m = *impl_;
+  s.milestones = m.num_milestones;
+  s.edges = m.edges.size();
+  s.queries = numQueries();
+  s.query_edges = m.query_edges.size();
+  for (const auto& f : m.vertex_validity) s.validated_vertices += f.load() != kUnknown;
+  for (const auto& f : m.edge_validity) s.validated_edges += f.load() != kUnknown;
+  for (const auto& f : m.query_edge_validity) s.validated_edges += f.load() != kUnknown;
+  s.invalidated_edges = m.last_invalidated;
+  return s;
+}
+
+}  // namespace gs::planner
