@@ -6,6 +6,7 @@ set(GS_PLANNER_SOURCES
   src/roadmap/roadmap.cpp
   src/tsp/local_search.cpp
   src/tsp/atsp.cpp
+  src/tsp/tsplib.cpp
 )
 
 gs_add_library(gs_planner SOURCES ${GS_PLANNER_SOURCES}
