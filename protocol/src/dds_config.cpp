@@ -95,6 +95,25 @@ std::string cycloneConfigXml(const DdsConfig& config) {
   return xml;
 }
 
+Result<DdsNetwork> ddsNetworkFromString(const std::string& name) {
+  if (name == "loopback") return DdsNetwork::kLoopback;
+  if (name == "lan") return DdsNetwork::kLan;
+  if (name == "env") return DdsNetwork::kEnvironment;
+  return makeError("network", "unknown DDS network '" + name + "' (loopback, lan, env)");
+}
+
+const char* toString(DdsNetwork network) {
+  switch (network) {
+    case DdsNetwork::kLoopback:
+      return "loopback";
+    case DdsNetwork::kLan:
+      return "lan";
+    case DdsNetwork::kEnvironment:
+      return "env";
+  }
+  return "unknown";
+}
+
 uint32_t domainIdFromPid() { return 1 + static_cast<uint32_t>(getpid()) % kMaxDomainId; }
 
 }  // namespace gs::protocol

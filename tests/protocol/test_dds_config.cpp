@@ -73,6 +73,17 @@ TEST(DdsConfig, ParticipantCreationReportsBadConfigInsteadOfCrashing) {
   EXPECT_EQ(p.error().field, "domain_id");
 }
 
+TEST(DdsConfig, NetworkNamesRoundTrip) {
+  for (DdsNetwork n : {DdsNetwork::kLoopback, DdsNetwork::kLan, DdsNetwork::kEnvironment}) {
+    auto parsed = ddsNetworkFromString(toString(n));
+    ASSERT_TRUE(parsed.ok());
+    EXPECT_EQ(*parsed, n);
+  }
+  auto bad = ddsNetworkFromString("wifi");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().field, "network");
+}
+
 TEST(DdsConfig, PidDomainIsInRange) {
   const uint32_t d = domainIdFromPid();
   EXPECT_GE(d, 1u);

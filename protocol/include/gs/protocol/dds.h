@@ -9,7 +9,8 @@
 // A unique DdsConfig::partition (e.g. per mission run) isolates runs sharing a domain.
 //
 // Every write validates first; every take decodes + validates and reports rejects as Errors.
-// Nothing here throws.
+// Nothing here throws. Threads: a Writer may be shared (dds_write is thread-safe); use each
+// Reader from one thread at a time (take() lends the reader's buffer until it returns).
 
 #include <chrono>
 #include <cstdint>
@@ -52,6 +53,10 @@ std::string cycloneConfigXml(const DdsConfig& config);
 // Rejects domain ids beyond kMaxDomainId and interface/peer strings that are not plain
 // host names or addresses (they are pasted into the XML).
 Status validateDdsConfig(const DdsConfig& config);
+
+// For command-line flags (e.g. --dds-network): "loopback", "lan", "env".
+Result<DdsNetwork> ddsNetworkFromString(const std::string& name);
+const char* toString(DdsNetwork network);
 
 // A domain id in [1, kMaxDomainId] derived from the process id, so that parallel test runs
 // on one host rarely share a domain (combine with a partition for a guarantee).
