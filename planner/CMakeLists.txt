@@ -11,3 +11,5 @@ set(GS_PLANNER_SOURCES
 
 gs_add_library(gs_planner SOURCES ${GS_PLANNER_SOURCES}
   PUBLIC_LIBS gs_mapping gs_ompl Eigen3::Eigen)
+
+gs_add_executable(gs-tsp SOURCES tools/gs_tsp.cpp LIBS gs_planner CLI11::CLI11)
