@@ -1,0 +1,19 @@
+# Scenario 2 (paper Table I, column 2) on the Statue of Liberty mesh, 60 m tall. The mesh path
+# is relative to --scene-dir / GS_SCENE_DIR.
+name: S2_liberty
+scene: {mesh: liberty_60m.ply, scale: 1.0, up: z}
+# The mesh spans x -7.9..7.9, y -9.9..9.9, z 0..60.
+bounds: {min: [-15, -17, 0], max: [15, 17, 65]}
+map: {voxel: 0.15, w_th: 0.3, truncation_voxels: 4}
+camera: {width: 752, height: 434, fx: 376, fy: 376, range: [1.0, 5.0], fov: [90, 60],
+         e_d: 0.1, baseline: 0.11, noise: true, smoothing: true}
+uav: {speed: 0.5, collision_radius: 1.0, sensing_time: 1.0, yaw_rate: 45}
+planner: {delta_pose: 3.6, d_v: 2.5, d_v_max: 5.0, lambda_tc: 0.17, lambda_ic: 0.15,
+          replan_fraction: 0.5}
+uavs:
+  - {start: [0, -15, 2, 90]}
+  - {start: [2, -15, 2, 90]}
+  - {start: [-2, -15, 2, 90]}
+  - {start: [1, -16.5, 2, 90]}
+  - {start: [-1, -16.5, 2, 90]}
+timeout: 7200
