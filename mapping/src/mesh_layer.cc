@@ -98,7 +98,7 @@ void MeshLayer::meshBlock(const BlockIndex& b) {
                 static_cast<std::uint32_t>(local_vertex[static_cast<std::size_t>(slot)]);
           }
           if (out[0] == out[1] || out[1] == out[2] || out[0] == out[2]) continue;
-          mesh.triangles.push_back({out[0], out[2], out[1]});  // face normal towards phi > 0
+          mesh.triangles.push_back(out);  // table winding: face normal towards phi > 0
         }
       }
   if (mesh.triangles.empty()) {

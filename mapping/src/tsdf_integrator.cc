@@ -34,6 +34,8 @@ Index3 unpackKey(std::uint64_t k) {
 // End points are summed in fixed point (2^-20 m) so that bundle means do not depend on the
 // order (and therefore the thread split) in which pixels are accumulated.
 constexpr double kFixedScale = 1048576.0;
+// Rays farther than 0.6 half-diagonals from a voxel centre do not update it (see below).
+constexpr double kFalloffScale = 0.6;
 
 struct Accum {
   std::int64_t sum[3] = {0, 0, 0};
@@ -296,6 +298,7 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
 
   // --- 3. Per-block voxel updates: one thread owns a block, rays applied in id order. ------
   const double min_z = v;
+  const double inv_half_diagonal = 1.0 / (0.5 * std::sqrt(3.0) * v * kFalloffScale);
   parallelFor(work.size(), threads, [&](int, std::size_t begin, std::size_t end) {
     for (std::size_t wi = begin; wi < end; ++wi) {
       const Work& w = work[wi];
@@ -330,7 +333,13 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
           if (sdf < -tau) return true;
           sdf = std::min(sdf, tau);
           const double z = std::max(oc.norm(), min_z);
-          const float w_inc = static_cast<float>(r.count / (z * z));
+          // A ray clipping a voxel's corner says little about the voxel's centre; without this
+          // falloff grazing rays at silhouettes pull surface voxels positive (erosion).
+          const double along = oc.dot(dir);
+          const double perp = std::sqrt(std::max(0.0, oc.squaredNorm() - along * along));
+          const double falloff = 1.0 - perp * inv_half_diagonal;
+          if (falloff <= 0.0) return true;
+          const float w_inc = static_cast<float>(falloff * r.count / (z * z));
           TsdfVoxel& vox = w.block->at(l.x(), l.y(), l.z());
           const float new_w = vox.weight + w_inc;
           vox.distance = (vox.distance * vox.weight + static_cast<float>(sdf) * w_inc) / new_w;

@@ -1,0 +1,72 @@
+#include "gs/mapping/mapper.h"
+
+#include "analytic_scene.h"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <filesystem>
+
+namespace gs::mapping {
+namespace {
+
+Mapper::Config config() {
+  Mapper::Config c;
+  c.layer.voxel_size = 0.2;
+  c.layer.bounds.min = Eigen::Vector3d(-10, -10, -0.5);
+  c.layer.bounds.max = Eigen::Vector3d(10, 10, 6);
+  c.integrator.num_threads = 2;
+  return c;
+}
+
+testing::AnalyticScene scene() {
+  testing::AnalyticScene s;
+  s.planes.push_back({Eigen::Vector3d(0, 0, 1), 0.0});
+  s.boxes.push_back({Eigen::Vector3d(4, -2, 0), Eigen::Vector3d(7, 2, 3)});
+  return s;
+}
+
+TEST(Mapper, IntegrateUpdatesEveryDerivedLayer) {
+  Mapper mapper(config());
+  testing::RenderedFrame f;
+  const Eigen::Vector3d eye(0, 0, 1.5);
+  testing::render(scene(), testing::lookAt(eye, {5, 0, 1}),
+                  testing::defaultIntrinsics(188, 108, 94, 0.5, 8.0), 188, 108, &f);
+  const IntegrationResult r = mapper.integrate(f.frame);
+  ASSERT_TRUE(r.ok()) << r.status.message;
+  EXPECT_FALSE(r.changed_blocks.empty());
+  EXPECT_GT(mapper.ises().size(), 0u);
+  EXPECT_GT(mapper.mesh().extract().triangles.size(), 0u);
+  EXPECT_GT(mapper.collision().distance(eye + Eigen::Vector3d(1, 0, 0)), 0.5);
+  EXPECT_EQ(mapper.collision().distance(Eigen::Vector3d(-5, 0, 1)), 0.0);  // unseen = blocked
+  for (const auto& v : mapper.ises().ises()) EXPECT_TRUE(isIse(mapper.layer(), v));
+
+  const std::uint64_t before = mapper.layer().checksum();
+  DepthFrame bad = f.frame;
+  bad.intrinsics.fx = -1;
+  const IntegrationResult refused = mapper.integrate(bad);
+  EXPECT_FALSE(refused.ok());
+  EXPECT_EQ(mapper.layer().checksum(), before);
+}
+
+TEST(Mapper, SaveLoadRebuildsDerivedLayers) {
+  Mapper mapper(config());
+  testing::RenderedFrame f;
+  testing::render(scene(), testing::lookAt({0, 0, 1.5}, {5, 0, 1}),
+                  testing::defaultIntrinsics(188, 108, 94, 0.5, 8.0), 188, 108, &f);
+  ASSERT_TRUE(mapper.integrate(f.frame).ok());
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("gs_mapper_test_" + std::to_string(getpid()) + ".gstsdf"))
+                               .string();
+  ASSERT_TRUE(mapper.save(path).ok());
+  Mapper other(Mapper::Config{});
+  ASSERT_TRUE(other.load(path).ok());
+  EXPECT_EQ(other.layer().checksum(), mapper.layer().checksum());
+  EXPECT_EQ(other.ises().ises(), mapper.ises().ises());
+  EXPECT_EQ(other.mesh().extract().triangles.size(), mapper.mesh().extract().triangles.size());
+  std::filesystem::remove(path);
+  EXPECT_EQ(other.load(path).code, ErrorCode::kIo);
+}
+
+}  // namespace
+}  // namespace gs::mapping
