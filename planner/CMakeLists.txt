@@ -7,6 +7,11 @@ set(GS_PLANNER_SOURCES
   src/tsp/local_search.cpp
   src/tsp/atsp.cpp
   src/tsp/tsplib.cpp
+  src/allocation/cluster_graph.cpp
+  src/allocation/allocator.cpp
+  src/allocation/tsga_allocator.cpp
+  src/allocation/nnb_allocator.cpp
+  src/allocation/replan_policy.cpp
 )
 
 gs_add_library(gs_planner SOURCES ${GS_PLANNER_SOURCES}

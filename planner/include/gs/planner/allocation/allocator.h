@@ -1,0 +1,48 @@
+#pragma once
+// Allocation of clusters to UAVs behind one interface (OMPL style: strategy objects chosen at
+// run time, e.g. from the scenario's `planner: tsga|nnb`).
+
+#include <memory>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "gs/planner/allocation/cluster_graph.h"
+
+namespace gs::planner::allocation {
+
+struct UavAssignment {
+  int uav = 0;                // index into the graph's UAV start nodes
+  std::vector<int> clusters;  // in visiting order
+  double utility = 0.0;       // sum of f over consecutive pairs from the UAV's start node
+};
+
+struct Allocation {
+  std::vector<UavAssignment> assignments;  // one per requested UAV, in request order
+
+  double totalUtility() const;
+  // Owner UAV per cluster, -1 when unassigned.
+  std::vector<int> owners(int num_clusters) const;
+};
+
+class Allocator {
+ public:
+  virtual ~Allocator() = default;
+  virtual std::string_view name() const = 0;
+  // Plans the UAVs `uavs` (distinct UAV indices) over every cluster not in `excluded` (e.g. the
+  // clusters other UAVs still hold when an idle UAV asks for work). Throws
+  // std::invalid_argument on an invalid graph or index.
+  virtual Allocation allocate(const ClusterGraph& graph, std::span<const int> uavs,
+                              std::span<const int> excluded = {}) const = 0;
+};
+
+using AllocatorPtr = std::shared_ptr<const Allocator>;
+
+// Shared argument checks; returns the per-cluster availability mask.
+std::vector<char> checkAllocationRequest(const ClusterGraph& graph, std::span<const int> uavs,
+                                         std::span<const int> excluded);
+
+// Sum of f along start -> clusters[0] -> clusters[1] ...
+double sequenceUtility(const ClusterGraph& graph, int uav, std::span<const int> clusters);
+
+}  // namespace gs::planner::allocation

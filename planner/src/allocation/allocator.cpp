@@ -1,0 +1,53 @@
+#include "gs/planner/allocation/allocator.h"
+
+#include <stdexcept>
+#include <string>
+
+namespace gs::planner::allocation {
+
+double Allocation::totalUtility() const {
+  double sum = 0.0;
+  for (const auto& a : assignments) sum += a.utility;
+  return sum;
+}
+
+std::vector<int> Allocation::owners(int num_clusters) const {
+  std::vector<int> owner(static_cast<std::size_t>(num_clusters), -1);
+  for (const auto& a : assignments)
+    for (int v : a.clusters)
+      if (v >= 0 && v < num_clusters) owner[static_cast<std::size_t>(v)] = a.uav;
+  return owner;
+}
+
+std::vector<char> checkAllocationRequest(const ClusterGraph& graph, std::span<const int> uavs,
+                                         std::span<const int> excluded) {
+  graph.validate();
+  std::vector<char> seen(static_cast<std::size_t>(graph.num_uavs), 0);
+  for (int k : uavs) {
+    if (k < 0 || k >= graph.num_uavs)
+      throw std::invalid_argument("allocate: UAV index " + std::to_string(k) + " out of range");
+    if (seen[static_cast<std::size_t>(k)])
+      throw std::invalid_argument("allocate: UAV " + std::to_string(k) + " requested twice");
+    seen[static_cast<std::size_t>(k)] = 1;
+  }
+  std::vector<char> available(static_cast<std::size_t>(graph.num_clusters), 1);
+  for (int v : excluded) {
+    if (v < 0 || v >= graph.num_clusters)
+      throw std::invalid_argument("allocate: excluded cluster " + std::to_string(v) +
+                                  " out of range");
+    available[static_cast<std::size_t>(v)] = 0;
+  }
+  return available;
+}
+
+double sequenceUtility(const ClusterGraph& graph, int uav, std::span<const int> clusters) {
+  double sum = 0.0;
+  int from = graph.uavNode(uav);
+  for (int v : clusters) {
+    sum += graph.utility(from, v);
+    from = v;
+  }
+  return sum;
+}
+
+}  // namespace gs::planner::allocation
