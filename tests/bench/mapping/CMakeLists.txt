@@ -1,0 +1,16 @@
+# bench_mapping: our TSDF integration vs Open3D ScalableTSDFVolume and OctoMap, plus the
+# incremental mesh/ISE/ESDF update and collision query rate. Run by hand in Release.
+gs_add_benchmark(bench_mapping SOURCES bench_mapping.cc LIBS gs_mapping gs_octomap)
+target_include_directories(bench_mapping PRIVATE ${CMAKE_SOURCE_DIR}/tests/mapping)
+find_package(Open3D QUIET)
+if(Open3D_FOUND)
+  target_link_libraries(bench_mapping PRIVATE Open3D::Open3D)
+  target_compile_definitions(bench_mapping PRIVATE GS_HAVE_OPEN3D=1)
+else()
+  message(STATUS "bench_mapping: Open3D not found (libopen3d-dev); skipping the Open3D comparison")
+endif()
+find_package(OpenMP QUIET)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(bench_mapping PRIVATE OpenMP::OpenMP_CXX)
+  target_compile_definitions(bench_mapping PRIVATE GS_HAVE_OPENMP=1)
+endif()

@@ -1,0 +1,217 @@
+// Mapping benchmark (timed main, not a pass/fail test). Same synthetic 752×434 frames
+// (fx = fy = 376) of a building-like scene for every method; prints ms/frame medians and
+// ratios against Open3D ScalableTSDFVolume::Integrate and OctoMap insertPointCloud measured
+// in the same run, then the incremental mesh + ISE + ESDF update time, the collision query rate
+// and memory per block.
+#include "analytic_scene.h"
+#include "gs/mapping/mapper.h"
+
+#include <octomap/OcTree.h>
+
+#ifdef GS_HAVE_OPEN3D
+#include <open3d/Open3D.h>
+#endif
+#ifdef GS_HAVE_OPENMP
+#include <omp.h>
+#endif
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+using namespace gs::mapping;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+constexpr int kW = 752, kH = 434;
+
+testing::AnalyticScene buildingScene() {
+  testing::AnalyticScene s;
+  s.planes.push_back({Eigen::Vector3d(0, 0, 1), 0.0});                          // ground
+  s.boxes.push_back({Eigen::Vector3d(-6, -4, 0), Eigen::Vector3d(6, 4, 9)});    // main hall
+  s.boxes.push_back({Eigen::Vector3d(6, -2, 0), Eigen::Vector3d(9, 2, 5)});     // annex
+  s.boxes.push_back({Eigen::Vector3d(-2, -5, 9), Eigen::Vector3d(2, 5, 11)});   // roof unit
+  s.boxes.push_back({Eigen::Vector3d(-10, 6, 0), Eigen::Vector3d(-8, 8, 14)});  // chimney
+  s.spheres.push_back({Eigen::Vector3d(3, 7, 2), 1.5});                         // tank
+  return s;
+}
+
+std::vector<testing::RenderedFrame> renderFrames(const testing::AnalyticScene& scene, double range,
+                                                 int n) {
+  std::vector<testing::RenderedFrame> frames(static_cast<std::size_t>(n));
+  const CameraIntrinsics k{376, 376, kW / 2.0, kH / 2.0, range < 6 ? 1.0 : 1.6, range};
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n;
+    const Eigen::Vector3d eye(10 * std::cos(a), 8 * std::sin(a), 2.0 + (i % 3));
+    const Eigen::Vector3d target(6 * std::cos(a), 4 * std::sin(a), 3.0);
+    testing::render(scene, testing::lookAt(eye, target), k, kW, kH,
+                    &frames[static_cast<std::size_t>(i)]);
+    frames[static_cast<std::size_t>(i)].frame.depth_m = frames[static_cast<std::size_t>(i)].depth_m;
+  }
+  return frames;
+}
+
+double ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+double benchOurs(const std::vector<testing::RenderedFrame>& frames, double voxel, int threads,
+                 std::size_t* blocks) {
+  TsdfLayer::Config lc;
+  lc.voxel_size = voxel;
+  TsdfLayer layer(lc);
+  TsdfIntegrator::Config ic;
+  ic.num_threads = threads;
+  TsdfIntegrator integrator(&layer, ic);
+  std::vector<double> t;
+  for (const auto& f : frames) {
+    const auto a = Clock::now();
+    const IntegrationResult r = integrator.integrate(f.frame);
+    t.push_back(ms(a, Clock::now()));
+    if (!r.ok()) std::fprintf(stderr, "integration refused: %s\n", r.status.message.c_str());
+  }
+  *blocks = layer.numBlocks();
+  return median(t);
+}
+
+#ifdef GS_HAVE_OPEN3D
+double benchOpen3d(const std::vector<testing::RenderedFrame>& frames, double voxel, double range,
+                   int threads) {
+#ifdef GS_HAVE_OPENMP
+  omp_set_num_threads(threads);
+#else
+  (void)threads;
+#endif
+  using namespace open3d;
+  pipelines::integration::ScalableTSDFVolume volume(
+      voxel, 4 * voxel, pipelines::integration::TSDFVolumeColorType::NoColor);
+  const camera::PinholeCameraIntrinsic intr(kW, kH, 376, 376, kW / 2.0, kH / 2.0);
+  std::vector<double> t;
+  for (const auto& f : frames) {
+    geometry::Image depth, color;
+    depth.Prepare(kW, kH, 1, 4);
+    color.Prepare(kW, kH, 3, 1);
+    std::copy(f.depth_m.begin(), f.depth_m.end(), depth.PointerAs<float>());
+    auto rgbd = geometry::RGBDImage::CreateFromColorAndDepth(color, depth, 1.0, range, false);
+    const Eigen::Matrix4d extrinsic = f.frame.T_W_C.inverse().matrix();  // camera <- world
+    const auto a = Clock::now();
+    volume.Integrate(*rgbd, intr, extrinsic);
+    t.push_back(ms(a, Clock::now()));
+  }
+  return median(t);
+}
+#endif
+
+double benchOctomap(const std::vector<testing::RenderedFrame>& frames, double voxel, double range,
+                    int threads, int max_frames) {
+#ifdef GS_HAVE_OPENMP
+  omp_set_num_threads(threads);
+#else
+  (void)threads;
+#endif
+  octomap::OcTree tree(voxel);
+  std::vector<double> t;
+  for (int i = 0; i < max_frames && i < static_cast<int>(frames.size()); ++i) {
+    const auto& f = frames[static_cast<std::size_t>(i)];
+    octomap::Pointcloud cloud;
+    const CameraIntrinsics& k = f.frame.intrinsics;
+    for (int v = 0; v < kH; ++v)
+      for (int u = 0; u < kW; ++u) {
+        const double d = f.depth_m[static_cast<std::size_t>(v) * kW + u];
+        if (!(d > 0)) continue;
+        const Eigen::Vector3d p =
+            f.frame.T_W_C * Eigen::Vector3d((u - k.cx) / k.fx * d, (v - k.cy) / k.fy * d, d);
+        cloud.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                        static_cast<float>(p.z()));
+      }
+    const Eigen::Vector3d o = f.frame.T_W_C.translation();
+    const auto a = Clock::now();
+    tree.insertPointCloud(cloud,
+                          octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()),
+                                           static_cast<float>(o.z())),
+                          range, false, true);
+    t.push_back(ms(a, Clock::now()));
+  }
+  return median(t);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int n_frames = argc > 1 ? std::atoi(argv[1]) : 8;
+  const int octo_frames = argc > 2 ? std::atoi(argv[2]) : 2;
+  const testing::AnalyticScene scene = buildingScene();
+  std::printf("frames %dx%d fx=fy=376, %d frames per config (OctoMap: %d)\n", kW, kH, n_frames,
+              octo_frames);
+  std::printf("%-6s %-5s %-3s | %10s %10s %10s | %9s %9s | %s\n", "voxel", "range", "thr",
+              "ours ms", "open3d ms", "octomap ms", "ours/o3d", "octo/ours", "blocks");
+  for (double voxel : {0.15, 0.3})
+    for (double range : {5.0, 8.0}) {
+      const auto frames = renderFrames(scene, range, n_frames);
+      for (int threads : {1, 2}) {
+        std::size_t blocks = 0;
+        const double ours = benchOurs(frames, voxel, threads, &blocks);
+        double o3d = 0.0;
+#ifdef GS_HAVE_OPEN3D
+        o3d = benchOpen3d(frames, voxel, range, threads);
+#endif
+        const double octo = benchOctomap(frames, voxel, range, threads, octo_frames);
+        std::printf("%-6.2f %-5.1f %-3d | %10.2f %10.2f %10.2f | %9.2f %9.1f | %zu\n", voxel, range,
+                    threads, ours, o3d, octo, o3d > 0 ? ours / o3d : 0.0, octo / ours, blocks);
+        std::fflush(stdout);
+      }
+    }
+
+  // Derived layers and queries at the paper's two resolutions (8 m range, 1 integration thread).
+  for (double voxel : {0.15, 0.3}) {
+    const auto frames = renderFrames(scene, 8.0, n_frames);
+    Mapper::Config mc;
+    mc.layer.voxel_size = voxel;
+    mc.update_mesh = mc.update_ises = mc.update_collision = false;
+    Mapper mapper(mc);
+    MeshLayer mesh(&mapper.layer());
+    IseTracker ises(&mapper.layer());
+    CollisionMap collision(&mapper.layer());
+    std::vector<double> t_mesh_ise, t_esdf;
+    for (const auto& f : frames) {
+      const IntegrationResult r = mapper.integrate(f.frame);
+      const auto a = Clock::now();
+      ises.update(r.changed_blocks);
+      mesh.update(r.changed_blocks);
+      const auto b = Clock::now();
+      collision.update(r.changed_blocks);
+      t_esdf.push_back(ms(b, Clock::now()));
+      t_mesh_ise.push_back(ms(a, b));
+    }
+    // Queries at points inside the observed volume (mixed free / blocked answers).
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<double> ux(-12, 12), uz(0.5, 8);
+    std::vector<Eigen::Vector3d> pts(200000);
+    for (auto& p : pts) p = Eigen::Vector3d(ux(rng), ux(rng), uz(rng));
+    std::size_t free = 0;
+    const int reps = 10;
+    const auto a = Clock::now();
+    for (int r = 0; r < reps; ++r)
+      for (const auto& p : pts) free += collision.isSphereFree(p, 1.0);
+    const double secs = ms(a, Clock::now()) / 1000.0;
+    const TsdfLayer& layer = mapper.layer();
+    std::printf(
+        "voxel %.2f: mesh+ISE update %.2f ms/frame (median), ESDF update %.2f ms/frame, "
+        "sphere(r=1 m) queries %.2f M/s (%.1f%% free), %zu blocks, %zu B/block TSDF "
+        "(%.0f B/block incl. hash), %zu ISEs, %zu mesh triangles\n",
+        voxel, median(t_mesh_ise), median(t_esdf), reps * pts.size() / secs / 1e6,
+        100.0 * free / (reps * pts.size()), layer.numBlocks(), sizeof(TsdfBlock),
+        static_cast<double>(layer.memoryBytes()) / std::max<std::size_t>(1, layer.numBlocks()),
+        ises.size(), mesh.extract().triangles.size());
+  }
+  return 0;
+}
