@@ -37,6 +37,12 @@ constexpr double kFixedScale = 1048576.0;
 // Rays farther than 0.6 half-diagonals from a voxel centre do not update it (see below).
 constexpr double kFalloffScale = 0.6;
 
+// floor() and llround() are library calls without SSE4.1; these compile to a conversion.
+inline int fastFloor(double x) {
+  const int i = static_cast<int>(x);
+  return x < i ? i - 1 : i;
+}
+
 struct Accum {
   std::int64_t sum[3] = {0, 0, 0};
   std::uint32_t count = 0;
@@ -200,15 +206,15 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
                       L.rays.push_back({p_W, 1.0f, clearing});
                       continue;
                     }
-                    const Index3 vi(static_cast<int>(std::floor(p_W.x() * inv_v)),
-                                    static_cast<int>(std::floor(p_W.y() * inv_v)),
-                                    static_cast<int>(std::floor(p_W.z() * inv_v)));
+                    const Index3 vi(fastFloor(p_W.x() * inv_v), fastFloor(p_W.y() * inv_v),
+                                    fastFloor(p_W.z() * inv_v));
                     const std::uint64_t key = packKey(vi) | (clearing ? kClearingBit : 0);
                     if (key != run_key) {
                       flush();
                       run_key = key;
                     }
-                    for (int a = 0; a < 3; ++a) run.sum[a] += std::llround(p_W[a] * kFixedScale);
+                    for (int a = 0; a < 3; ++a)
+                      run.sum[a] += static_cast<std::int64_t>(p_W[a] * kFixedScale);
                     ++run.count;
                   }
                 }
