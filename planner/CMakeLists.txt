@@ -4,6 +4,10 @@ set(GS_PLANNER_SOURCES
   src/map_view.cpp
   src/roadmap/lazy_prm_star_graph.cpp
   src/roadmap/roadmap.cpp
+  src/viewpoints/viewpoints.cpp
+  src/gain/gain.cpp
+  src/clustering/clustering.cpp
+  src/round.cpp
   src/tsp/local_search.cpp
   src/tsp/atsp.cpp
   src/tsp/tsplib.cpp

@@ -88,6 +88,7 @@ struct Roadmap::Impl {
   mutable std::deque<std::atomic<std::uint8_t>> vertex_validity;
   std::size_t num_milestones = 0;
   std::vector<ompl::base::State*> query_states;  // owned here
+  std::vector<double> exempt_radius;             // per vertex (0 for milestones)
 
   std::vector<Edge> edges;  // milestone-milestone (persistent)
   mutable std::deque<std::atomic<std::uint8_t>> edge_validity;
@@ -120,12 +121,36 @@ struct Roadmap::Impl {
     auto& flag = overlay ? query_edge_validity[i] : edge_validity[i];
     std::uint8_t s = flag.load(std::memory_order_relaxed);
     if (s == kUnknown) {
-      const bool ok =
-          vertexValid(e.a) && vertexValid(e.b) && si->checkMotion(state[e.a], state[e.b]);
+      bool ok;
+      if (exempt_radius[e.a] > 0.0 || exempt_radius[e.b] > 0.0) {
+        ok = segmentFree(e.a, e.b, {});
+      } else {
+        ok = vertexValid(e.a) && vertexValid(e.b) && si->checkMotion(state[e.a], state[e.b]);
+      }
       s = ok ? kValid : kInvalid;
       flag.store(s, std::memory_order_relaxed);
     }
     return s == kValid;
+  }
+
+  // Dense check of the segment between two vertices (or any two points), honouring the exempt
+  // spheres around UAV query vertices, and the dynamic obstacles.
+  bool segmentFree(std::uint32_t a, std::uint32_t b,
+                   std::span<const SphereObstacle> obstacles) const {
+    return pointsFree(position[a], position[b], exempt_radius[a], exempt_radius[b], obstacles);
+  }
+  bool pointsFree(const Eigen::Vector3d& pa, const Eigen::Vector3d& pb, double ra, double rb,
+                  std::span<const SphereObstacle> obstacles) const {
+    if (!clearOfObstacles(pa, pb, obstacles)) return false;
+    if (ra <= 0.0 && rb <= 0.0) return isSegmentFree(*map, pa, pb);
+    const double length = (pb - pa).norm();
+    const int n = std::max(1, static_cast<int>(std::ceil(length / map->motionResolution())));
+    for (int i = 0; i <= n; ++i) {
+      const double t = static_cast<double>(i) / n;
+      if (t * length < ra || (1.0 - t) * length < rb) continue;
+      if (!map->isPoseFree(pa + t * (pb - pa))) return false;
+    }
+    return true;
   }
 
   double edgeLength(std::uint32_t edge_id) const {
@@ -147,6 +172,7 @@ struct Roadmap::Impl {
     const std::uint32_t id = prm->add(p, &neighbours, &s);
     position.push_back(p);
     state.push_back(s);
+    exempt_radius.push_back(0.0);
     vertex_validity.emplace_back(kUnknown);
     adjacency.emplace_back();
     query_adjacency.emplace_back();
@@ -167,6 +193,7 @@ struct Roadmap::Impl {
     query_states.clear();
     position.resize(num_milestones);
     state.resize(num_milestones);
+    exempt_radius.resize(num_milestones);
     while (vertex_validity.size() > num_milestones) vertex_validity.pop_back();
     query_edges.clear();
     query_edge_validity.clear();
@@ -325,13 +352,15 @@ void Roadmap::clearQueries() {
   if (status_.ok()) impl_->clearQueries();
 }
 
-Status Roadmap::addQuery(const Eigen::Vector3d& p_W, QueryId* id) {
+Status Roadmap::addQuery(const Eigen::Vector3d& p_W, QueryId* id, const QueryOptions& options) {
   if (!status_.ok()) return status_;
   if (!isFinite(p_W))
     return Status::error(ErrorCode::kBadArgument, "roadmap: query point is not finite");
   if (!config_.bounds.contains(p_W))
     return Status::error(ErrorCode::kBadArgument, "roadmap: query point is outside the bounds");
-  if (!map_->isPoseFree(p_W))
+  if (!(options.exempt_radius >= 0.0) || !std::isfinite(options.exempt_radius))
+    return Status::error(ErrorCode::kBadArgument, "roadmap: exempt radius must be finite, >= 0");
+  if (options.exempt_radius == 0.0 && !map_->isPoseFree(p_W))
     return Status::error(ErrorCode::kBadPose, "roadmap: query point is not in free space");
   Impl& m = *impl_;
   if (m.query_adjacency.size() < m.num_milestones) m.query_adjacency.resize(m.num_milestones);
@@ -342,6 +371,7 @@ Status Roadmap::addQuery(const Eigen::Vector3d& p_W, QueryId* id) {
   const auto v = static_cast<std::uint32_t>(m.position.size());
   m.position.push_back(p_W);
   m.state.push_back(s);
+  m.exempt_radius.push_back(options.exempt_radius);
   m.vertex_validity.emplace_back(kValid);
   m.query_adjacency.emplace_back();
 
@@ -382,8 +412,16 @@ SearchResult Roadmap::search(std::span<const QueryId> sources, double max_distan
   result.query_origin.assign(nq, 0);
   if (!status_.ok()) return result;
   const std::size_t n = m.position.size();
-  std::vector<double> dist(n, kUnreachable);
-  std::vector<std::uint32_t> origin(n, 0);
+  // Reused per thread: a bounded search touches few vertices, so resetting only those keeps
+  // thousands of small searches cheap.
+  thread_local std::vector<double> dist;
+  thread_local std::vector<std::uint32_t> origin;
+  thread_local std::vector<std::uint32_t> touched;
+  if (dist.size() < n) {
+    dist.assign(n, kUnreachable);
+    origin.assign(n, 0);
+  }
+  touched.clear();
   using Item = std::pair<double, std::uint32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
   for (QueryId q : sources) {
@@ -391,6 +429,7 @@ SearchResult Roadmap::search(std::span<const QueryId> sources, double max_distan
     const auto v = static_cast<std::uint32_t>(m.num_milestones + q);
     dist[v] = 0.0;
     origin[v] = q;
+    touched.push_back(v);
     heap.emplace(0.0, v);
   }
   while (!heap.empty()) {
@@ -407,11 +446,13 @@ SearchResult Roadmap::search(std::span<const QueryId> sources, double max_distan
       const double nd = d + m.edgeLength(a.edge);
       if (nd >= dist[a.to] || nd > max_distance) return;
       if (!m.edgeValid(a.edge)) return;
+      if (dist[a.to] == kUnreachable) touched.push_back(a.to);
       dist[a.to] = nd;
       origin[a.to] = origin[v];
       heap.emplace(nd, a.to);
     });
   }
+  for (std::uint32_t v : touched) dist[v] = kUnreachable;
   return result;
 }
 
@@ -445,7 +486,7 @@ Status Roadmap::findPath(QueryId from, QueryId to, std::span<const SphereObstacl
       const double nd = d + m.edgeLength(a.edge);
       if (nd >= dist[a.to]) return;
       if (!m.edgeValid(a.edge)) return;
-      if (!clearOfObstacles(m.position[v], m.position[a.to], obstacles)) return;
+      if (!obstacles.empty() && !m.segmentFree(v, a.to, obstacles)) return;
       dist[a.to] = nd;
       prev[a.to] = v;
       heap.emplace(nd, a.to);
@@ -459,8 +500,10 @@ Status Roadmap::findPath(QueryId from, QueryId to, std::span<const SphereObstacl
   for (std::uint32_t v = dst; v != UINT32_MAX; v = prev[v]) raw.push_back(m.position[v]);
   std::reverse(raw.begin(), raw.end());
 
+  const double ra = m.exempt_radius[src], rb = m.exempt_radius[dst];
+  const Eigen::Vector3d start = m.position[src], goal = m.position[dst];
   auto segmentOk = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-    return clearOfObstacles(a, b, obstacles) && isSegmentFree(*map_, a, b);
+    return m.pointsFree(a, b, a == start ? ra : 0.0, b == goal ? rb : 0.0, obstacles);
   };
   // Greedy shortcut: from each kept waypoint jump to the farthest one in direct, free sight.
   RoadmapPath out;

@@ -96,9 +96,15 @@ class Roadmap {
   void invalidateAll();
 
   // Queries of the current round. addQuery fails (kBadArgument) for a non-finite point or one
-  // outside the bounds, and (kBadPose) for a point that is not free.
+  // outside the bounds, and (kBadPose) for a point that is not free, unless
+  // options.exempt_radius > 0: a UAV's own position is physically free even where the map has
+  // not seen it (behind the camera), so checks skip points within exempt_radius of it.
+  struct QueryOptions {
+    double exempt_radius = 0.0;  // [m]
+  };
   void clearQueries();
-  Status addQuery(const Eigen::Vector3d& p_W, QueryId* id);
+  Status addQuery(const Eigen::Vector3d& p_W, QueryId* id, const QueryOptions& options);
+  Status addQuery(const Eigen::Vector3d& p_W, QueryId* id) { return addQuery(p_W, id, {}); }
   std::size_t numQueries() const;
   Eigen::Vector3d queryPosition(QueryId id) const;
 

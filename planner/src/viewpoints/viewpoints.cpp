@@ -1,0 +1,189 @@
+#include "gs/planner/viewpoints/viewpoints.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <unordered_map>
+
+namespace gs::planner {
+namespace {
+
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
+bool poseSees(const PlannerMap& map, const Pose4& pose, const IseInput& ise,
+              const ViewpointConfig& c) {
+  return c.camera.sees(pose, ise.position_W, c.fov_margin_deg) &&
+         map.isLineOfSightClear(pose.position_W, ise.voxel);
+}
+
+std::vector<Eigen::Vector3d> candidateDirections(const Eigen::Vector3d& n,
+                                                 const ViewpointConfig& c) {
+  std::vector<Eigen::Vector3d> dirs = {n};
+  Eigen::Vector3d u1 = n.cross(Eigen::Vector3d::UnitZ());
+  if (u1.norm() < 1e-6) u1 = n.cross(Eigen::Vector3d::UnitX());
+  u1.normalize();
+  const Eigen::Vector3d u2 = n.cross(u1).normalized();
+  for (double tilt_deg : c.tilt_angles_deg) {
+    const double a = tilt_deg * kDegToRad;
+    std::vector<Eigen::Vector3d> ring;
+    for (int k = 0; k < c.tilt_azimuths; ++k) {
+      const double b = 2.0 * 3.14159265358979323846 * k / c.tilt_azimuths;
+      ring.push_back(std::cos(a) * n + std::sin(a) * (std::cos(b) * u1 + std::sin(b) * u2));
+    }
+    // A horizontal camera sees best along the horizontal: try the flattest tilts first.
+    std::stable_sort(ring.begin(), ring.end(),
+                     [](const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
+                       return std::abs(x.z()) < std::abs(y.z()) - 1e-12;
+                     });
+    dirs.insert(dirs.end(), ring.begin(), ring.end());
+  }
+  return dirs;
+}
+
+std::vector<double> candidateDistances(const ViewpointConfig& c) {
+  std::vector<double> out = {c.delta_pose};
+  const double lo = c.camera.min_range, hi = c.camera.max_range;
+  for (double f : c.distance_factors) {
+    const double d = std::clamp(f * c.delta_pose, lo, hi);
+    if (std::none_of(out.begin(), out.end(), [&](double e) { return std::abs(e - d) < 1e-6; }))
+      out.push_back(d);
+  }
+  return out;
+}
+
+}  // namespace
+
+double yawFacing(const Eigen::Vector3d& p_W, const Eigen::Vector3d& target_W) {
+  return std::atan2(target_W.y() - p_W.y(), target_W.x() - p_W.x());
+}
+
+Status validate(const ViewpointConfig& c) {
+  if (!c.camera.valid())
+    return Status::error(ErrorCode::kBadArgument,
+                         "viewpoints: camera needs FOVs in (0, 180) deg and 0 <= min < max range");
+  if (!(c.delta_pose > 0.0))
+    return Status::error(ErrorCode::kBadArgument, "viewpoints: delta_pose must be > 0");
+  if (!(c.fov_margin_deg >= 0.0 && c.fov_margin_deg < 0.5 * c.camera.vertical_fov_deg))
+    return Status::error(ErrorCode::kBadArgument, "viewpoints: FOV margin out of range");
+  if (!(c.merge_distance >= 0.0) || !(c.merge_angle_deg >= 0.0 && c.merge_angle_deg < 180.0))
+    return Status::error(ErrorCode::kBadArgument, "viewpoints: bad aggregation epsilon/angle");
+  if (c.tilt_azimuths < 1)
+    return Status::error(ErrorCode::kBadArgument, "viewpoints: tilt_azimuths must be >= 1");
+  return Status::success();
+}
+
+ViewpointResult generateViewpoints(const PlannerMap& map, std::span<const IseInput> ises,
+                                   const ViewpointConfig& config, const ParallelFor& parallel_for) {
+  ViewpointResult result;
+  result.status = validate(config);
+  if (!result.status.ok()) return result;
+  const std::vector<double> distances = candidateDistances(config);
+  std::vector<std::optional<Viewpoint>> found(ises.size());
+  runParallel(parallel_for, ises.size(), [&](std::size_t i) {
+    const IseInput& ise = ises[i];
+    if (!isFinite(ise.position_W) || !isFinite(ise.n_v) || ise.n_v.norm() < 1e-9) return;
+    const Eigen::Vector3d n = ise.n_v.normalized();
+    bool nominal = true;
+    for (const Eigen::Vector3d& dir : candidateDirections(n, config)) {
+      for (double d : distances) {
+        const Eigen::Vector3d p = ise.position_W + d * dir;
+        const Pose4 pose{p, yawFacing(p, ise.position_W)};
+        if (map.isPoseFree(p) && poseSees(map, pose, ise, config)) {
+          Viewpoint vp;
+          vp.pose = pose;
+          vp.direction_W = dir;
+          vp.source_ises = {static_cast<std::uint32_t>(i)};
+          vp.nominal = nominal;
+          found[i] = std::move(vp);
+          return;
+        }
+        nominal = false;
+      }
+    }
+  });
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    if (found[i]) {
+      result.alternatives_used += found[i]->nominal ? 0 : 1;
+      result.viewpoints.push_back(std::move(*found[i]));
+    } else {
+      result.unreachable.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+  return result;
+}
+
+std::vector<Viewpoint> aggregateViewpoints(const PlannerMap& map, std::span<const IseInput> ises,
+                                           std::span<const Viewpoint> viewpoints,
+                                           const ViewpointConfig& config) {
+  std::vector<Viewpoint> out;
+  const double eps = config.merge_distance;
+  const double cos_theta = std::cos(config.merge_angle_deg * kDegToRad);
+  const double cell = std::max(eps, 1e-3);
+  auto key = [&](const Eigen::Vector3d& p) {
+    return mapping::Index3(static_cast<int>(std::floor(p.x() / cell)),
+                           static_cast<int>(std::floor(p.y() / cell)),
+                           static_cast<int>(std::floor(p.z() / cell)));
+  };
+  std::unordered_map<mapping::Index3, std::vector<std::size_t>, mapping::Index3Hash> grid;
+  for (std::size_t i = 0; i < viewpoints.size(); ++i)
+    grid[key(viewpoints[i].pose.position_W)].push_back(i);
+  std::vector<bool> merged(viewpoints.size(), false);
+  for (std::size_t i = 0; i < viewpoints.size(); ++i) {
+    if (merged[i]) continue;
+    const Viewpoint& seed = viewpoints[i];
+    std::vector<std::size_t> group = {i};
+    const mapping::Index3 k = key(seed.pose.position_W);
+    for (int z = -1; z <= 1; ++z)
+      for (int y = -1; y <= 1; ++y)
+        for (int x = -1; x <= 1; ++x) {
+          const auto it = grid.find(k + mapping::Index3(x, y, z));
+          if (it == grid.end()) continue;
+          for (std::size_t j : it->second) {
+            if (j <= i || merged[j]) continue;
+            const Viewpoint& o = viewpoints[j];
+            if ((o.pose.position_W - seed.pose.position_W).norm() < eps &&
+                o.direction_W.dot(seed.direction_W) >= cos_theta)
+              group.push_back(j);
+          }
+        }
+    std::sort(group.begin(), group.end());
+    for (std::size_t j : group) merged[j] = true;
+    if (group.size() == 1) {
+      out.push_back(seed);
+      continue;
+    }
+    Viewpoint m;
+    m.pose.position_W.setZero();
+    Eigen::Vector3d dir = Eigen::Vector3d::Zero();
+    double s = 0.0, c = 0.0;
+    m.nominal = true;
+    for (std::size_t j : group) {
+      const Viewpoint& v = viewpoints[j];
+      m.pose.position_W += v.pose.position_W;
+      dir += v.direction_W;
+      s += std::sin(v.pose.yaw);
+      c += std::cos(v.pose.yaw);
+      m.source_ises.insert(m.source_ises.end(), v.source_ises.begin(), v.source_ises.end());
+      m.nominal = m.nominal && v.nominal;
+    }
+    m.pose.position_W /= static_cast<double>(group.size());
+    m.pose.yaw = std::atan2(s, c);
+    m.direction_W = dir.normalized();
+    std::sort(m.source_ises.begin(), m.source_ises.end());
+    m.source_ises.erase(std::unique(m.source_ises.begin(), m.source_ises.end()),
+                        m.source_ises.end());
+    bool ok = map.isPoseFree(m.pose.position_W);
+    for (std::uint32_t ise : m.source_ises) {
+      if (!ok) break;
+      ok = ise < ises.size() && poseSees(map, m.pose, ises[ise], config);
+    }
+    if (ok) {
+      out.push_back(std::move(m));
+    } else {
+      for (std::size_t j : group) out.push_back(viewpoints[j]);
+    }
+  }
+  return out;
+}
+
+}  // namespace gs::planner
