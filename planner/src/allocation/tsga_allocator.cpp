@@ -71,7 +71,10 @@ class TsgaRun {
     const tsp::CostMatrix u = localUtilities(nodes);
     std::vector<int> initial(nodes.size());
     std::iota(initial.begin(), initial.end(), 0);
-    UavTour best = solve(tour, nodes, u, initial, {}, kicks);
+    // Only the kicks' endpoints start active: the tour is already a local optimum, and waking
+    // every node would build every neighbour list.
+    const std::vector<int> quiet{0};
+    UavTour best = solve(tour, nodes, u, initial, cold ? std::span<const int>{} : quiet, kicks);
     if (cold) {
       UavTour fresh = solve(tour, nodes, u, {}, {}, kicks);
       if (fresh.utility > best.utility) best = std::move(fresh);

@@ -127,9 +127,13 @@ AtspResult solveAtsp(const CostMatrix& costs, const SolverConfig& config,
   return result;
 }
 
-PathResult solveOpenPath(const CostMatrix& costs, int start, const SolverConfig& config,
-                         std::span<const int> initial_path, std::span<const int> active) {
-  const int n = costs.size();
+namespace {
+
+// Shared by the open-path solvers: closes the path with a dummy node (see atsp.h) around the
+// arc costs `cost(i, j)`, built in one pass so that callers do not copy their matrix first.
+template <class Cost>
+PathResult openPath(int n, Cost&& cost, int start, const SolverConfig& config,
+                    std::span<const int> initial_path, std::span<const int> active) {
   if (start < 0 || start >= n) throw std::invalid_argument("solveOpenPath: start out of range");
   std::vector<int> path;
   if (!initial_path.empty()) {
@@ -137,19 +141,32 @@ PathResult solveOpenPath(const CostMatrix& costs, int start, const SolverConfig&
     if (initial_path.front() != start)
       throw std::invalid_argument("solveOpenPath: initial path must begin at start");
     path.assign(initial_path.begin(), initial_path.end());
-  } else {
-    path = nearestNeighbourPath(costs, start);
+  }
+  const int dummy = n;
+  CostMatrix closed(n + 1, kInf);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j)
+      if (j != start) closed(i, j) = i == j ? 0.0 : cost(i, j);
+    closed(i, dummy) = 0.0;
+  }
+  closed(dummy, start) = 0.0;
+  closed(dummy, dummy) = 0.0;
+  if (path.empty()) {
+    std::vector<char> used(static_cast<std::size_t>(n), 0);
+    path.push_back(start);
+    used[static_cast<std::size_t>(start)] = 1;
+    for (int step = 1; step < n; ++step) {
+      int best = -1;
+      for (int j = 0; j < n; ++j)
+        if (!used[static_cast<std::size_t>(j)] &&
+            (best < 0 || cost(path.back(), j) < cost(path.back(), best)))
+          best = j;
+      used[static_cast<std::size_t>(best)] = 1;
+      path.push_back(best);
+    }
   }
   PathResult result;
   if (n >= 3) {
-    const int dummy = n;
-    CostMatrix closed(n + 1, kInf);
-    for (int i = 0; i < n; ++i) {
-      for (int j = 0; j < n; ++j)
-        if (j != start) closed(i, j) = costs(i, j);
-      closed(i, dummy) = 0.0;
-    }
-    closed(dummy, start) = 0.0;
     std::vector<int> cycle = path;
     cycle.push_back(dummy);
     const AtspResult solved = solveAtsp(closed, config, cycle, active);
@@ -164,9 +181,19 @@ PathResult solveOpenPath(const CostMatrix& costs, int start, const SolverConfig&
     }
   }
   result.order = std::move(path);
-  result.cost = pathCost(costs, result.order);
+  result.cost = 0.0;
+  for (std::size_t i = 0; i + 1 < result.order.size(); ++i)
+    result.cost += cost(result.order[i], result.order[i + 1]);
   result.feasible = std::isfinite(result.cost);
   return result;
+}
+
+}  // namespace
+
+PathResult solveOpenPath(const CostMatrix& costs, int start, const SolverConfig& config,
+                         std::span<const int> initial_path, std::span<const int> active) {
+  return openPath(
+      costs.size(), [&](int i, int j) { return costs(i, j); }, start, config, initial_path, active);
 }
 
 UtilityPathResult solveMaxUtilityPath(const CostMatrix& utility, int start,
@@ -182,10 +209,8 @@ UtilityPathResult solveMaxUtilityPath(const CostMatrix& utility, int start,
         throw std::invalid_argument("solveMaxUtilityPath: utilities must be finite");
       top = std::max(top, f);
     }
-  CostMatrix costs(n);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) costs(i, j) = i == j ? 0.0 : top - utility(i, j);
-  const PathResult path = solveOpenPath(costs, start, config, initial_path, active);
+  const PathResult path = openPath(
+      n, [&](int i, int j) { return top - utility(i, j); }, start, config, initial_path, active);
   UtilityPathResult result;
   result.order = path.order;
   result.utility = pathUtility(utility, result.order);

@@ -1,0 +1,134 @@
+// Solver quality and time: our LK-style search vs the 2-opt-only baseline (same neighbour lists,
+// same start tour) on random Euclidean instances and on ATSPs through the 2n-node transform.
+// Counters: `cost`, `ratio_vs_2opt` (ours / baseline, measured in this run) and `gap_vs_best10`
+// (ours / best of 10 long runs - 1) for the Euclidean sizes.
+//   bench_tsp --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <map>
+
+#include "../../planner/exact_solvers.h"
+#include "gs/planner/tsp/atsp.h"
+#include "gs/planner/tsp/local_search.h"
+
+namespace gs::planner::tsp {
+namespace {
+
+const CostMatrix& euclidean(int n) {
+  static std::map<int, CostMatrix> cache;
+  auto it = cache.find(n);
+  if (it == cache.end()) {
+    test::TestRng rng(static_cast<std::uint64_t>(n) * 31 + 1);
+    it = cache.emplace(n, test::randomEuclidean(n, rng, 10000.0)).first;
+  }
+  return it->second;
+}
+
+// Asymmetric: Euclidean plus a random one-way surcharge (like paths with wind or slopes).
+const CostMatrix& asymmetric(int n) {
+  static std::map<int, CostMatrix> cache;
+  auto it = cache.find(n);
+  if (it == cache.end()) {
+    test::TestRng rng(static_cast<std::uint64_t>(n) * 17 + 5);
+    CostMatrix c = test::randomEuclidean(n, rng, 10000.0);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        if (i != j) c(i, j) += rng.below(2000);
+    it = cache.emplace(n, std::move(c)).first;
+  }
+  return it->second;
+}
+
+SolverConfig lkConfig(int n) {
+  SolverConfig c;
+  c.max_kicks = n;  // budget proportional to size
+  return c;
+}
+
+double bestOfTenLongRuns(int n) {
+  static std::map<int, double> cache;
+  if (auto it = cache.find(n); it != cache.end()) return it->second;
+  const SymmetricInstance inst = SymmetricInstance::dense(euclidean(n));
+  double best = 1e300;
+  for (std::uint64_t seed = 100; seed < 110; ++seed) {
+    SolverConfig c;
+    c.max_kicks = 20 * n;
+    c.seed = seed;
+    best = std::min(best, solveSymmetric(inst, c).cost);
+  }
+  return cache[n] = best;
+}
+
+void BM_EuclideanLk(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const SymmetricInstance inst = SymmetricInstance::dense(euclidean(n));
+  const double baseline = twoOptOnly(inst).cost;
+  const double reference = bestOfTenLongRuns(n);
+  double cost = 0.0;
+  for (auto _ : state) {
+    cost = solveSymmetric(inst, lkConfig(n)).cost;
+    benchmark::DoNotOptimize(cost);
+  }
+  state.counters["cost"] = cost;
+  state.counters["ratio_vs_2opt"] = cost / baseline;
+  state.counters["gap_vs_best10"] = cost / reference - 1.0;
+}
+
+void BM_EuclideanTwoOpt(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const SymmetricInstance inst = SymmetricInstance::dense(euclidean(n));
+  double cost = 0.0;
+  for (auto _ : state) {
+    cost = twoOptOnly(inst).cost;
+    benchmark::DoNotOptimize(cost);
+  }
+  state.counters["cost"] = cost;
+  state.counters["gap_vs_best10"] = cost / bestOfTenLongRuns(n) - 1.0;
+}
+
+void BM_AtspLk(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const CostMatrix& c = asymmetric(n);
+  const SymmetricInstance jv = SymmetricInstance::jonkerVolgenant(c);
+  const std::vector<int> nn = nearestNeighbourPath(c, 0);
+  const Tour two_opt = twoOptOnly(jv, encodeJonkerVolgenant(nn, n));
+  const double baseline = two_opt.cost + n * jv.penalty();
+  double cost = 0.0;
+  for (auto _ : state) {
+    cost = solveAtsp(c, lkConfig(n), nn).cost;
+    benchmark::DoNotOptimize(cost);
+  }
+  state.counters["cost"] = cost;
+  state.counters["ratio_vs_2opt"] = cost / baseline;
+  state.counters["ratio_vs_nn"] = cost / cycleCost(c, nn);
+}
+
+void BM_AtspTwoOpt(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const CostMatrix& c = asymmetric(n);
+  const SymmetricInstance jv = SymmetricInstance::jonkerVolgenant(c);
+  const std::vector<int> start = encodeJonkerVolgenant(nearestNeighbourPath(c, 0), n);
+  double cost = 0.0;
+  for (auto _ : state) {
+    cost = twoOptOnly(jv, start).cost + n * jv.penalty();
+    benchmark::DoNotOptimize(cost);
+  }
+  state.counters["cost"] = cost;
+}
+
+BENCHMARK(BM_EuclideanLk)->Arg(100)->Arg(300)->Arg(500)->Arg(1000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EuclideanTwoOpt)
+    ->Arg(100)
+    ->Arg(300)
+    ->Arg(500)
+    ->Arg(1000)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AtspLk)->Arg(50)->Arg(100)->Arg(300)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AtspTwoOpt)->Arg(50)->Arg(100)->Arg(300)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace gs::planner::tsp
+
+BENCHMARK_MAIN();
