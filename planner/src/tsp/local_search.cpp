@@ -228,8 +228,18 @@ class Engine {
     const auto base = static_cast<std::size_t>(x) * static_cast<std::size_t>(k_);
     if (!built_[static_cast<std::size_t>(x)]) {
       scratch_.clear();
-      for (int y = 0; y < n_; ++y)
+      // In the transform only the other side can be a useful neighbour (same-side edges cost
+      // the penalty), which halves the scan.
+      int lo = 0, hi = n_;
+      if (inst_.isTransform()) {
+        const int half = inst_.atspSize();
+        lo = x < half ? half : 0;
+        hi = x < half ? n_ : half;
+      }
+      for (int y = lo; y < hi; ++y)
         if (y != x) scratch_.emplace_back(c(x, y), y);
+      for (int y = 0; static_cast<int>(scratch_.size()) < k_; ++y)
+        if (y != x && (y < lo || y >= hi)) scratch_.emplace_back(c(x, y), y);
       const auto k = static_cast<std::ptrdiff_t>(k_);
       std::partial_sort(scratch_.begin(), scratch_.begin() + k, scratch_.end());
       for (int i = 0; i < k_; ++i) nbr_[base + static_cast<std::size_t>(i)] = scratch_[i].second;
