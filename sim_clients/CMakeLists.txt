@@ -16,3 +16,18 @@ gs_add_library(gs_sim
   PRIVATE_LIBS embree assimp::assimp ${OpenCV_LIBS})
 target_include_directories(gs_sim SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
+gs_add_library(gs_sim_eval
+  SOURCES
+    src/eval.cpp
+    src/eval_visibility.cpp
+    src/eval_export.cpp
+  PUBLIC_LIBS gs_sim
+  PRIVATE_LIBS ${PCL_LIBRARIES} nlohmann_json::nlohmann_json)
+target_include_directories(gs_sim_eval SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(gs_sim_eval PRIVATE ${PCL_DEFINITIONS})
+
+gs_add_executable(gs-eval SOURCES tools/gs_eval_main.cpp
+  LIBS gs_sim_eval CLI11::CLI11 nlohmann_json::nlohmann_json)
+gs_add_executable(uav-sim SOURCES tools/uav_sim_main.cpp
+  LIBS gs_sim ${OpenCV_LIBS} CLI11::CLI11 spdlog::spdlog)
+target_include_directories(uav-sim SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
