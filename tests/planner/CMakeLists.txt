@@ -11,3 +11,4 @@ gs_add_gtest(test_tsga_allocator SOURCES test_tsga_allocator.cpp LIBS gs_planner
 gs_add_gtest(test_viewpoints SOURCES test_viewpoints.cpp LIBS gs_planner)
 gs_add_gtest(test_gain SOURCES test_gain.cpp LIBS gs_planner)
 gs_add_gtest(test_clustering SOURCES test_clustering.cpp LIBS gs_planner)
+gs_add_gtest(test_round SOURCES test_round.cpp LIBS gs_planner)
