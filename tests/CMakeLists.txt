@@ -18,11 +18,14 @@ function(gs_add_gtest name)
   if(ARG_LABELS)
     set(labels ${ARG_LABELS})
   endif()
+  # gtest_discover_tests cannot pass a list-valued ENVIRONMENT property, so the test binary
+  # is started through env(1) with the paths tests may need (discovery and runs alike).
+  set_target_properties(${name} PROPERTIES CROSSCOMPILING_EMULATOR
+    "/usr/bin/env;GS_SCENE_DIR=${GS_SCENE_DIR};GS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;GS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(${name}
     DISCOVERY_MODE PRE_TEST
     DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${labels}" TIMEOUT ${ARG_TIMEOUT}
-               ENVIRONMENT "GS_SCENE_DIR=${GS_SCENE_DIR};GS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;GS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+    PROPERTIES LABELS "${labels}" TIMEOUT ${ARG_TIMEOUT})
 endfunction()
 
 # gs_add_benchmark(NAME SOURCES ... LIBS ...): built by the test command, never run by ctest.

@@ -115,12 +115,22 @@ void encode(const ClockTick& m, Encoded<ClockTick>& out) {
   out.sample.step_id = m.step_id;
   out.sample.sim_time_ns = m.sim_time_ns;
   out.sample.step_ns = m.step_ns;
+  out.sample.hold_ns = m.hold_ns;
+  out.plans.clear();
+  for (const PlanRef& p : m.plans) out.plans.push_back({p.uav_id, p.plan_id});
+  out.sample.plans._length = static_cast<uint32_t>(out.plans.size());
+  out.sample.plans._maximum = out.sample.plans._length;
+  out.sample.plans._buffer = out.plans.data();
+  out.sample.plans._release = false;
 }
 
 void encode(const StepDone& m, Encoded<StepDone>& out) {
   out.sample.uav_id = m.uav_id;
   out.sample.step_id = m.step_id;
   out.sample.last_frame_seq = m.last_frame_seq;
+  Encoded<UavState> state;
+  encode(m.state, state);
+  out.sample.state = state.sample;
 }
 
 Result<UavHello> decode(const gs_idl_UavHello& s) {
@@ -192,11 +202,20 @@ Result<MissionState> decode(const gs_idl_MissionState& s) {
 }
 
 Result<ClockTick> decode(const gs_idl_ClockTick& s) {
-  return ClockTick{s.step_id, s.sim_time_ns, s.step_ns};
+  if (s.plans._length > 0 && s.plans._buffer == nullptr) {
+    return makeError("plans", "sequence has a length but no buffer");
+  }
+  ClockTick m{s.step_id, s.sim_time_ns, s.step_ns, s.hold_ns, {}};
+  for (uint32_t i = 0; i < s.plans._length; ++i) {
+    m.plans.push_back({s.plans._buffer[i].uav_id, s.plans._buffer[i].plan_id});
+  }
+  return m;
 }
 
 Result<StepDone> decode(const gs_idl_StepDone& s) {
-  return StepDone{s.uav_id, s.step_id, s.last_frame_seq};
+  auto state = decode(s.state);
+  if (!state.ok()) return makeError("state." + state.error().field, state.error().reason);
+  return StepDone{s.uav_id, s.step_id, s.last_frame_seq, std::move(state).value()};
 }
 
 }  // namespace gs::protocol::idl

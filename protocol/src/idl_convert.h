@@ -40,6 +40,7 @@ struct Encoded<MissionState> {
 template <>
 struct Encoded<ClockTick> {
   gs_idl_ClockTick sample{};
+  std::vector<gs_idl_PlanRef> plans;
 };
 template <>
 struct Encoded<StepDone> {

@@ -214,11 +214,20 @@ json toJson(const MissionState& m) {
 }
 
 json toJson(const ClockTick& m) {
-  return {{"step_id", m.step_id}, {"sim_time_ns", m.sim_time_ns}, {"step_ns", m.step_ns}};
+  json plans = json::array();
+  for (const PlanRef& p : m.plans) plans.push_back({{"uav_id", p.uav_id}, {"plan_id", p.plan_id}});
+  return {{"step_id", m.step_id},
+          {"sim_time_ns", m.sim_time_ns},
+          {"step_ns", m.step_ns},
+          {"hold_ns", m.hold_ns},
+          {"plans", std::move(plans)}};
 }
 
 json toJson(const StepDone& m) {
-  return {{"uav_id", m.uav_id}, {"step_id", m.step_id}, {"last_frame_seq", m.last_frame_seq}};
+  return {{"uav_id", m.uav_id},
+          {"step_id", m.step_id},
+          {"last_frame_seq", m.last_frame_seq},
+          {"state", toJson(m.state)}};
 }
 
 template <>
@@ -354,6 +363,19 @@ Result<ClockTick> fromJson<ClockTick>(const json& j) {
   r.integer("step_id", m.step_id);
   r.integer("sim_time_ns", m.sim_time_ns);
   r.integer("step_ns", m.step_ns);
+  r.integer("hold_ns", m.hold_ns);
+  if (const json* plans = r.find("plans")) {
+    if (!plans->is_array()) {
+      r.fail("plans", "must be an array");
+    } else {
+      m.plans.resize(plans->size());
+      for (size_t i = 0; i < plans->size() && !err; ++i) {
+        FieldReader pr((*plans)[i], "plans[" + std::to_string(i) + "]", &err);
+        pr.integer("uav_id", m.plans[i].uav_id);
+        pr.integer("plan_id", m.plans[i].plan_id);
+      }
+    }
+  }
   return finish(std::move(m), err);
 }
 
@@ -365,6 +387,14 @@ Result<StepDone> fromJson<StepDone>(const json& j) {
   r.integer("uav_id", m.uav_id);
   r.integer("step_id", m.step_id);
   r.integer("last_frame_seq", m.last_frame_seq);
+  if (const json* state = r.find("state")) {
+    auto s = fromJson<UavState>(*state);
+    if (s.ok()) {
+      m.state = std::move(s).value();
+    } else {
+      r.fail("state." + s.error().field, s.error().reason);
+    }
+  }
   return finish(std::move(m), err);
 }
 

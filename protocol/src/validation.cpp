@@ -192,16 +192,33 @@ Status validate(const MissionState& m, const ValidationLimits&) {
   return checkStamp(m.sim_time_ns, "sim_time_ns");
 }
 
-Status validate(const ClockTick& m, const ValidationLimits&) {
+Status validate(const ClockTick& m, const ValidationLimits& limits) {
   if (auto e = checkStamp(m.sim_time_ns, "sim_time_ns")) return e;
   if (m.step_ns <= 0) {
     return makeError("step_ns", "step length must be > 0, got " + std::to_string(m.step_ns));
+  }
+  if (m.hold_ns < 0) {
+    return makeError("hold_ns", "hold must be >= 0, got " + std::to_string(m.hold_ns));
+  }
+  if (m.plans.size() > kMaxPlanRefs) {
+    return makeError("plans", std::to_string(m.plans.size()) + " entries, at most " +
+                                  std::to_string(kMaxPlanRefs) + " allowed");
+  }
+  for (size_t i = 0; i < m.plans.size(); ++i) {
+    const std::string f = "plans[" + std::to_string(i) + "].uav_id";
+    if (auto e = validateUavId(m.plans[i].uav_id, limits, f.c_str())) return e;
   }
   return std::nullopt;
 }
 
 Status validate(const StepDone& m, const ValidationLimits& limits) {
-  return validateUavId(m.uav_id, limits);
+  if (auto e = validateUavId(m.uav_id, limits)) return e;
+  if (m.state.uav_id != m.uav_id) {
+    return makeError("state.uav_id", "state of UAV " + std::to_string(m.state.uav_id) +
+                                         " in the step ack of UAV " + std::to_string(m.uav_id));
+  }
+  if (auto e = validate(m.state, limits)) return makeError("state." + e->field, e->reason);
+  return std::nullopt;
 }
 
 Status validateFrameMatchesCamera(const DepthFrame& frame, const CameraModel& camera) {

@@ -78,8 +78,14 @@ inline MissionState sampleMission() {
   return MissionState{MissionPhase::kRunning, 77'000'000'123, 314, 2718};
 }
 
-inline ClockTick sampleTick() { return ClockTick{17, 1'700'000'000, 100'000'000}; }
+inline ClockTick sampleTick() {
+  return ClockTick{17, 1'700'000'000, 100'000'000, 250'000'000, {{5, 3}, {7, 11}}};
+}
 
-inline StepDone sampleStepDone() { return StepDone{5, 17, 33}; }
+inline StepDone sampleStepDone() {
+  UavState s = sampleState();
+  s.uav_id = 5;
+  return StepDone{5, 17, 33, s};
+}
 
 }  // namespace gs::protocol::testing

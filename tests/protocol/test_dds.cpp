@@ -98,7 +98,9 @@ TEST(Dds, ReaderRejectsInvalidSamplesNamingTheField) {
   auto writer = Writer<StepDone>::create(a);
   ASSERT_TRUE(reader.ok() && writer.ok());
   ASSERT_TRUE(writer->waitForReaders(1, 5s));
-  ASSERT_FALSE(writer->write(StepDone{5000, 1, 0}));
+  StepDone out_of_limits{5000, 1, 0, {}};
+  out_of_limits.state.uav_id = 5000;
+  ASSERT_FALSE(writer->write(out_of_limits));
   Batch<StepDone> got = receive(*reader, 1, 5s);
   ASSERT_EQ(got.rejected.size(), 1u);
   EXPECT_TRUE(got.messages.empty());

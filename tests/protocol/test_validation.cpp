@@ -258,6 +258,27 @@ TEST(Validation, ClockStepPositive) {
   expectField(t, "step_ns");
 }
 
+TEST(Validation, ClockHoldAndPlanRefs) {
+  ClockTick t = sampleTick();
+  t.hold_ns = -1;
+  expectField(t, "hold_ns");
+  t = sampleTick();
+  t.plans[1].uav_id = 400;
+  expectField(t, "plans[1].uav_id");
+  t = sampleTick();
+  t.plans.resize(kMaxPlanRefs + 1);
+  expectField(t, "plans");
+}
+
+TEST(Validation, StepDoneCarriesItsOwnValidState) {
+  StepDone d = sampleStepDone();
+  d.state.uav_id = d.uav_id + 1;
+  expectField(d, "state.uav_id");
+  d = sampleStepDone();
+  d.state.distance_flown_m = kNaN;
+  expectField(d, "state.distance_flown_m");
+}
+
 TEST(Validation, FrameMustMatchRegisteredCamera) {
   const CameraModel cam = sampleCamera();
   EXPECT_FALSE(validateFrameMatchesCamera(sampleFrame(752, 434), cam));

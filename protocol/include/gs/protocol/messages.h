@@ -104,17 +104,30 @@ struct MissionState {
 // publishes its frames and state, then sends StepDone(k) naming its newest frame seq.
 // The station issues k+1 only once every registered UAV acknowledged k and those frames
 // arrived, so the run is independent of network timing.
+// The plan a UAV must hold before simulating a step: plans and ticks travel on different
+// topics, so the UAV waits for the plan named here rather than racing it.
+struct PlanRef {
+  uint32_t uav_id = 0;
+  uint64_t plan_id = 0;
+  friend bool operator==(const PlanRef&, const PlanRef&) = default;
+};
+inline constexpr size_t kMaxPlanRefs = 256;  // matches the IDL bound
+
 struct ClockTick {
   uint64_t step_id = 0;
   int64_t sim_time_ns = 0;  // end of this step
   int64_t step_ns = 0;      // length of this step
+  int64_t hold_ns = 0;      // UAVs hover this long first (planning time charged to sim time)
+  std::vector<PlanRef> plans;
   friend bool operator==(const ClockTick&, const ClockTick&) = default;
 };
 
+// Carries the UAV's end-of-step state so that state and acknowledgement arrive together.
 struct StepDone {
   uint32_t uav_id = 0;
   uint64_t step_id = 0;
   uint64_t last_frame_seq = 0;  // 0 = no frame sent yet
+  UavState state;
   friend bool operator==(const StepDone&, const StepDone&) = default;
 };
 
