@@ -1,5 +1,7 @@
 #include "gs/sim/depth_camera.h"
 
+#include "threads.h"
+
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -18,7 +20,7 @@ std::uint64_t splitmix64(std::uint64_t x) {
 }
 
 int threadCount(int requested, int rows) {
-  int n = requested > 0 ? requested : static_cast<int>(std::thread::hardware_concurrency());
+  const int n = requested > 0 ? requested : detail::usableCores();
   return std::clamp(n, 1, std::max(1, rows / kTile));
 }
 
@@ -115,7 +117,9 @@ DepthImage DepthCamera::render(const RaycastScene& scene, const Eigen::Isometry3
                                std::uint64_t seed) const {
   DepthImage img = cast(scene, T_W_C);
   if (config_.noise) addStereoNoise(img, config_, seed);
-  if (config_.smoothing) smoothDepth(img, config_.smoothing_max_rel_jump);
+  if (config_.smoothing) {
+    smoothDepth(img, config_.smoothing_max_rel_jump, threadCount(config_.threads, img.height));
+  }
   return img;
 }
 

@@ -14,6 +14,7 @@
 
 #include "eval_visibility.h"
 #include "gs/sim/raycast_scene.h"
+#include "threads.h"
 
 namespace gs::sim {
 namespace {

@@ -26,7 +26,7 @@ struct DepthCameraConfig {
   // Neighbours whose depth differs from the centre pixel by more than this share of its depth
   // are left out of the average, so that smoothing does not bridge depth discontinuities.
   double smoothing_max_rel_jump = 0.05;
-  int threads = 0;  // 0 = hardware concurrency
+  int threads = 0;  // 0 = the cores this process may run on
 
   // sigma(z) of the stereo model (m).
   double sigma(double z) const { return e_d * z * z / (fx * baseline); }
@@ -67,6 +67,6 @@ std::vector<std::uint16_t> toMillimetres(const DepthImage& image);
 // (seed, r), so results do not depend on threading.
 void addStereoNoise(DepthImage& image, const DepthCameraConfig& config, std::uint64_t seed);
 // 3x3 mean over valid neighbours within the relative jump; invalid pixels stay 0.
-void smoothDepth(DepthImage& image, double max_rel_jump);
+void smoothDepth(DepthImage& image, double max_rel_jump, int threads = 1);
 
 }  // namespace gs::sim
