@@ -3,5 +3,14 @@ gs_add_library(gs_server
     src/event_bus.cpp
     src/http_api.cpp
     src/uav_registry.cpp
-  PUBLIC_LIBS gs_protocol nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE_LIBS PkgConfig::HTTPLIB spdlog::spdlog)
+    src/thread_pool.cpp
+    src/mission.cpp
+    src/mission_queries.cpp
+    src/mission_outputs.cpp
+    src/dds_bridge.cpp
+  PUBLIC_LIBS gs_protocol gs_mapping gs_planner nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE_LIBS PkgConfig::HTTPLIB spdlog::spdlog opencv_core opencv_imgcodecs)
+
+gs_add_executable(gsd SOURCES tools/gsd_main.cpp LIBS gs_server CLI11::CLI11 spdlog::spdlog)
+# The dashboard is served from the source tree unless --static-dir says otherwise.
+target_compile_definitions(gsd PRIVATE GS_DEFAULT_STATIC_DIR="${CMAKE_SOURCE_DIR}/web_static")

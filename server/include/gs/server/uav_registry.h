@@ -25,7 +25,8 @@ struct UavRecord {
   uint64_t frames_rejected = 0;
   uint64_t plan_id = 0;  // newest plan sent
   std::vector<protocol::Waypoint> plan;
-  std::vector<int> clusters;  // cluster ids of the current plan
+  std::vector<int> clusters;                    // cluster ids of the current plan
+  std::vector<Eigen::Vector3i> scheduled_ises;  // voxels the current plan should see
   uint64_t last_step_done = 0;
   uint64_t last_frame_seq_announced = 0;
 };

@@ -1,0 +1,120 @@
+// MissionPlanner: the planner's facade for the ground station. One call runs a whole planning
+// round on the current map — ISEs → viewpoints → aggregation → gain → roadmap → clusters →
+// cluster graph → allocation (TSGA or NNB) → per-UAV waypoint paths — for the UAVs that need
+// a plan, keeping clear of the clusters the other UAVs are still flying to.
+// It keeps the roadmap between rounds; it does no I/O and owns no threads.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "gs/mapping/mapper.h"
+#include "gs/planner/common.h"
+
+namespace gs::planner {
+
+struct MissionPlannerConfig {
+  // Paper Table I and IV-B/C.
+  double delta_pose = 4.7;
+  double d_v = 2.0;
+  double d_v_max = 5.0;
+  double lambda_tc = 0.3;
+  double lambda_ic = 0.03;
+  double replan_fraction = 0.5;
+  double aggregation_eps = 0.5;
+  double aggregation_angle_deg = 20.0;
+  // UAV and camera.
+  double collision_radius = 1.0;
+  double min_altitude = 0.5;
+  int image_width = 752;
+  int image_height = 434;
+  double fx = 376.0;
+  double fy = 376.0;
+  double min_range = 1.6;
+  double max_range = 8.0;
+  Aabb bounds;
+  std::string algorithm = "tsga";  // tsga | nnb
+  uint64_t seed = 1;
+  double tsp_time_budget_ms = 50.0;  // per maxATSP solve inside TSGA
+};
+
+struct PlannedWaypoint {
+  Eigen::Vector3d position_W = Eigen::Vector3d::Zero();
+  double yaw = 0.0;
+  bool capture = false;  // a viewpoint: take a depth frame on arrival
+};
+
+struct UavPlanningInput {
+  uint32_t id = 0;
+  Pose4 pose;
+  bool needs_plan = false;  // false: keeps its plan; its scheduled ISEs are held
+  std::vector<mapping::GlobalVoxelIndex> scheduled_ises;  // of its current plan
+};
+
+struct UavPath {
+  uint32_t id = 0;
+  std::vector<PlannedWaypoint> waypoints;
+  std::vector<int> clusters;                              // in visiting order
+  std::vector<mapping::GlobalVoxelIndex> scheduled_ises;  // ISEs its viewpoints should see
+  double utility = 0.0;
+  double length_m = 0.0;
+};
+
+// What a round decided, as plain data for the REST API and the dashboard.
+struct ViewpointInfo {
+  Pose4 pose;
+  int cluster = -1;
+  int ises_seen = 0;
+};
+struct ClusterInfo {
+  int id = 0;
+  double gain = 0.0;
+  std::vector<int> viewpoints;  // indices into FleetPlan::viewpoints
+  int uav = -1;                 // assigned UAV id this round, -1 = none
+};
+
+struct FleetPlan {
+  std::vector<UavPath> paths;  // one per UAV that needed a plan (possibly empty paths)
+  std::vector<ViewpointInfo> viewpoints;
+  std::vector<ClusterInfo> clusters;
+  std::size_t ises = 0;
+  std::size_t ises_unreachable = 0;  // C_rem: no valid viewpoint
+  std::size_t ises_held = 0;         // scheduled by UAVs that kept their plans
+  bool nothing_left = false;         // no reachable ISE outside the held ones
+  double ms_total = 0.0;
+  std::vector<std::pair<std::string, double>> ms_by_stage;
+};
+
+class MissionPlanner {
+ public:
+  explicit MissionPlanner(const MissionPlannerConfig& config, ParallelFor parallel_for = {});
+  ~MissionPlanner();
+  MissionPlanner(const MissionPlanner&) = delete;
+  MissionPlanner& operator=(const MissionPlanner&) = delete;
+
+  // The map changed in these blocks since the last round (the roadmap re-validates lazily
+  // only what they touch). Call before plan().
+  void mapChanged(std::span<const mapping::BlockIndex> blocks);
+
+  // Runs one round on `map` (read only, must not change during the call). The same Mapper
+  // must be passed every round: the roadmap reads it between rounds.
+  FleetPlan plan(const mapping::Mapper& map, const std::vector<UavPlanningInput>& uavs);
+
+  // Replanning policy (paper end of IV-C): true when at least replan_fraction of the ISEs a
+  // plan was scheduled to see are done (no longer ISEs).
+  bool shouldReplan(const std::vector<mapping::GlobalVoxelIndex>& scheduled,
+                    const mapping::IseTracker& ises) const;
+
+  const MissionPlannerConfig& config() const { return config_; }
+
+ private:
+  struct State;
+  MissionPlannerConfig config_;
+  ParallelFor parallel_for_;
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace gs::planner

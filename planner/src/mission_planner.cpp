@@ -1,0 +1,279 @@
+#include "gs/planner/mission_planner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <unordered_set>
+
+#include "gs/planner/allocation/nnb_allocator.h"
+#include "gs/planner/allocation/replan_policy.h"
+#include "gs/planner/allocation/tsga_allocator.h"
+#include "gs/planner/round.h"
+#include "gs/planner/tsp/atsp.h"
+
+namespace gs::planner {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+RoundConfig roundConfig(const MissionPlannerConfig& c) {
+  RoundConfig r;
+  r.viewpoints.delta_pose = c.delta_pose;
+  r.viewpoints.camera.horizontal_fov_deg = 2.0 * std::atan(0.5 * c.image_width / c.fx) * kRadToDeg;
+  r.viewpoints.camera.vertical_fov_deg = 2.0 * std::atan(0.5 * c.image_height / c.fy) * kRadToDeg;
+  r.viewpoints.camera.min_range = c.min_range;
+  r.viewpoints.camera.max_range = c.max_range;
+  r.viewpoints.merge_distance = c.aggregation_eps;
+  r.viewpoints.merge_angle_deg = c.aggregation_angle_deg;
+  r.clustering.d_v = c.d_v;
+  r.clustering.d_v_max = c.d_v_max;
+  r.roadmap.bounds = c.bounds;
+  r.roadmap.seed = c.seed;
+  return r;
+}
+
+// Open path through a cluster's members from each possible entry member: order and length.
+struct IntraPaths {
+  std::vector<std::vector<int>> order;  // per entry member: member indices, entry first
+  std::vector<double> length;           // per entry member
+};
+
+IntraPaths intraPaths(const Cluster& cluster, uint64_t seed) {
+  const int m = static_cast<int>(cluster.viewpoints.size());
+  IntraPaths out;
+  out.order.resize(m);
+  out.length.assign(m, 0.0);
+  if (m == 1) {
+    out.order[0] = {0};
+    return out;
+  }
+  tsp::CostMatrix costs(m);
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j < m; ++j) {
+      costs(i, j) = i == j ? 0.0 : cluster.member_distance[static_cast<size_t>(i) * m + j];
+    }
+  }
+  tsp::SolverConfig sc;
+  sc.seed = seed;
+  sc.max_kicks = m <= 3 ? 0 : 20;
+  for (int s = 0; s < m; ++s) {
+    auto r = tsp::solveOpenPath(costs, s, sc);
+    out.order[s] = r.order;
+    out.length[s] = r.feasible ? r.cost : kUnreachable;
+  }
+  return out;
+}
+
+}  // namespace
+
+struct MissionPlanner::State {
+  std::unique_ptr<LayerMapView> view;
+  const mapping::Mapper* mapper = nullptr;
+  std::unique_ptr<RoundPlanner> round;
+  std::vector<mapping::BlockIndex> pending_changes;
+  uint64_t rounds = 0;
+};
+
+MissionPlanner::MissionPlanner(const MissionPlannerConfig& config, ParallelFor parallel_for)
+    : config_(config), parallel_for_(std::move(parallel_for)), state_(std::make_unique<State>()) {}
+
+MissionPlanner::~MissionPlanner() = default;
+
+void MissionPlanner::mapChanged(std::span<const mapping::BlockIndex> blocks) {
+  state_->pending_changes.insert(state_->pending_changes.end(), blocks.begin(), blocks.end());
+}
+
+bool MissionPlanner::shouldReplan(const std::vector<mapping::GlobalVoxelIndex>& scheduled,
+                                  const mapping::IseTracker& ises) const {
+  if (scheduled.empty()) return false;
+  allocation::PlanProgress progress;
+  progress.scheduled_ises = static_cast<int>(scheduled.size());
+  for (const auto& v : scheduled) progress.completed_ises += ises.contains(v) ? 0 : 1;
+  const allocation::ReplanPolicy policy({config_.replan_fraction});
+  return policy.decide(progress) == allocation::ReplanAction::kReplan;
+}
+
+FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
+                               const std::vector<UavPlanningInput>& uavs) {
+  const auto t_start = Clock::now();
+  FleetPlan out;
+  State& st = *state_;
+  const auto& layer = map.layer();
+
+  // The map view and the roadmap live as long as the mapper they read.
+  if (st.mapper != &map || !st.round) {
+    LayerMapView::Config vc;
+    vc.collision_radius = config_.collision_radius;
+    vc.min_altitude = config_.min_altitude;
+    vc.bounds = config_.bounds;
+    st.view = std::make_unique<LayerMapView>(&layer, &map.collision(), vc);
+    st.round = std::make_unique<RoundPlanner>(st.view.get(), roundConfig(config_));
+    st.mapper = &map;
+    st.pending_changes.clear();
+  } else if (!st.pending_changes.empty()) {
+    std::sort(st.pending_changes.begin(), st.pending_changes.end(), mapping::Index3Less());
+    st.pending_changes.erase(std::unique(st.pending_changes.begin(), st.pending_changes.end()),
+                             st.pending_changes.end());
+    st.round->mapChanged(st.pending_changes, layer.blockSize());
+    st.pending_changes.clear();
+  }
+  if (!st.round->status().ok()) return out;
+
+  // ISEs the UAVs keeping their plans will see are theirs: leave them out of this round so an
+  // idle UAV gets only clusters no other UAV holds (paper, end of IV-C).
+  std::unordered_set<mapping::GlobalVoxelIndex, mapping::Index3Hash> held;
+  for (const auto& u : uavs) {
+    if (u.needs_plan) continue;
+    for (const auto& v : u.scheduled_ises) {
+      if (map.ises().contains(v)) held.insert(v);
+    }
+  }
+  std::vector<mapping::GlobalVoxelIndex> free_ises;
+  for (const auto& v : map.ises().ises()) {
+    if (!held.count(v)) free_ises.push_back(v);
+  }
+  out.ises = free_ises.size() + held.size();
+  out.ises_held = held.size();
+  const std::vector<IseInput> ise_inputs = makeIseInputs(layer, free_ises);
+
+  std::vector<UavState> round_uavs;
+  for (const auto& u : uavs) {
+    round_uavs.push_back({u.id, u.pose.position_W, u.pose.yaw, config_.collision_radius});
+  }
+  const RoundResult round = st.round->run(ise_inputs, round_uavs, parallel_for_);
+  ++st.rounds;
+  if (!round.status.ok()) {
+    out.ms_total = msSince(t_start);
+    return out;
+  }
+  out.ises_unreachable = round.unreachable_ises.size() + round.unreached_ises.size();
+  out.ms_by_stage = {{"viewpoints", round.ms.viewpoints},
+                     {"aggregation", round.ms.aggregation},
+                     {"gain", round.ms.gain},
+                     {"roadmap", round.ms.roadmap},
+                     {"distances", round.ms.distances},
+                     {"clustering", round.ms.clustering},
+                     {"cluster_links", round.ms.cluster_links}};
+
+  const int M = static_cast<int>(round.clusters.size());
+  for (size_t i = 0; i < round.viewpoints.size(); ++i) {
+    out.viewpoints.push_back({round.viewpoints[i].pose, round.viewpoint_cluster[i],
+                              static_cast<int>(round.visible[i].size())});
+  }
+  for (int c = 0; c < M; ++c) {
+    ClusterInfo ci;
+    ci.id = c;
+    ci.gain = round.clusters[c].gain;
+    ci.viewpoints.assign(round.clusters[c].viewpoints.begin(), round.clusters[c].viewpoints.end());
+    out.clusters.push_back(std::move(ci));
+  }
+  out.nothing_left = M == 0;
+
+  // Who is planned this round, as indices into the round's UAV list.
+  std::vector<int> planned;
+  for (size_t k = 0; k < uavs.size(); ++k) {
+    if (uavs[k].needs_plan) planned.push_back(static_cast<int>(k));
+  }
+  for (int k : planned) out.paths.push_back(UavPath{uavs[k].id, {}, {}, {}, 0.0, 0.0});
+  if (M == 0 || planned.empty()) {
+    out.ms_total = msSince(t_start);
+    return out;
+  }
+
+  // Cluster graph (eq. 2-3): inter lengths from clusters and UAV starts, intra lengths from
+  // the entry pose each predecessor leads to.
+  const auto t_graph = Clock::now();
+  std::vector<IntraPaths> intra(M);
+  for (int c = 0; c < M; ++c) intra[c] = intraPaths(round.clusters[c], config_.seed + c);
+  auto memberIndex = [&](int c, uint32_t viewpoint) {
+    const auto& vps = round.clusters[c].viewpoints;
+    return static_cast<int>(std::lower_bound(vps.begin(), vps.end(), viewpoint) - vps.begin());
+  };
+  const int N = static_cast<int>(uavs.size());
+  auto graph = allocation::ClusterGraph::sized(M, N);
+  graph.lambda_tc = config_.lambda_tc;
+  graph.lambda_ic = config_.lambda_ic;
+  for (int c = 0; c < M; ++c) graph.gain[c] = round.clusters[c].gain;
+  auto entryOf = [&](int from_node, int to) -> const ClusterLink& {
+    return from_node < M ? round.link(from_node, to) : round.uav_cluster_links[from_node - M][to];
+  };
+  for (int from = 0; from < M + N; ++from) {
+    for (int to = 0; to < M; ++to) {
+      if (from == to) {
+        graph.inter(from, to) = kUnreachable;
+        graph.intra(from, to) = kUnreachable;
+        continue;
+      }
+      const ClusterLink& link = entryOf(from, to);
+      graph.inter(from, to) = link.distance;
+      graph.intra(from, to) = std::isfinite(link.distance)
+                                  ? intra[to].length[memberIndex(to, link.entry_viewpoint)]
+                                  : kUnreachable;
+    }
+  }
+  std::unique_ptr<allocation::Allocator> allocator;
+  if (config_.algorithm == "nnb") {
+    allocator = std::make_unique<allocation::NnbAllocator>();
+  } else {
+    allocation::TsgaConfig tc;
+    tc.seed = config_.seed + st.rounds;
+    allocator = std::make_unique<allocation::TsgaAllocator>(tc);
+  }
+  std::vector<int> planned_nodes = planned;  // UAV k's start node is uavNode(k)
+  const allocation::Allocation alloc = allocator->allocate(graph, planned_nodes);
+  out.ms_by_stage.push_back({"allocation", msSince(t_graph)});
+
+  // Expand each UAV's cluster order into waypoints: roadmap paths between consecutive poses,
+  // shortcut and checked against the other UAVs' current positions.
+  const auto t_paths = Clock::now();
+  for (size_t a = 0; a < alloc.assignments.size(); ++a) {
+    const int k = alloc.assignments[a].uav;
+    UavPath& path = out.paths[a];
+    path.utility = alloc.assignments[a].utility;
+    std::vector<SphereObstacle> obstacles;
+    for (int j = 0; j < N; ++j) {
+      if (j == k) continue;
+      obstacles.push_back({uavs[j].pose.position_W, 2.0 * config_.collision_radius});
+    }
+    QueryId at = round.uav_query[k];
+    int prev_node = M + k;
+    std::set<uint32_t> seen_ises;
+    for (int c : alloc.assignments[a].clusters) {
+      const ClusterLink& link = entryOf(prev_node, c);
+      const auto& order = intra[c].order[memberIndex(c, link.entry_viewpoint)];
+      bool reached = true;
+      for (int member : order) {
+        const uint32_t vp = round.clusters[c].viewpoints[member];
+        RoadmapPath leg;
+        if (!st.round->roadmap().findPath(at, round.viewpoint_query[vp], obstacles, &leg).ok()) {
+          reached = false;  // blocked by another UAV now: leave the rest for a later round
+          break;
+        }
+        const Pose4& pose = round.viewpoints[vp].pose;
+        for (size_t w = 1; w + 1 < leg.waypoints_W.size(); ++w) {
+          path.waypoints.push_back({leg.waypoints_W[w], pose.yaw, false});
+        }
+        path.waypoints.push_back({pose.position_W, pose.yaw, true});
+        path.length_m += leg.length;
+        at = round.viewpoint_query[vp];
+        for (uint32_t i : round.visible[vp]) seen_ises.insert(i);
+      }
+      if (!reached) break;
+      path.clusters.push_back(c);
+      out.clusters[c].uav = static_cast<int>(uavs[k].id);
+      prev_node = c;
+    }
+    for (uint32_t i : seen_ises) path.scheduled_ises.push_back(ise_inputs[i].voxel);
+  }
+  out.ms_by_stage.push_back({"paths", msSince(t_paths)});
+  out.ms_total = msSince(t_start);
+  return out;
+}
+
+}  // namespace gs::planner

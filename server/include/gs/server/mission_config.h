@@ -1,0 +1,35 @@
+#pragma once
+// Everything gsd needs to run one mission: the scenario (map, camera, UAV and planner
+// parameters) plus how this run is driven (fleet size, clock mode, seed, outputs).
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "gs/protocol/scenario.h"
+
+namespace gs::server {
+
+enum class ClockMode {
+  kLockstep,    // the station steps the sim clock; a run is reproducible from its seed
+  kFreeRunning  // sim time follows the wall clock times time_scale
+};
+
+struct MissionConfig {
+  protocol::Scenario scenario;
+  int expected_uavs = 1;         // the mission starts when this many have registered
+  std::string planner = "tsga";  // tsga | nnb
+  uint64_t seed = 1;
+  ClockMode clock = ClockMode::kLockstep;
+  double step_s = 0.2;                // sim seconds per lockstep tick
+  double time_scale = 10.0;           // free-running: sim seconds per wall second
+  bool charge_planning_time = false;  // UAVs hover (sim time passes) while the station plans
+  double lost_timeout_s = 10.0;       // wall seconds without StepDone/state before "lost"
+  double start_timeout_s = 120.0;     // wall seconds waiting for the fleet before aborting
+  size_t frame_queue = 64;            // frames waiting for integration; beyond: dropped
+  int integration_threads = 2;
+  int planner_threads = 2;
+  std::filesystem::path out_dir;  // outputs written on completion; empty = none
+};
+
+}  // namespace gs::server

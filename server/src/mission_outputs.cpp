@@ -1,0 +1,44 @@
+// Mission: the files a finished mission leaves in --out.
+#include <fstream>
+#include <iomanip>
+
+#include "gs/mapping/serialization.h"
+#include "gs/server/mission.h"
+
+namespace gs::server {
+
+protocol::Status Mission::writeOutputs(const std::filesystem::path& dir) const {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return protocol::makeError("out", "cannot create " + dir.string() + ": " + ec.message());
+  {
+    std::shared_lock map_lock(map_mutex_);
+    const auto mesh = mapper_->mesh().extract();
+    if (auto s = mapping::writePly(mesh, (dir / "mesh.ply").string()); !s.ok()) {
+      return protocol::makeError("mesh.ply", s.message);
+    }
+    if (auto s = mapping::saveLayer(mapper_->layer(), (dir / "map.gsmap").string()); !s.ok()) {
+      return protocol::makeError("map.gsmap", s.message);
+    }
+    if (auto s = mapping::exportOctomap(mapper_->layer(), (dir / "map.bt").string()); !s.ok()) {
+      return protocol::makeError("map.bt", s.message);
+    }
+  }
+  std::lock_guard lock(mutex_);
+  {
+    std::ofstream out(dir / "metrics.json");
+    out << std::setw(2) << metricsLocked() << '\n';
+    if (!out) return protocol::makeError("metrics.json", "write failed");
+  }
+  {
+    std::ofstream out(dir / "paths.csv");
+    out << "uav,t,x,y,z,yaw\n" << std::fixed << std::setprecision(4);
+    for (const auto& s : samples_) {
+      out << s.uav << ',' << s.t << ',' << s.x << ',' << s.y << ',' << s.z << ',' << s.yaw << '\n';
+    }
+    if (!out) return protocol::makeError("paths.csv", "write failed");
+  }
+  return std::nullopt;
+}
+
+}  // namespace gs::server

@@ -1,0 +1,185 @@
+// gsd: the ground-station daemon. Owns the TSDF map and the planner, talks to the UAVs over
+// Cyclone DDS and to people and tools over REST / server-sent events.
+#include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
+
+#include <csignal>
+#include <fstream>
+#include <iostream>
+#include <random>
+
+#include "gs/protocol/dds.h"
+#include "gs/protocol/scenario.h"
+#include "gs/server/dds_bridge.h"
+#include "gs/server/http_api.h"
+#include "gs/server/mission.h"
+
+namespace {
+
+gs::server::Mission* g_mission = nullptr;
+
+void onSignal(int) {
+  // Only sets a flag under a mutex-free path would be ideal; requestStop takes a mutex but
+  // is short, and gsd has no other use for these signals.
+  if (g_mission) g_mission->requestStop("signal");
+}
+
+std::string randomToken() {
+  std::random_device rd;
+  std::string t;
+  const char* hex = "0123456789abcdef";
+  for (int i = 0; i < 32; ++i) t += hex[rd() % 16];
+  return t;
+}
+
+bool parseHostPort(const std::string& s, std::string* host, int* port) {
+  const auto colon = s.rfind(':');
+  if (colon == std::string::npos) return false;
+  *host = s.substr(0, colon);
+  try {
+    *port = std::stoi(s.substr(colon + 1));
+  } catch (const std::exception&) {
+    return false;
+  }
+  return !host->empty() && *port >= 0 && *port <= 65535;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"gsd — ground station for multi-UAV surface reconstruction (TSDF + TSGA)"};
+  std::string config_path, http = "127.0.0.1:8080", token, out_dir, planner = "",
+                           log_level = "info";
+  std::string network = "loopback", partition, static_dir, token_file;
+  uint32_t domain = 0;
+  int uavs = 0;
+  uint64_t seed = 1;
+  bool free_running = false, charge_planning = false, no_http = false;
+  double time_scale = 10.0, step = 0.2, lost_timeout = 10.0, start_timeout = 120.0;
+  int threads = 2;
+  app.add_option("--config", config_path, "Mission / scenario YAML (see sim_clients/scenarios)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--http", http, "REST / SSE address host:port (port 0 = any free port)")
+      ->capture_default_str();
+  app.add_flag("--no-http", no_http, "Do not serve REST");
+  app.add_option("--domain", domain, "DDS domain id (0..230)")->capture_default_str();
+  app.add_option("--partition", partition, "DDS partition isolating this mission's traffic");
+  app.add_option("--network", network,
+                 "DDS network: loopback (default), lan, or env ($CYCLONEDDS_URI)")
+      ->check(CLI::IsMember({"loopback", "lan", "env"}));
+  app.add_option("--out", out_dir, "Directory for mesh.ply, metrics.json, paths.csv, map.gsmap");
+  app.add_option("--token", token, "Bearer token for REST writes (default: random, printed once)");
+  app.add_option("--token-file", token_file, "Write the bearer token to this file (mode 600)");
+  app.add_option("--uavs", uavs, "Expected fleet size (default: the scenario's UAV count)");
+  app.add_option("--planner", planner, "tsga or nnb (default: the scenario's)")
+      ->check(CLI::IsMember({"tsga", "nnb"}));
+  app.add_option("--seed", seed, "Seed of every random choice (roadmap, TSP restarts)")
+      ->capture_default_str();
+  app.add_flag("--free-running", free_running,
+               "Sim time follows the wall clock (times --time-scale) instead of lockstep");
+  app.add_option("--time-scale", time_scale, "Free-running: sim seconds per wall second")
+      ->capture_default_str();
+  app.add_option("--step", step, "Sim seconds per clock tick")->capture_default_str();
+  app.add_flag("--charge-planning-time", charge_planning,
+               "UAVs hover for the planner's wall time (machine-dependent; off by default)");
+  app.add_option("--lost-timeout", lost_timeout, "Wall seconds of silence before a UAV is lost")
+      ->capture_default_str();
+  app.add_option("--start-timeout", start_timeout, "Wall seconds to wait for the fleet")
+      ->capture_default_str();
+  app.add_option("--threads", threads, "Threads for integration and planning")
+      ->capture_default_str();
+  app.add_option("--static-dir", static_dir,
+                 "Dashboard files to serve at / (default: built-in path)");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  spdlog::set_pattern("[gsd %H:%M:%S.%e %^%l%$] %v");
+
+  auto scenario = gs::protocol::loadScenario(config_path);
+  if (!scenario.ok()) {
+    spdlog::error("scenario: {}", scenario.error().message());
+    return 2;
+  }
+  gs::server::MissionConfig mc;
+  mc.scenario = *scenario;
+  mc.expected_uavs = uavs > 0 ? uavs : std::max<int>(1, static_cast<int>(scenario->uavs.size()));
+  mc.planner = planner.empty() ? scenario->planner.algorithm : planner;
+  mc.seed = seed;
+  mc.clock = free_running ? gs::server::ClockMode::kFreeRunning : gs::server::ClockMode::kLockstep;
+  mc.time_scale = time_scale;
+  mc.step_s = step;
+  mc.charge_planning_time = charge_planning;
+  mc.lost_timeout_s = lost_timeout;
+  mc.start_timeout_s = start_timeout;
+  mc.integration_threads = threads;
+  mc.planner_threads = threads;
+  mc.out_dir = out_dir;
+  if (step <= 0 || time_scale <= 0) {
+    spdlog::error("--step and --time-scale must be > 0");
+    return 2;
+  }
+
+  gs::protocol::DdsConfig dds;
+  dds.domain_id = domain;
+  dds.partition = partition;
+  dds.network = network == "lan"   ? gs::protocol::DdsNetwork::kLan
+                : network == "env" ? gs::protocol::DdsNetwork::kEnvironment
+                                   : gs::protocol::DdsNetwork::kLoopback;
+  if (auto e = gs::protocol::validateDdsConfig(dds)) {
+    spdlog::error("DDS: {}", e->message());
+    return 2;
+  }
+
+  gs::server::EventBus events;
+  gs::server::Mission mission(mc, &events);
+  g_mission = &mission;
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+
+  auto bridge = gs::server::DdsBridge::create(dds, &mission);
+  if (!bridge.ok()) {
+    spdlog::error("DDS: {}", bridge.error().message());
+    return 1;
+  }
+  mission.setFleetLink(bridge->get());
+  (*bridge)->start();
+
+  std::unique_ptr<gs::server::HttpApi> api;
+  if (!no_http) {
+    gs::server::HttpConfig hc;
+    if (!parseHostPort(http, &hc.host, &hc.port)) {
+      spdlog::error("--http: expected host:port, got '{}'", http);
+      return 2;
+    }
+    hc.token = token.empty() ? randomToken() : token;
+    hc.static_dir = static_dir.empty() ? std::string(GS_DEFAULT_STATIC_DIR) : static_dir;
+    if (!token_file.empty()) {
+      std::ofstream tf(token_file);
+      tf << hc.token << '\n';
+      std::filesystem::permissions(
+          token_file, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+    }
+    if (token.empty() && token_file.empty())
+      std::cout << "gsd: REST token " << hc.token << std::endl;
+    api = std::make_unique<gs::server::HttpApi>(hc, &mission, &events);
+    std::string err;
+    if (!api->start(&err)) {
+      spdlog::error("http: {}", err);
+      return 1;
+    }
+    spdlog::info("REST on http://{}:{}/api/v1/ (dashboard at /)", hc.host, api->port());
+    std::cout << "gsd: listening on http://" << hc.host << ":" << api->port() << "/" << std::endl;
+  }
+  spdlog::info("scenario '{}', {} UAVs expected, planner {}, {} clock, DDS domain {}",
+               mc.scenario.name, mc.expected_uavs, mc.planner,
+               free_running ? "free-running" : "lockstep", domain);
+
+  const auto phase = mission.run();
+  (*bridge)->stop();
+  if (api) api->stop();
+  g_mission = nullptr;
+  return phase == gs::protocol::MissionPhase::kComplete ? 0 : 3;
+}
