@@ -172,7 +172,9 @@ RoundResult RoundPlanner::run(std::span<const IseInput> ises, std::span<const Ua
 
   // 6. Clusters with gain.
   t = Clock::now();
-  const ClusteringResult cr = clusterPoses(hood, config_.clustering);
+  std::vector<double> priority;  // most informative poses seed clusters first
+  for (std::uint32_t i : reached) priority.push_back(static_cast<double>(r.visible[i].size()));
+  const ClusteringResult cr = clusterPoses(hood, config_.clustering, priority);
   r.grown_isolated = cr.grown;
   r.viewpoint_cluster.assign(r.viewpoints.size(), -1);
   r.clusters.resize(cr.clusters.size());
@@ -217,10 +219,11 @@ RoundResult RoundPlanner::run(std::span<const IseInput> ises, std::span<const Ua
       }
       const std::size_t m = cl.viewpoints.size();
       cl.member_distance.assign(m * m, kUnreachable);
+      // Members are chained by hops below d_v_max, so (m - 1)·d_v_max bounds their distances.
       const double bound = static_cast<double>(m) * config_.clustering.d_v_max;
       for (std::size_t i = 0; i < m; ++i) {
         const QueryId one[1] = {src[i]};
-        const SearchResult si = m == 1 ? SearchResult() : rm.search(one, bound);
+        const SearchResult si = m == 1 ? SearchResult() : rm.searchTargets(one, src, bound);
         for (std::size_t j = 0; j < m; ++j) {
           cl.member_distance[i * m + j] = i == j ? 0.0 : si.query_distance[src[j]];
         }

@@ -72,7 +72,9 @@ TEST(Clustering, SingleLinkageChains) {
   hood[0] = {{1, 1.5}, {2, 3.0}};
   hood[1] = {{0, 1.5}, {2, 1.5}};
   hood[2] = {{1, 1.5}, {0, 3.0}};
-  const ClusteringResult r = clusterPoses(hood, ClusteringConfig());
+  ClusteringConfig config;
+  config.mode = ClusteringConfig::Mode::kSingleLinkage;
+  const ClusteringResult r = clusterPoses(hood, config);
   ASSERT_TRUE(r.status.ok());
   EXPECT_EQ(r.clusters.size(), 2u);
   EXPECT_EQ(r.clusters[0], (std::vector<std::uint32_t>{0, 1, 2}));
@@ -89,6 +91,40 @@ TEST(Clustering, InvalidConfigAndEmptyInput) {
   const ClusteringResult empty = clusterPoses({}, ClusteringConfig());
   EXPECT_TRUE(empty.status.ok());
   EXPECT_TRUE(empty.clusters.empty());
+}
+
+}  // namespace
+}  // namespace gs::planner
+
+namespace gs::planner {
+namespace {
+
+// Seven poses on a line, 1.5 m apart: single linkage chains them all; seeded clusters stay
+// within d_v of their seed, and the highest-priority pose seeds first.
+PoseNeighbourhood line(int n, double spacing) {
+  PoseNeighbourhood hood(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      const double d = std::abs(i - j) * spacing;
+      if (i != j && d <= 5.0) hood[i].push_back({static_cast<std::uint32_t>(j), d});
+    }
+    std::sort(hood[i].begin(), hood[i].end(), [](const PoseNeighbour& a, const PoseNeighbour& b) {
+      return a.distance < b.distance;
+    });
+  }
+  return hood;
+}
+
+TEST(Clustering, SeededClustersStayCompactOnAChain) {
+  const PoseNeighbourhood hood = line(7, 1.5);
+  ClusteringConfig single;
+  single.mode = ClusteringConfig::Mode::kSingleLinkage;
+  EXPECT_EQ(clusterPoses(hood, single).clusters.size(), 1u);
+  const std::vector<double> priority = {0, 0, 0, 9, 0, 0, 0};  // the middle pose seeds first
+  const ClusteringResult r = clusterPoses(hood, ClusteringConfig(), priority);
+  ASSERT_TRUE(r.status.ok());
+  EXPECT_EQ(r.clusters, (std::vector<std::vector<std::uint32_t>>{{0, 1}, {2, 3, 4}, {5, 6}}));
+  EXPECT_FALSE(clusterPoses(hood, ClusteringConfig(), std::vector<double>(3, 1.0)).status.ok());
 }
 
 }  // namespace

@@ -56,15 +56,41 @@ PoseNeighbourhood poseNeighbourhood(const Roadmap& roadmap, std::span<const Quer
 }
 
 ClusteringResult clusterPoses(const PoseNeighbourhood& neighbourhood,
-                              const ClusteringConfig& config) {
+                              const ClusteringConfig& config, std::span<const double> priority) {
   ClusteringResult result;
   result.status = validate(config);
   if (!result.status.ok()) return result;
   const std::size_t n = neighbourhood.size();
+  if (!priority.empty() && priority.size() != n) {
+    result.status = Status::error(ErrorCode::kBadArgument, "clustering: one priority per pose");
+    return result;
+  }
   UnionFind uf(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    for (const PoseNeighbour& nb : neighbourhood[i]) {
-      if (nb.pose < n && nb.distance < config.d_v) uf.unite(static_cast<std::uint32_t>(i), nb.pose);
+  if (config.mode == ClusteringConfig::Mode::kSingleLinkage) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (const PoseNeighbour& nb : neighbourhood[i]) {
+        if (nb.pose < n && nb.distance < config.d_v)
+          uf.unite(static_cast<std::uint32_t>(i), nb.pose);
+      }
+    }
+  } else {
+    std::vector<std::uint32_t> order(n);
+    std::iota(order.begin(), order.end(), 0u);
+    if (!priority.empty()) {
+      std::stable_sort(order.begin(), order.end(),
+                       [&](std::uint32_t a, std::uint32_t b) { return priority[a] > priority[b]; });
+    }
+    std::vector<bool> taken(n, false);
+    for (std::uint32_t seed : order) {
+      if (taken[seed]) continue;
+      taken[seed] = true;
+      for (const PoseNeighbour& nb : neighbourhood[seed]) {
+        if (nb.distance >= config.d_v) break;  // sorted by distance
+        if (nb.pose < n && !taken[nb.pose]) {
+          taken[nb.pose] = true;
+          uf.unite(seed, nb.pose);
+        }
+      }
     }
   }
   std::vector<std::size_t> size(n, 0);

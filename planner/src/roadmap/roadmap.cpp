@@ -224,7 +224,8 @@ Roadmap::Roadmap(const PlannerMap* map, const Config& config)
   }
   if (!(config_.milestone_density > 0.0) || !(config_.query_milestone_radius > 0.0) ||
       !(config_.query_query_radius >= 0.0) || !(config_.densify_radius > 0.0) ||
-      !(config_.invalidation_margin >= 0.0) || config_.query_milestone_neighbours < 1) {
+      !(config_.invalidation_margin >= 0.0) || config_.query_milestone_neighbours < 1 ||
+      config_.query_query_neighbours < 0) {
     status_ = Status::error(ErrorCode::kBadArgument,
                             "roadmap: radii, density and counts must be positive");
     return;
@@ -390,9 +391,17 @@ Status Roadmap::addQuery(const Eigen::Vector3d& p_W, QueryId* id, const QueryOpt
     ++connected;
   }
   const double rq = config_.query_query_radius;
+  near.clear();
   forEachInRadius(m.query_grid, p_W, rq, std::max(rq, 0.5), [&](std::uint32_t other) {
-    if ((m.position[other] - p_W).norm() <= rq) m.addQueryEdge(v, other);
+    const double d = (m.position[other] - p_W).norm();
+    if (d <= rq) near.emplace_back(d, other);
   });
+  std::sort(near.begin(), near.end());
+  // Earlier queries already chose their neighbours; a later one adds its nearest few, so every
+  // query keeps short direct links without the overlay growing quadratically in dense spots.
+  for (std::size_t k = 0; k < near.size() && static_cast<int>(k) < config_.query_query_neighbours;
+       ++k)
+    m.addQueryEdge(v, near[k].second);
   m.query_grid[cellOf(p_W, std::max(rq, 0.5))].push_back(v);
   *id = static_cast<QueryId>(v - m.num_milestones);
   return Status::success();
@@ -405,6 +414,11 @@ Eigen::Vector3d Roadmap::queryPosition(QueryId id) const {
 }
 
 SearchResult Roadmap::search(std::span<const QueryId> sources, double max_distance) const {
+  return searchTargets(sources, {}, max_distance);
+}
+
+SearchResult Roadmap::searchTargets(std::span<const QueryId> sources,
+                                    std::span<const QueryId> targets, double max_distance) const {
   SearchResult result;
   const Impl& m = *impl_;
   const std::size_t nq = numQueries();
@@ -432,6 +446,16 @@ SearchResult Roadmap::search(std::span<const QueryId> sources, double max_distan
     touched.push_back(v);
     heap.emplace(0.0, v);
   }
+  thread_local std::vector<std::uint8_t> is_target;
+  if (is_target.size() < nq) is_target.assign(nq, 0);
+  std::size_t targets_left = 0;
+  for (QueryId t : targets) {
+    if (t < nq && !is_target[t]) {
+      is_target[t] = 1;
+      ++targets_left;
+    }
+  }
+  const bool stop_on_targets = targets_left > 0;
   while (!heap.empty()) {
     const double d = heap.top().first;
     const std::uint32_t v = heap.top().second;
@@ -439,8 +463,10 @@ SearchResult Roadmap::search(std::span<const QueryId> sources, double max_distan
     if (d > dist[v]) continue;
     if (d > max_distance) break;
     if (v >= m.num_milestones) {
-      result.query_distance[v - m.num_milestones] = d;
-      result.query_origin[v - m.num_milestones] = origin[v];
+      const std::size_t q = v - m.num_milestones;
+      result.query_distance[q] = d;
+      result.query_origin[q] = origin[v];
+      if (stop_on_targets && is_target[q] && --targets_left == 0) break;
     }
     m.forEachAdjacent(v, [&](const Adjacent& a) {
       const double nd = d + m.edgeLength(a.edge);
@@ -453,6 +479,9 @@ SearchResult Roadmap::search(std::span<const QueryId> sources, double max_distan
     });
   }
   for (std::uint32_t v : touched) dist[v] = kUnreachable;
+  for (QueryId t : targets) {
+    if (t < nq) is_target[t] = 0;
+  }
   return result;
 }
 

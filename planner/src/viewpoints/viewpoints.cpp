@@ -37,6 +37,20 @@ std::vector<Eigen::Vector3d> candidateDirections(const Eigen::Vector3d& n,
                      });
     dirs.insert(dirs.end(), ring.begin(), ring.end());
   }
+  // Floors and roofs: n_v is near vertical, and a horizontal camera cannot see the ISE from
+  // along it. Flatten the direction to the steepest elevation the vertical FOV allows, first
+  // keeping n_v's own azimuth, then around the circle.
+  const double e_max = (0.5 * c.camera.vertical_fov_deg - c.fov_margin_deg - 1.0) * kDegToRad;
+  if (e_max > 0.0 && std::abs(n.z()) > std::sin(e_max)) {
+    const double sz = n.z() > 0.0 ? 1.0 : -1.0;
+    const double a0 = std::hypot(n.x(), n.y()) > 1e-6 ? std::atan2(n.y(), n.x()) : 0.0;
+    for (int k = 0; k < c.tilt_azimuths; ++k) {
+      const double b = a0 + 2.0 * 3.14159265358979323846 * ((k + 1) / 2) / c.tilt_azimuths *
+                                (k % 2 == 0 ? 1.0 : -1.0);
+      dirs.emplace_back(std::cos(e_max) * std::cos(b), std::cos(e_max) * std::sin(b),
+                        sz * std::sin(e_max));
+    }
+  }
   return dirs;
 }
 

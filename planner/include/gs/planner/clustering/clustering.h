@@ -1,7 +1,14 @@
-// Clustering of viewpoints by path distance on the roadmap (paper IV-B): a pose joins a cluster
-// when its path distance to some member is below d_v (single linkage, so clusters are the
-// connected components of the "closer than d_v" graph). A pose left alone retries with d_v
+// Clustering of viewpoints by path distance on the roadmap (paper IV-B): a pose belongs to a
+// cluster when its path distance to a member is below d_v; a pose left alone retries with d_v
 // grown in steps up to d_v_max and joins the cluster of the first neighbour it finds.
+//
+// Two readings of "a member within d_v" are offered:
+//  - kSeeded (default): poses are taken in order of decreasing priority (e.g. |C_q|); each pose
+//    not yet clustered seeds a cluster and claims every unclustered pose within d_v of it.
+//    Every member is within d_v of its seed, so clusters stay compact (diameter < 2·d_v) even
+//    on a dense frontier band, which keeps the allocators' cluster graph fine-grained.
+//  - kSingleLinkage: the transitive closure (connected components of the "closer than d_v"
+//    graph); on a continuous frontier this chains into few, very long clusters.
 #pragma once
 
 #include "gs/planner/common.h"
@@ -14,6 +21,8 @@
 namespace gs::planner {
 
 struct ClusteringConfig {
+  enum class Mode { kSeeded, kSingleLinkage };
+  Mode mode = Mode::kSeeded;
   double d_v = 2.0;       // [m] Table I
   double d_v_max = 5.0;   // [m]
   double d_v_step = 0.5;  // [m] growth step for isolated poses
@@ -41,7 +50,9 @@ struct ClusteringResult {
   std::size_t grown = 0;  // isolated poses that joined a cluster with a grown d_v
 };
 
+// priority (optional, one per pose): seeds are taken highest first, ties by index.
 ClusteringResult clusterPoses(const PoseNeighbourhood& neighbourhood,
-                              const ClusteringConfig& config);
+                              const ClusteringConfig& config,
+                              std::span<const double> priority = {});
 
 }  // namespace gs::planner

@@ -63,7 +63,8 @@ class Roadmap {
     std::size_t max_milestones = 30000;
     int query_milestone_neighbours = 8;   // milestones each query connects to
     double query_milestone_radius = 8.0;  // [m] ... at most this far
-    double query_query_radius = 6.0;      // [m] queries within this connect directly
+    double query_query_radius = 6.0;      // [m] queries within this connect directly,
+    int query_query_neighbours = 12;      // ... to at most this many (nearest first)
     int min_free_neighbours = 3;          // densify() target around each point
     double densify_radius = 3.0;          // [m]
     int densify_samples = 12;             // extra milestones tried per sparse point
@@ -111,6 +112,9 @@ class Roadmap {
   // Dijkstra from every source at once (distance 0), over lazily validated edges, settling
   // vertices up to max_distance. Thread-safe with respect to other searches.
   SearchResult search(std::span<const QueryId> sources, double max_distance = kUnreachable) const;
+  // Same, but stops as soon as every query in `targets` is settled (others may be missing).
+  SearchResult searchTargets(std::span<const QueryId> sources, std::span<const QueryId> targets,
+                             double max_distance = kUnreachable) const;
 
   // Shortest path on the roadmap avoiding `obstacles`, then greedily shortcut; every segment is
   // re-checked densely against the map and the obstacles. Fails with kBadArgument for bad ids

@@ -5,7 +5,9 @@
 // known free space with collision-radius clearance, in bounds, above the minimum altitude), v is
 // inside the vertical FOV, and the line of sight to v is not blocked by occupied voxels. When the
 // nominal pose fails, alternatives are tried in order of increasing deviation: other distances
-// within the camera range, then the direction tilted by growing angles around n_v. An ISE with
+// within the camera range, then the direction tilted by growing angles around n_v, and for
+// near-vertical n_v (floors, roofs) the direction flattened to the steepest elevation the
+// vertical FOV allows (a horizontal camera cannot look straight down). An ISE with
 // no valid pose joins C_rem (reported, not chased). Nearby poses with near-parallel directions
 // are then merged.
 #pragma once

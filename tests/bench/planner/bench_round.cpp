@@ -1,0 +1,233 @@
+// Planning-round benchmark (timed main, not a pass/fail test). Builds a mid-mission map of a
+// power-plant-like scene at 0.3 m (hall, annex, roof unit, five flues, gantry, tank, pipe;
+// 65 x 42 x 15 m) by integrating analytic depth frames along the south and west sides, then runs
+// full planning rounds: viewpoints, aggregation, gain, roadmap update, distances, clustering and
+// cluster links. Prints the scene figures, ms per stage (medians) and the ratios against the
+// same round on 1 thread and against a cold round (fresh roadmap), all measured in this run.
+#include "analytic_scene.h"
+#include "gs/mapping/mapper.h"
+#include "gs/planner/round.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <thread>
+#include <vector>
+
+using namespace gs;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+constexpr int kW = 752, kH = 434;
+
+mapping::testing::AnalyticScene powerPlant() {
+  mapping::testing::AnalyticScene s;
+  using B = mapping::testing::Box;
+  s.planes.push_back({Eigen::Vector3d(0, 0, 1), 0.0});
+  s.boxes.push_back(B{{-22, -10, 0}, {8, 10, 12}});  // turbine hall
+  s.boxes.push_back(B{{8, -14, 0}, {28, 2, 7}});     // annex
+  s.boxes.push_back(B{{-10, -4, 12}, {0, 4, 14}});   // roof unit
+  for (int k = 0; k < 5; ++k)                        // flues
+    s.boxes.push_back(B{{-20.0 + 7 * k, 13, 0}, {-18.0 + 7 * k, 15, 15}});
+  s.boxes.push_back(B{{-22, 11.5, 8}, {8, 12, 8.6}});      // gantry between hall and flues
+  s.boxes.push_back(B{{8, 9.8, 2.8}, {17, 10.2, 3.2}});    // pipe
+  s.spheres.push_back({Eigen::Vector3d(20, 10, 3), 3.0});  // tank
+  return s;
+}
+
+// Camera poses of the first part of a mission: along the south faces of hall and annex and the
+// west face of the hall, at two heights, looking at the buildings with some yaw spread.
+std::vector<Eigen::Isometry3d> missionSoFar() {
+  std::vector<Eigen::Isometry3d> poses;
+  for (double z : {3.0, 8.0}) {
+    for (double x = -28; x <= 8; x += 2.0) {
+      for (double dyaw : {-0.5, 0.0, 0.5}) {
+        const Eigen::Vector3d eye(x, -16, z);
+        const Eigen::Vector3d look(std::sin(dyaw), std::cos(dyaw), 0.0);
+        poses.push_back(mapping::testing::lookAt(eye, eye + look));
+      }
+    }
+    for (double x = 8; x <= 30; x += 2.0) {
+      const Eigen::Vector3d eye(x, -20, z * 0.7);
+      poses.push_back(mapping::testing::lookAt(eye, eye + Eigen::Vector3d(0, 1, 0)));
+    }
+    for (double x = -28; x <= 10; x += 2.0) {  // north of the flues, looking south
+      for (double dyaw : {-0.5, 0.0, 0.5}) {
+        const Eigen::Vector3d eye(x, 19, z + 1.0);
+        const Eigen::Vector3d look(std::sin(dyaw), -std::cos(dyaw), 0.0);
+        poses.push_back(mapping::testing::lookAt(eye, eye + look));
+      }
+    }
+    for (double y = -14; y <= 12; y += 2.0) {
+      for (double dyaw : {-0.5, 0.5}) {
+        const Eigen::Vector3d eye(-28, y, z);
+        const Eigen::Vector3d look(std::cos(dyaw), std::sin(dyaw), 0.0);
+        poses.push_back(mapping::testing::lookAt(eye, eye + look));
+      }
+    }
+  }
+  for (double x = -20; x <= 6; x += 2.0) {  // over the roof, looking along it
+    for (double yaw : {1.5708, -1.5708, 0.0}) {
+      const Eigen::Vector3d eye(x, 0, 16);
+      poses.push_back(mapping::testing::lookAt(
+          eye, eye + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), -0.35)));
+    }
+  }
+  return poses;
+}
+
+// The caller's threads, lent to the planner: workers take indices from a shared counter.
+planner::ParallelFor threadsParallelFor(int threads) {
+  if (threads <= 1) return {};
+  return [threads](std::size_t n, const std::function<void(std::size_t)>& body) {
+    std::atomic<std::size_t> next{0};
+    auto work = [&] {
+      for (std::size_t i = next++; i < n; i = next++) body(i);
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+    work();
+    for (auto& t : pool) t.join();
+  };
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+struct StageSamples {
+  std::vector<double> viewpoints, aggregation, gain, roadmap, distances, clustering, links, total;
+  void add(const planner::RoundTiming& t) {
+    viewpoints.push_back(t.viewpoints);
+    aggregation.push_back(t.aggregation);
+    gain.push_back(t.gain);
+    roadmap.push_back(t.roadmap);
+    distances.push_back(t.distances);
+    clustering.push_back(t.clustering);
+    links.push_back(t.cluster_links);
+    total.push_back(t.total);
+  }
+  void print(const char* name) const {
+    std::printf(
+        "%-22s viewpoints %6.1f  aggregation %5.1f  gain %6.1f  roadmap %6.1f  "
+        "distances %6.1f  clustering %5.1f  links %6.1f  | total %7.1f ms\n",
+        name, median(viewpoints), median(aggregation), median(gain), median(roadmap),
+        median(distances), median(clustering), median(links), median(total));
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int reps = argc > 1 ? std::max(1, std::atoi(argv[1])) : 5;
+  mapping::Mapper::Config mc;
+  mc.layer.voxel_size = 0.3;
+  mc.layer.w_th = 0.3f;
+  mc.layer.bounds.min = Eigen::Vector3d(-40, -30, 0);
+  mc.layer.bounds.max = Eigen::Vector3d(40, 30, 20);
+  mc.update_mesh = false;
+  mc.integrator.num_threads = 2;
+  mapping::Mapper mapper(mc);
+  const auto scene = powerPlant();
+  const mapping::CameraIntrinsics k{376, 376, kW / 2.0, kH / 2.0, 1.6, 8.0};
+  const auto t_map = Clock::now();
+  const std::vector<Eigen::Isometry3d> frames = missionSoFar();
+  for (const auto& T : frames) {
+    mapping::testing::RenderedFrame f;
+    mapping::testing::render(scene, T, k, kW, kH, &f);
+    const auto r = mapper.integrate(f.frame);
+    if (!r.ok()) std::fprintf(stderr, "frame refused: %s\n", r.status.message.c_str());
+  }
+  const double map_s = std::chrono::duration<double>(Clock::now() - t_map).count();
+  const std::vector<mapping::GlobalVoxelIndex> ise_voxels = mapper.ises().ises();
+  const std::vector<planner::IseInput> ises = planner::makeIseInputs(mapper.layer(), ise_voxels);
+
+  planner::LayerMapView::Config vc;
+  vc.collision_radius = 1.0;
+  vc.min_altitude = 0.5;
+  vc.bounds = mc.layer.bounds;
+  const planner::LayerMapView view(&mapper.layer(), &mapper.collision(), vc);
+  planner::RoundConfig rc;  // Table I scenario 1 defaults
+  rc.roadmap.bounds = vc.bounds;
+  // UAVs in front of where the cameras were (behind them nothing was seen).
+  const std::vector<planner::UavState> uavs = {{1, Eigen::Vector3d(-12, -14, 3), 1.5708, 1.0},
+                                               {2, Eigen::Vector3d(-4, -14, 3), 1.5708, 1.0},
+                                               {3, Eigen::Vector3d(4, -14, 3), 1.5708, 1.0}};
+
+  {
+    std::size_t steep = 0, steep_rem = 0;
+    planner::ViewpointConfig vcfg;
+    planner::LayerMapView::Config c2;
+    c2.bounds = mc.layer.bounds;
+    const planner::LayerMapView v2(&mapper.layer(), &mapper.collision(), c2);
+    const auto vr = planner::generateViewpoints(v2, ises, vcfg);
+    std::vector<bool> rem(ises.size(), false);
+    for (auto i : vr.unreachable) rem[i] = true;
+    std::size_t nominal_free = 0;
+    for (std::size_t i = 0; i < ises.size(); ++i) {
+      const bool st = std::abs(ises[i].n_v.normalized().z()) > 0.7;
+      steep += st;
+      steep_rem += st && rem[i];
+      nominal_free += v2.isPoseFree(ises[i].position_W + 4.7 * ises[i].n_v.normalized());
+    }
+    std::printf(
+        "ISEs with near-vertical n_v (floors, roofs): %zu, of which without a pose: %zu; "
+        "nominal pose free for %zu ISEs\n",
+        steep, steep_rem, nominal_free);
+  }
+  std::printf("map: %zu frames integrated in %.1f s, %zu blocks, %zu ISEs\n", frames.size(), map_s,
+              mapper.layer().numBlocks(), ises.size());
+
+  // Cold: a fresh planner (roadmap grown and validated from scratch), 2 threads.
+  StageSamples cold;
+  planner::RoundResult last;
+  for (int i = 0; i < std::max(1, reps / 2); ++i) {
+    planner::RoundPlanner p(&view, rc);
+    last = p.run(ises, uavs, threadsParallelFor(2));
+    if (!last.status.ok()) {
+      std::fprintf(stderr, "round failed: %s\n", last.status.message.c_str());
+      return 1;
+    }
+    cold.add(last.ms);
+  }
+  // Warm: the roadmap kept from a previous round (the steady state of a mission).
+  StageSamples warm1, warm2;
+  planner::RoundPlanner planner(&view, rc);
+  planner.run(ises, uavs, threadsParallelFor(2));
+  for (int i = 0; i < reps; ++i) {
+    warm2.add(planner.run(ises, uavs, threadsParallelFor(2)).ms);
+    warm1.add(planner.run(ises, uavs, {}).ms);
+  }
+  last = planner.run(ises, uavs, threadsParallelFor(2));
+  std::size_t merged_sources = 0, nominal = 0;
+  for (const auto& v : last.viewpoints) {
+    merged_sources += v.source_ises.size();
+    nominal += v.nominal ? 1 : 0;
+  }
+  double mean_seen = 0;
+  for (const auto& s : last.visible)
+    mean_seen += double(s.size()) / std::max<std::size_t>(1, last.visible.size());
+  std::printf(
+      "round: %zu ISEs, C_rem %zu, poses %zu before / %zu after aggregation (%zu nominal), "
+      "%zu unreached, %zu clusters (%zu grown), mean |C_q| %.1f\n",
+      ises.size(), last.unreachable_ises.size(), merged_sources, last.viewpoints.size(), nominal,
+      last.unreached_viewpoints.size(), last.clusters.size(), last.grown_isolated, mean_seen);
+  std::printf(
+      "roadmap: %zu milestones, %zu edges, %zu queries, %zu query edges, %zu edges "
+      "validated\n",
+      last.roadmap.milestones, last.roadmap.edges, last.roadmap.queries, last.roadmap.query_edges,
+      last.roadmap.validated_edges);
+  std::printf("medians over %d rounds:\n", reps);
+  cold.print("cold, 2 threads");
+  warm1.print("warm, 1 thread");
+  warm2.print("warm, 2 threads");
+  std::printf(
+      "ratios: warm 1 thread / 2 threads = %.2f; cold / warm (2 threads) = %.2f; "
+      "target warm 2 threads <= 500 ms: %s\n",
+      median(warm1.total) / median(warm2.total), median(cold.total) / median(warm2.total),
+      median(warm2.total) <= 500.0 ? "met" : "NOT met");
+  return 0;
+}
