@@ -12,8 +12,9 @@ gs_add_library(gs_sim
     src/depth_camera.cpp
     src/depth_smoothing.cpp
     src/kinematics.cpp
+    src/uav_client.cpp
   PUBLIC_LIBS gs_protocol Eigen3::Eigen Threads::Threads
-  PRIVATE_LIBS embree assimp::assimp ${OpenCV_LIBS})
+  PRIVATE_LIBS embree assimp::assimp ${OpenCV_LIBS} spdlog::spdlog)
 target_include_directories(gs_sim SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 gs_add_library(gs_sim_eval

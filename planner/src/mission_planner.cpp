@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <set>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "gs/planner/allocation/nnb_allocator.h"
@@ -77,6 +78,7 @@ struct MissionPlanner::State {
   const mapping::Mapper* mapper = nullptr;
   std::unique_ptr<RoundPlanner> round;
   std::vector<mapping::BlockIndex> pending_changes;
+  std::unordered_map<mapping::GlobalVoxelIndex, int, mapping::Index3Hash> visits;
   uint64_t rounds = 0;
 };
 
@@ -134,11 +136,24 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
       if (map.ises().contains(v)) held.insert(v);
     }
   }
+  // A UAV that finished its plan has visited its scheduled ISEs; count the ones still open.
+  for (const auto& u : uavs) {
+    if (!u.needs_plan || !u.finished_plan) continue;
+    for (const auto& v : u.scheduled_ises) {
+      if (map.ises().contains(v)) ++st.visits[v];
+    }
+  }
   std::vector<mapping::GlobalVoxelIndex> free_ises;
   for (const auto& v : map.ises().ises()) {
-    if (!held.count(v)) free_ises.push_back(v);
+    if (held.count(v)) continue;
+    const auto it = st.visits.find(v);
+    if (it != st.visits.end() && it->second >= config_.max_visits_per_ise) {
+      ++out.ises_given_up;
+      continue;
+    }
+    free_ises.push_back(v);
   }
-  out.ises = free_ises.size() + held.size();
+  out.ises = free_ises.size() + held.size() + out.ises_given_up;
   out.ises_held = held.size();
   const std::vector<IseInput> ise_inputs = makeIseInputs(layer, free_ises);
 
@@ -152,7 +167,8 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
     out.ms_total = msSince(t_start);
     return out;
   }
-  out.ises_unreachable = round.unreachable_ises.size() + round.unreached_ises.size();
+  out.ises_unreachable =
+      round.unreachable_ises.size() + round.unreached_ises.size() + out.ises_given_up;
   out.ms_by_stage = {{"viewpoints", round.ms.viewpoints},
                      {"aggregation", round.ms.aggregation},
                      {"gain", round.ms.gain},

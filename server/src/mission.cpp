@@ -483,6 +483,7 @@ bool Mission::planStep(double sim_time_s) {
   std::vector<planner::UavPlanningInput> inputs;
   bool any_needs = false;
   bool all_idle = true;
+  bool all_stale = true;
   {
     std::shared_lock map_lock(map_mutex_);
     std::lock_guard lock(mutex_);
@@ -499,13 +500,19 @@ bool Mission::planStep(double sim_time_s) {
           r->state.status == protocol::UavStatus::kIdle && r->state.plan_id == r->plan_id;
       const bool drained =
           !r->scheduled_ises.empty() && planner_->shouldReplan(r->scheduled_ises, mapper_->ises());
-      in.needs_plan = idle || drained;
+      // An idle UAV that was given nothing is asked again only once the map has changed.
+      const bool stale = idle && r->plan_id != 0 && r->plan.empty() &&
+                         stats_.frames_integrated == r->frames_at_plan;
+      in.needs_plan = (idle && !stale) || drained;
+      in.finished_plan = idle && r->plan_id != 0 && !r->plan.empty();
       all_idle = all_idle && idle;
+      all_stale = all_stale && stale;
       any_needs = any_needs || in.needs_plan;
       inputs.push_back(std::move(in));
     }
   }
-  if (!any_needs) return false;
+  // Every UAV idle with nothing to do and nothing new mapped: no reachable work is left.
+  if (!any_needs) return all_idle && all_stale;
 
   planner::FleetPlan plan;
   {

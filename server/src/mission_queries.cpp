@@ -48,6 +48,7 @@ void Mission::publishPlans(const planner::FleetPlan& plan) {
       r->plan = pa.waypoints;
       r->clusters = path.clusters;
       r->scheduled_ises = path.scheduled_ises;
+      r->frames_at_plan = stats_.frames_integrated;
       plan_summary.push_back({{"uav", path.id},
                               {"plan_id", pa.plan_id},
                               {"clusters", path.clusters},

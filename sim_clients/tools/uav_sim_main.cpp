@@ -1,6 +1,5 @@
-// uav-sim: the simulated UAV process. Today: scene export and single depth-frame rendering.
-// Flying a mission over DDS (register with gsd, fly assigned paths, upload frames) is added
-// as another mode beside these, sharing the scene/camera/kinematics set-up below.
+// uav-sim: the simulated UAV process. Flies a mission with gsd over DDS (the default mode), or
+// exports a scene / renders one depth frame for inspection.
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -16,6 +15,7 @@
 #include "gs/sim/frames.h"
 #include "gs/sim/mesh_io.h"
 #include "gs/sim/scenes.h"
+#include "gs/sim/uav_client.h"
 
 namespace {
 
@@ -108,17 +108,22 @@ int renderFrame(const std::string& scenario_file, const std::string& pose_text,
 int main(int argc, char** argv) {
   CLI::App app{
       "uav-sim: simulated UAV (ray-cast stereo depth camera on the ground-truth scene, 4-DoF "
-      "kinematics on a sim clock).\nModes available now:\n"
+      "kinematics on a sim clock).\nModes:\n"
+      "  --id N --scenario FILE [--start x,y,z,yaw_deg] [--domain D] [--partition P]\n"
+      "        fly a mission with gsd over DDS: register, sweep, follow plans, upload frames;\n"
+      "        exits 0 when the mission completes\n"
       "  --export-scene NAME|SCENARIO.yaml OUT.ply   write a built-in scene or a scenario's "
       "scene as PLY\n"
       "  --scenario FILE --render x,y,z,yaw_deg --out depth.png   one 16-bit depth frame (mm)\n"
-      "  --list-scenes                                 the built-in scene names\n"
-      "Not yet: flying a mission with gsd over DDS (registration, path following, frame "
-      "upload)."};
+      "  --list-scenes                                 the built-in scene names"};
   std::vector<std::string> export_args;
   std::string scenario, render_pose, out, scene_dir;
   std::uint64_t seed = 0;
   bool list = false;
+  int id = -1;
+  std::string start_text, partition, network = "loopback", log_level = "info";
+  uint32_t domain = 0;
+  int sweep = 6, threads = 1;
   app.add_option("--export-scene", export_args, "NAME|SCENARIO.yaml OUT.ply")->expected(2);
   app.add_option("--scenario", scenario, "scenario YAML file");
   app.add_option("--render", render_pose, "x,y,z,yaw_deg: render one depth frame there");
@@ -126,6 +131,17 @@ int main(int argc, char** argv) {
   app.add_option("--scene-dir", scene_dir, "directory of real scene meshes (else GS_SCENE_DIR)");
   app.add_option("--seed", seed, "noise seed");
   app.add_flag("--list-scenes", list, "print the built-in scene names");
+  app.add_option("--id", id, "UAV id (0..255): fly a mission");
+  app.add_option("--start", start_text,
+                 "x,y,z,yaw_deg start pose (default: the scenario's uavs[id])");
+  app.add_option("--domain", domain, "DDS domain id (0..230), as given to gsd");
+  app.add_option("--partition", partition, "DDS partition, as given to gsd");
+  app.add_option("--network", network, "DDS network: loopback, lan or env")
+      ->check(CLI::IsMember({"loopback", "lan", "env"}));
+  app.add_option("--sweep", sweep, "captures of the initial yaw sweep")->capture_default_str();
+  app.add_option("--threads", threads, "ray-casting threads")->capture_default_str();
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   if (list) {
@@ -140,7 +156,65 @@ int main(int argc, char** argv) {
     }
     return renderFrame(scenario, render_pose, out, scene_dir, seed);
   }
-  std::cerr << "uav-sim: nothing to do (flying with gsd over DDS is not implemented yet); see "
-               "--help\n";
-  return 2;
+  if (id < 0) {
+    std::cerr << "uav-sim: nothing to do; see --help\n";
+    return 2;
+  }
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  spdlog::set_pattern("[uav-sim " + std::to_string(id) + " %H:%M:%S.%e %^%l%$] %v");
+  if (scenario.empty()) {
+    std::cerr << "uav-sim: flying needs --scenario FILE\n";
+    return 2;
+  }
+  auto s = gs::protocol::loadScenario(scenario);
+  if (!s) {
+    std::cerr << "uav-sim: " << s.error().message() << "\n";
+    return 2;
+  }
+  gs::sim::UavClientConfig cfg;
+  cfg.id = static_cast<uint32_t>(id);
+  cfg.scenario = *s;
+  cfg.seed = seed;
+  cfg.scene_dir = scene_dir;
+  cfg.sweep_captures = sweep;
+  cfg.camera_threads = threads;
+  cfg.dds.domain_id = domain;
+  cfg.dds.partition = partition;
+  if (auto n = gs::protocol::ddsNetworkFromString(network)) cfg.dds.network = *n;
+  if (auto e = gs::protocol::validateDdsConfig(cfg.dds)) {
+    std::cerr << "uav-sim: " << e->message() << "\n";
+    return 2;
+  }
+  if (!start_text.empty()) {
+    std::vector<double> v;
+    std::stringstream ss(start_text);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      try {
+        v.push_back(std::stod(item));
+      } catch (const std::exception&) {
+        v.clear();
+        break;
+      }
+    }
+    if (v.size() != 4 || !std::isfinite(v[0] + v[1] + v[2] + v[3])) {
+      std::cerr << "uav-sim: --start wants x,y,z,yaw_deg\n";
+      return 2;
+    }
+    cfg.start.position = Eigen::Vector3d(v[0], v[1], v[2]);
+    cfg.start.yaw = v[3] * std::numbers::pi / 180.0;
+  } else if (static_cast<size_t>(id) < s->uavs.size()) {
+    cfg.start.position = s->uavs[id].position;
+    cfg.start.yaw = s->uavs[id].yaw_deg * std::numbers::pi / 180.0;
+  } else {
+    std::cerr << "uav-sim: the scenario has no start for UAV " << id << "; pass --start\n";
+    return 2;
+  }
+  const auto& b = s->bounds;
+  if ((cfg.start.position.array() < b.min.array()).any() ||
+      (cfg.start.position.array() > b.max.array()).any()) {
+    std::cerr << "uav-sim: start outside the scenario bounds\n";
+    return 2;
+  }
+  return gs::sim::UavClient(cfg).run();
 }

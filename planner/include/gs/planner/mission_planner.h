@@ -38,7 +38,10 @@ struct MissionPlannerConfig {
   Aabb bounds;
   std::string algorithm = "tsga";  // tsga | nnb
   uint64_t seed = 1;
-  double tsp_time_budget_ms = 50.0;  // per maxATSP solve inside TSGA
+  // An ISE still incomplete after this many finished visits of plans scheduled to see it is
+  // given up (counted with C_rem): sensor noise or grazing views can keep a voxel an ISE
+  // however often it is looked at, and chasing it would never end the mission.
+  int max_visits_per_ise = 2;
 };
 
 struct PlannedWaypoint {
@@ -50,7 +53,8 @@ struct PlannedWaypoint {
 struct UavPlanningInput {
   uint32_t id = 0;
   Pose4 pose;
-  bool needs_plan = false;  // false: keeps its plan; its scheduled ISEs are held
+  bool needs_plan = false;     // false: keeps its plan; its scheduled ISEs are held
+  bool finished_plan = false;  // reached the end of its previous plan (a visit happened)
   std::vector<mapping::GlobalVoxelIndex> scheduled_ises;  // of its current plan
 };
 
@@ -83,6 +87,7 @@ struct FleetPlan {
   std::size_t ises = 0;
   std::size_t ises_unreachable = 0;  // C_rem: no valid viewpoint
   std::size_t ises_held = 0;         // scheduled by UAVs that kept their plans
+  std::size_t ises_given_up = 0;     // visited max_visits_per_ise times, still incomplete
   bool nothing_left = false;         // no reachable ISE outside the held ones
   double ms_total = 0.0;
   std::vector<std::pair<std::string, double>> ms_by_stage;

@@ -27,6 +27,7 @@ struct UavRecord {
   std::vector<protocol::Waypoint> plan;
   std::vector<int> clusters;                    // cluster ids of the current plan
   std::vector<Eigen::Vector3i> scheduled_ises;  // voxels the current plan should see
+  uint64_t frames_at_plan = 0;                  // mission frames integrated when the plan was made
   uint64_t last_step_done = 0;
   uint64_t last_frame_seq_announced = 0;
 };

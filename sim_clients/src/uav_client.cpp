@@ -1,0 +1,218 @@
+#include "gs/sim/uav_client.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <optional>
+#include <thread>
+
+#include "gs/sim/depth_camera.h"
+#include "gs/sim/kinematics.h"
+#include "gs/sim/raycast_scene.h"
+#include "gs/sim/scenes.h"
+
+namespace gs::sim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using protocol::Reader;
+using protocol::Writer;
+
+protocol::CameraModel cameraModel(const DepthCameraConfig& c, const Eigen::Isometry3d& T_B_C) {
+  protocol::CameraModel m;
+  m.width = static_cast<uint32_t>(c.width);
+  m.height = static_cast<uint32_t>(c.height);
+  m.fx = c.fx;
+  m.fy = c.fy;
+  m.cx = c.cx;
+  m.cy = c.cy;
+  m.min_range_m = c.min_range;
+  m.max_range_m = c.max_range;
+  m.T_B_C = protocol::Pose::fromIsometry(T_B_C);
+  return m;
+}
+
+// Seed of one capture's noise: distinct per UAV and capture, fixed by the run's seed.
+uint64_t captureSeed(uint64_t seed, uint32_t uav, uint64_t seq) {
+  uint64_t h = seed * 0x9E3779B97F4A7C15ULL;
+  h ^= (uint64_t{uav} + 1) * 0xC2B2AE3D27D4EB4FULL;
+  h ^= seq * 0x165667B19E3779F9ULL;
+  return h ^ (h >> 29);
+}
+
+std::vector<Waypoint> yawSweep(const UavPose& start, int captures) {
+  std::vector<Waypoint> path;
+  for (int i = 0; i < captures; ++i) {
+    const double yaw = start.yaw + 2.0 * std::numbers::pi * i / captures;
+    path.push_back({start.position, std::remainder(yaw, 2.0 * std::numbers::pi), true});
+  }
+  return path;
+}
+
+}  // namespace
+
+int UavClient::run() {
+  const auto& sc = config_.scenario;
+  const uint32_t id = config_.id;
+  auto mesh = loadScene(sc, config_.scene_dir);
+  if (!mesh) {
+    spdlog::error("UAV {}: scene: {}", id, mesh.error().message());
+    return 2;
+  }
+  auto scene = RaycastScene::build(*mesh);
+  if (!scene) {
+    spdlog::error("UAV {}: ray-cast scene: {}", id, scene.error().message());
+    return 2;
+  }
+  DepthCameraConfig cam_cfg = depthCameraConfig(sc);
+  cam_cfg.threads = config_.camera_threads;
+  const DepthCamera camera(cam_cfg);
+  const Eigen::Isometry3d T_B_C = T_B_C_forward();
+
+  auto participant = protocol::Participant::create(config_.dds);
+  if (!participant) {
+    spdlog::error("UAV {}: DDS: {}", id, participant.error().message());
+    return 2;
+  }
+  auto p = *participant;
+  auto hello_w = Writer<protocol::UavHello>::create(p);
+  auto frame_w = Writer<protocol::DepthFrame>::create(p);
+  auto state_w = Writer<protocol::UavState>::create(p);
+  auto step_w = Writer<protocol::StepDone>::create(p);
+  auto tick_r = Reader<protocol::ClockTick>::create(p);
+  auto plan_r = Reader<protocol::PathAssignment>::create(p);
+  auto mission_r = Reader<protocol::MissionState>::create(p);
+  for (const protocol::Status& s :
+       {hello_w.ok() ? protocol::Status{} : protocol::Status{hello_w.error()},
+        frame_w.ok() ? protocol::Status{} : protocol::Status{frame_w.error()},
+        state_w.ok() ? protocol::Status{} : protocol::Status{state_w.error()},
+        step_w.ok() ? protocol::Status{} : protocol::Status{step_w.error()},
+        tick_r.ok() ? protocol::Status{} : protocol::Status{tick_r.error()},
+        plan_r.ok() ? protocol::Status{} : protocol::Status{plan_r.error()},
+        mission_r.ok() ? protocol::Status{} : protocol::Status{mission_r.error()}}) {
+    if (s) {
+      spdlog::error("UAV {}: DDS endpoint: {}", id, s->message());
+      return 2;
+    }
+  }
+
+  protocol::UavHello hello;
+  hello.uav_id = id;
+  hello.camera = cameraModel(cam_cfg, T_B_C);
+  if (auto e = hello_w->write(hello)) {
+    spdlog::error("UAV {}: hello: {}", id, e->message());
+    return 2;
+  }
+  spdlog::info("UAV {} registered at ({:.1f}, {:.1f}, {:.1f}), waiting for the clock", id,
+               config_.start.position.x(), config_.start.position.y(), config_.start.position.z());
+
+  UavKinematics kin(kinematicsConfig(sc), config_.start, 0.0);
+  kin.setPath(yawSweep(config_.start, config_.sweep_captures));
+  uint64_t plan_id = 0, seq = 0, last_step = 0;
+  double sim_time = 0.0;  // mission clock (kinematics time plus hover holds)
+  double held = 0.0;      // sim seconds spent hovering while the station planned
+  auto last_tick_wall = Clock::now();
+
+  auto takePlans = [&] {
+    auto batch = plan_r->take();
+    for (const auto& e : batch.rejected) spdlog::warn("UAV {}: plan refused: {}", id, e.message());
+    for (const auto& pa : batch.messages) {
+      if (pa.uav_id != id || pa.plan_id <= plan_id) continue;
+      std::vector<Waypoint> path;
+      for (const auto& w : pa.waypoints) path.push_back({w.position_W, w.yaw_rad, w.capture});
+      kin.setPath(std::move(path));
+      plan_id = pa.plan_id;
+      spdlog::debug("UAV {}: plan {} with {} waypoints", id, plan_id, pa.waypoints.size());
+    }
+  };
+  auto currentState = [&]() {
+    protocol::UavState s;
+    s.uav_id = id;
+    s.stamp_ns = protocol::secondsToNs(sim_time);
+    s.T_W_B = protocol::Pose::fromIsometry(T_W_B(kin.pose()));
+    s.status = kin.idle() ? protocol::UavStatus::kIdle : protocol::UavStatus::kFlying;
+    s.plan_id = plan_id;
+    s.waypoint_index = static_cast<uint32_t>(kin.nextWaypoint());
+    s.distance_flown_m = kin.distanceFlown();
+    return s;
+  };
+
+  for (;;) {
+    auto missions = mission_r->take();
+    for (const auto& m : missions.messages) {
+      if (m.phase == protocol::MissionPhase::kComplete) {
+        spdlog::info("UAV {}: mission complete, {:.1f} m flown, {} frames", id, kin.distanceFlown(),
+                     seq);
+        return 0;
+      }
+      if (m.phase == protocol::MissionPhase::kAborted) {
+        spdlog::warn("UAV {}: mission aborted", id);
+        return 1;
+      }
+    }
+    takePlans();
+    auto ticks = tick_r->take();
+    std::optional<protocol::ClockTick> tick;
+    for (auto& t : ticks.messages) {
+      if (t.step_id > last_step && (!tick || t.step_id > tick->step_id)) tick = t;
+    }
+    if (!tick) {
+      if (Clock::now() - last_tick_wall >
+          std::chrono::duration<double>(config_.station_timeout_s)) {
+        spdlog::error("UAV {}: no clock tick from the station for {:.0f} s", id,
+                      config_.station_timeout_s);
+        return 2;
+      }
+      tick_r->waitForData(std::chrono::milliseconds(20));
+      continue;
+    }
+    last_tick_wall = Clock::now();
+
+    // Hold the plan the station says we have before simulating this step.
+    uint64_t required = 0;
+    for (const auto& ref : tick->plans) {
+      if (ref.uav_id == id) required = ref.plan_id;
+    }
+    const auto wait_until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                               std::chrono::duration<double>(config_.plan_wait_s));
+    while (plan_id < required) {
+      if (Clock::now() > wait_until) {
+        spdlog::error("UAV {}: plan {} named by step {} never arrived", id, required,
+                      tick->step_id);
+        return 2;
+      }
+      plan_r->waitForData(std::chrono::milliseconds(20));
+      takePlans();
+    }
+
+    const double target = protocol::nsToSeconds(tick->sim_time_ns);
+    const double hold = protocol::nsToSeconds(tick->hold_ns);
+    held += std::min(hold, std::max(0.0, target - sim_time));
+    const double fly = std::max(0.0, target - held - kin.simTime());
+    for (const auto& c : kin.step(fly)) {
+      const auto image =
+          camera.render(*scene, T_W_C(c.pose, T_B_C), captureSeed(config_.seed, id, seq + 1));
+      protocol::DepthFrame f;
+      f.uav_id = id;
+      f.seq = ++seq;
+      f.stamp_ns = protocol::secondsToNs(c.time + held);
+      f.T_W_B = protocol::Pose::fromIsometry(T_W_B(c.pose));
+      f.image.width = static_cast<uint32_t>(image.width);
+      f.image.height = static_cast<uint32_t>(image.height);
+      f.image.depth_mm = toMillimetres(image);
+      if (auto e = frame_w->write(f)) {
+        spdlog::warn("UAV {}: frame {} not sent: {}", id, f.seq, e->message());
+      }
+    }
+    sim_time = std::max(sim_time, target);
+    const auto state = currentState();
+    if (auto e = state_w->write(state)) spdlog::warn("UAV {}: state: {}", id, e->message());
+    protocol::StepDone done{id, tick->step_id, seq, state};
+    if (auto e = step_w->write(done)) spdlog::warn("UAV {}: step ack: {}", id, e->message());
+    last_step = tick->step_id;
+  }
+}
+
+}  // namespace gs::sim
