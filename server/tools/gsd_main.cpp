@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 #include <random>
+#include <thread>
 
 #include "gs/protocol/dds.h"
 #include "gs/protocol/scenario.h"
@@ -55,7 +56,7 @@ int main(int argc, char** argv) {
   int uavs = 0;
   uint64_t seed = 1;
   bool free_running = false, charge_planning = false, no_http = false;
-  double time_scale = 10.0, step = 0.2, lost_timeout = 10.0, start_timeout = 120.0;
+  double time_scale = 10.0, step = 0.2, lost_timeout = 10.0, start_timeout = 120.0, linger = 0.0;
   int threads = 2;
   app.add_option("--config", config_path, "Mission / scenario YAML (see sim_clients/scenarios)")
       ->required()
@@ -86,6 +87,8 @@ int main(int argc, char** argv) {
   app.add_option("--lost-timeout", lost_timeout, "Wall seconds of silence before a UAV is lost")
       ->capture_default_str();
   app.add_option("--start-timeout", start_timeout, "Wall seconds to wait for the fleet")
+      ->capture_default_str();
+  app.add_option("--linger", linger, "Keep serving REST this many seconds after the mission ends")
       ->capture_default_str();
   app.add_option("--threads", threads, "Threads for integration and planning")
       ->capture_default_str();
@@ -178,6 +181,10 @@ int main(int argc, char** argv) {
                free_running ? "free-running" : "lockstep", domain);
 
   const auto phase = mission.run();
+  if (api && linger > 0) {
+    spdlog::info("mission over; serving REST for {:.0f} more seconds", linger);
+    std::this_thread::sleep_for(std::chrono::duration<double>(linger));
+  }
   (*bridge)->stop();
   if (api) api->stop();
   g_mission = nullptr;

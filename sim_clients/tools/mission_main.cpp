@@ -1,0 +1,376 @@
+// mission: runs a whole simulated mission as real processes — one gsd and N uav-sim on a DDS
+// domain and partition unique to the run — shows its progress, evaluates the reconstruction
+// against the scenario's ground truth and writes metrics.json (DESIGN.md keys).
+// Project headers first: they pull in Eigen, which must not see the POSIX and httplib macros.
+#include "gs/protocol/scenario.h"
+#include "gs/sim/eval.h"
+#include "gs/sim/mesh_io.h"
+#include "gs/sim/scenes.h"
+
+#include <fcntl.h>
+#include <httplib.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <regex>
+#include <thread>
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+struct Child {
+  std::string name;
+  pid_t pid = -1;
+  bool running = false;
+  int status = 0;
+};
+
+// Starts `args` with stdout and stderr appended to `log`.
+bool spawnChild(Child& child, const std::vector<std::string>& args, const fs::path& log) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const int rc = posix_spawn(&child.pid, argv[0], &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  child.running = rc == 0;
+  if (rc != 0) std::cerr << "mission: cannot start " << args[0] << ": " << strerror(rc) << "\n";
+  return rc == 0;
+}
+
+bool poll(Child& c) {
+  if (!c.running) return false;
+  int status = 0;
+  if (waitpid(c.pid, &status, WNOHANG) == c.pid) {
+    c.running = false;
+    c.status = status;
+    return false;
+  }
+  return true;
+}
+
+std::string describeExit(const Child& c) {
+  if (WIFEXITED(c.status)) return "exit code " + std::to_string(WEXITSTATUS(c.status));
+  if (WIFSIGNALED(c.status)) return "killed by signal " + std::to_string(WTERMSIG(c.status));
+  return "ended";
+}
+
+void stopAll(std::vector<Child>& children, std::chrono::seconds grace) {
+  for (auto& c : children) {
+    if (poll(c)) kill(c.pid, SIGTERM);
+  }
+  const auto deadline = Clock::now() + grace;
+  for (;;) {
+    bool any = false;
+    for (auto& c : children) any = poll(c) || any;
+    if (!any) return;
+    if (Clock::now() > deadline) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  for (auto& c : children) {
+    if (poll(c)) {
+      kill(c.pid, SIGKILL);
+      waitpid(c.pid, &c.status, 0);
+      c.running = false;
+    }
+  }
+}
+
+std::string randomHex(int n) {
+  std::random_device rd;
+  std::string s;
+  for (int i = 0; i < n; ++i) s += "0123456789abcdef"[rd() % 16];
+  return s;
+}
+
+// gsd prints "gsd: listening on http://HOST:PORT/" once it serves.
+int waitForPort(const fs::path& log, const Child& gsd, std::chrono::seconds timeout) {
+  const std::regex re("listening on http://[^:]+:([0-9]+)/");
+  const auto deadline = Clock::now() + timeout;
+  while (Clock::now() < deadline && gsd.running) {
+    std::ifstream in(log);
+    std::string line;
+    std::smatch m;
+    while (std::getline(in, line)) {
+      if (std::regex_search(line, m, re)) return std::stoi(m[1]);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return -1;
+}
+
+fs::path selfDir() {
+  std::error_code ec;
+  auto p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::path(".") : p.parent_path();
+}
+
+std::string fmt(double v, int prec = 1) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", prec, v);
+  return buf;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"mission: run a simulated multi-UAV reconstruction mission end to end"};
+  app.require_subcommand(1);
+  auto* run = app.add_subcommand("run", "start gsd and N uav-sim, wait for completion, evaluate");
+  std::string scenario_file, planner = "tsga", out_dir, scene_dir, http = "127.0.0.1:0";
+  int uavs = 3;
+  uint64_t seed = 1;
+  double timeout = 3600.0, linger = 0.0, step = 0.2;
+  bool no_eval = false, free_running = false, charge = false;
+  run->add_option("--scenario", scenario_file, "scenario YAML")
+      ->required()
+      ->check(CLI::ExistingFile);
+  run->add_option("--uavs", uavs, "fleet size")->capture_default_str();
+  run->add_option("--planner", planner, "tsga or nnb")
+      ->check(CLI::IsMember({"tsga", "nnb"}))
+      ->capture_default_str();
+  run->add_option("--seed", seed, "seed of the whole run")->capture_default_str();
+  run->add_option("--out", out_dir, "output directory")->required();
+  run->add_option("--scene-dir", scene_dir, "directory of real scene meshes (else GS_SCENE_DIR)");
+  run->add_option("--timeout", timeout, "wall-clock limit (s)")->capture_default_str();
+  run->add_option("--http", http, "gsd REST address (port 0 = any free port)")
+      ->capture_default_str();
+  run->add_option("--step", step, "sim seconds per clock tick")->capture_default_str();
+  run->add_option("--linger", linger, "keep gsd serving this many seconds after the end");
+  run->add_flag("--free-running", free_running, "free-running clock instead of lockstep");
+  run->add_flag("--charge-planning-time", charge, "UAVs hover while the station plans");
+  run->add_flag("--no-eval", no_eval, "skip the evaluation against the ground truth");
+  CLI11_PARSE(app, argc, argv);
+
+  auto scenario = gs::protocol::loadScenario(scenario_file);
+  if (!scenario) {
+    std::cerr << "mission: " << scenario.error().message() << "\n";
+    return 2;
+  }
+  if (uavs < 1 || uavs > 64) {
+    std::cerr << "mission: --uavs must be in [1, 64]\n";
+    return 2;
+  }
+  if (static_cast<size_t>(uavs) > scenario->uavs.size()) {
+    std::cerr << "mission: the scenario has " << scenario->uavs.size() << " UAV starts, " << uavs
+              << " requested\n";
+    return 2;
+  }
+  const fs::path out = fs::absolute(out_dir);
+  const fs::path logs = out / "logs";
+  std::error_code ec;
+  fs::create_directories(logs, ec);
+  if (ec) {
+    std::cerr << "mission: cannot create " << logs << ": " << ec.message() << "\n";
+    return 2;
+  }
+  const fs::path bin = selfDir();
+  for (const char* tool : {"gsd", "uav-sim"}) {
+    if (!fs::exists(bin / tool)) {
+      std::cerr << "mission: " << (bin / tool) << " not found (build all targets)\n";
+      return 2;
+    }
+  }
+  // A domain and partition of its own, so that parallel runs never hear each other.
+  std::random_device rd;
+  const uint32_t domain = 1 + (static_cast<uint32_t>(getpid()) ^ rd()) % 230;
+  const std::string partition = "mission-" + std::to_string(getpid()) + "-" + randomHex(6);
+  const std::string token = randomHex(24);
+  const std::string scen_abs = fs::absolute(scenario_file).string();
+
+  std::vector<Child> children;
+  children.push_back({"gsd"});
+  std::vector<std::string> gsd_args = {(bin / "gsd").string(),
+                                       "--config",
+                                       scen_abs,
+                                       "--uavs",
+                                       std::to_string(uavs),
+                                       "--planner",
+                                       planner,
+                                       "--seed",
+                                       std::to_string(seed),
+                                       "--domain",
+                                       std::to_string(domain),
+                                       "--partition",
+                                       partition,
+                                       "--out",
+                                       out.string(),
+                                       "--http",
+                                       http,
+                                       "--token",
+                                       token,
+                                       "--step",
+                                       fmt(step, 4)};
+  if (free_running) gsd_args.push_back("--free-running");
+  if (charge) gsd_args.push_back("--charge-planning-time");
+  if (linger > 0) gsd_args.insert(gsd_args.end(), {"--linger", fmt(linger, 1)});
+  if (!spawnChild(children[0], gsd_args, logs / "gsd.log")) return 1;
+  const int port = waitForPort(logs / "gsd.log", children[0], std::chrono::seconds(20));
+  if (port <= 0) {
+    poll(children[0]);
+    std::cerr << "mission: gsd did not start (see " << (logs / "gsd.log") << ")\n";
+    stopAll(children, std::chrono::seconds(2));
+    return 1;
+  }
+  const std::string host = http.substr(0, http.rfind(':'));
+  std::cout << "mission: dashboard http://" << host << ":" << port << "/  (token " << token
+            << ")\nmission: logs in " << logs.string() << std::endl;
+  for (int i = 0; i < uavs; ++i) {
+    children.push_back({"uav-sim " + std::to_string(i)});
+    std::vector<std::string> a = {(bin / "uav-sim").string(),
+                                  "--id",
+                                  std::to_string(i),
+                                  "--scenario",
+                                  scen_abs,
+                                  "--domain",
+                                  std::to_string(domain),
+                                  "--partition",
+                                  partition,
+                                  "--seed",
+                                  std::to_string(seed)};
+    if (!scene_dir.empty()) a.insert(a.end(), {"--scene-dir", fs::absolute(scene_dir).string()});
+    if (!spawnChild(children.back(), a, logs / ("uav-" + std::to_string(i) + ".log"))) {
+      stopAll(children, std::chrono::seconds(2));
+      return 1;
+    }
+  }
+
+  httplib::Client client(host, port);
+  client.set_connection_timeout(1, 0);
+  client.set_read_timeout(2, 0);
+  const bool tty = isatty(STDOUT_FILENO);
+  const auto t0 = Clock::now();
+  auto last_line = Clock::now() - std::chrono::seconds(10);
+  int rc = 0;
+  while (poll(children[0])) {
+    for (size_t i = 1; i < children.size(); ++i) {
+      if (children[i].running && !poll(children[i]) &&
+          !(WIFEXITED(children[i].status) && WEXITSTATUS(children[i].status) == 0)) {
+        std::cout << (tty ? "\n" : "") << "mission: " << children[i].name << " stopped ("
+                  << describeExit(children[i]) << "); gsd carries on without it" << std::endl;
+      }
+    }
+    if (std::chrono::duration<double>(Clock::now() - t0).count() > timeout) {
+      std::cerr << (tty ? "\n" : "") << "mission: wall-clock timeout after " << timeout
+                << " s; stopping every process\n";
+      stopAll(children, std::chrono::seconds(5));
+      return 4;
+    }
+    const auto now = Clock::now();
+    if (tty || now - last_line > std::chrono::seconds(5)) {
+      if (auto res = client.Get("/api/v1/status"); res && res->status == 200) {
+        const auto s = json::parse(res->body, nullptr, false);
+        if (!s.is_discarded()) {
+          std::string line =
+              "[" + s.value("state", "?") + "] t=" + fmt(s.value("sim_time_s", 0.0)) + "s frames " +
+              std::to_string(s.value("frames_integrated", 0)) + " ISEs " +
+              std::to_string(s.value("ises", 0)) + " uavs " +
+              std::to_string(s.value("uavs_active", 0)) + "/" + std::to_string(uavs) + " replans " +
+              std::to_string(s.value("replans", 0));
+          if (tty) {
+            std::cout << "\r" << line << "    " << std::flush;
+          } else {
+            std::cout << line << std::endl;
+          }
+          last_line = now;
+        }
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(tty ? 250 : 100));
+  }
+  if (tty) std::cout << "\n";
+  const bool gsd_ok = WIFEXITED(children[0].status) && WEXITSTATUS(children[0].status) == 0;
+  stopAll(children, std::chrono::seconds(10));
+  if (!gsd_ok) {
+    std::cerr << "mission: gsd " << describeExit(children[0])
+              << (WIFEXITED(children[0].status) && WEXITSTATUS(children[0].status) == 3
+                      ? " (mission aborted)"
+                      : "")
+              << "; see " << (logs / "gsd.log") << "\n";
+    rc = 3;
+  }
+
+  json metrics;
+  {
+    std::ifstream in(out / "metrics.json");
+    metrics = json::parse(in, nullptr, false);
+  }
+  if (metrics.is_discarded()) {
+    std::cerr << "mission: gsd wrote no metrics.json\n";
+    return rc ? rc : 1;
+  }
+  if (!no_eval) {
+    auto gt = gs::sim::loadScene(*scenario, scene_dir);
+    auto rec = gs::sim::loadMesh(out / "mesh.ply");
+    if (!gt || !rec) {
+      std::cerr << "mission: evaluation skipped: "
+                << (!gt ? gt.error().message() : rec.error().message()) << "\n";
+    } else {
+      gs::sim::EvalConfig cfg;
+      cfg.voxel = scenario->map.voxel;
+      cfg.bounds = Eigen::AlignedBox3d(scenario->bounds.min, scenario->bounds.max);
+      cfg.min_range = scenario->camera.min_range;
+      cfg.max_range = scenario->camera.max_range;
+      cfg.collision_radius = scenario->uav.collision_radius;
+      cfg.max_elevation_deg = scenario->camera.fov_v_deg / 2.0;
+      cfg.seed = seed;
+      auto r = gs::sim::evaluate(*gt, *rec, cfg);
+      if (!r) {
+        std::cerr << "mission: evaluation failed: " << r.error().message() << "\n";
+      } else {
+        metrics["coverage_pct"] = r->coverage_pct;
+        metrics["error_mean_cm"] = r->error_mean_cm;
+        metrics["error_std_cm"] = r->error_std_cm;
+        metrics["rmse_cm"] = r->rmse_cm;
+        metrics["c2m_mean_cm"] = r->c2m_mean_cm;
+        metrics["spurious_pct"] = r->spurious_pct;
+        metrics["eval_wall_time_s"] = r->wall_time_s;
+        std::ofstream(out / "eval.json") << gs::sim::evalResultJson(*r) << "\n";
+      }
+    }
+  }
+  metrics["scenario"] = scenario->name;
+  metrics["mission_wall_time_s"] = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::ofstream(out / "metrics.json") << metrics.dump(2) << "\n";
+
+  auto num = [&](const char* key, int prec = 1) {
+    return metrics.contains(key) && metrics[key].is_number() ? fmt(metrics[key].get<double>(), prec)
+                                                             : std::string("-");
+  };
+  std::cout << "mission " << metrics.value("state", "?") << ": " << scenario->name << ", " << uavs
+            << " UAVs, " << planner << "\n"
+            << "  completion time      " << num("completion_time_s") << " s (sim)\n"
+            << "  path length          " << num("path_length_m") << " m total\n"
+            << "  coverage             " << num("coverage_pct", 2) << " %\n"
+            << "  error mean / std     " << num("error_mean_cm", 2) << " / "
+            << num("error_std_cm", 2) << " cm\n"
+            << "  RMSE                 " << num("rmse_cm", 2) << " cm\n"
+            << "  frames, replans      " << metrics.value("frames", 0) << ", "
+            << metrics.value("replans", 0) << "\n"
+            << "  ISEs left / given up " << metrics.value("ises_remaining", 0) << " / "
+            << metrics.value("ises_unreachable", 0) << "\n"
+            << "  wall time            " << num("mission_wall_time_s") << " s\n"
+            << "  mesh                 " << (out / "mesh.ply").string() << "\n"
+            << "  metrics              " << (out / "metrics.json").string() << std::endl;
+  if (rc == 0 && metrics.value("state", "") != "complete") rc = 3;
+  return rc;
+}
