@@ -134,6 +134,7 @@ RoundResult RoundPlanner::run(std::span<const IseInput> ises, std::span<const Ua
     QueryId q = 0;
     if (rm.addQuery(r.viewpoints[i].pose.position_W, &q).ok()) r.viewpoint_query[i] = q;
   }
+  rm.compact();
   r.ms.roadmap = msSince(t);
 
   // 5. Distances: from each UAV to every pose; pose neighbourhoods within d_v_max.
@@ -164,6 +165,7 @@ RoundResult RoundPlanner::run(std::span<const IseInput> ises, std::span<const Ua
     r.unreached_ises.erase(std::unique(r.unreached_ises.begin(), r.unreached_ises.end()),
                            r.unreached_ises.end());
   }
+  rm.compact();  // the UAV searches validated most of the reachable region
   std::vector<QueryId> reached_queries;
   for (std::uint32_t i : reached) reached_queries.push_back(r.viewpoint_query[i]);
   const PoseNeighbourhood hood =
@@ -197,6 +199,7 @@ RoundResult RoundPlanner::run(std::span<const IseInput> ises, std::span<const Ua
   // other cluster and, bounded by the cluster's chain length, the intra-cluster matrix.
   t = Clock::now();
   if (config_.compute_cluster_links) {
+    rm.compact();
     const std::size_t nc = r.clusters.size();
     r.cluster_links.assign(nc * nc, ClusterLink());
     runParallel(parallel_for, nc, [&](std::size_t c) {

@@ -91,6 +91,32 @@ TEST(Viewpoints, NoPoseIsInOccupiedOrUnknownSpaceOrTooClose) {
   }
 }
 
+TEST(Viewpoints, FloorIsesGetFlattenedPosesAHorizontalCameraSees) {
+  // Known free space over a ground plane up to x = 6 m; beyond it nothing was seen. The ISEs on
+  // the ground along the frontier have n_v pointing up: straight above them a horizontal camera
+  // cannot see them, so the pose must be flattened to the vertical FOV.
+  const Aabb bounds = test::box({0, 0, 0}, {12, 8, 6});
+  auto floor = [](const Eigen::Vector3d& c) {
+    if (c.x() > 6.0) return VoxelState::kUnknown;
+    return c.z() < 0.0 ? VoxelState::kOccupied : VoxelState::kEmpty;
+  };
+  const test::TestWorld w = makeWorld(kVoxel, bounds, {-4, -4, -3}, {44, 30, 22}, floor);
+  std::size_t steep = 0;
+  for (const IseInput& i : w.ises) steep += i.n_v.normalized().z() > 0.7;
+  ASSERT_GT(steep, 10u);
+  ViewpointConfig config;
+  const ViewpointResult r = generateViewpoints(*w.view, w.ises, config);
+  ASSERT_TRUE(r.status.ok());
+  EXPECT_GT(r.viewpoints.size(), w.ises.size() / 2);
+  for (const Viewpoint& v : r.viewpoints) {
+    const IseInput& ise = w.ises[v.source_ises[0]];
+    EXPECT_TRUE(config.camera.sees(v.pose, ise.position_W, config.fov_margin_deg));
+    EXPECT_GT(v.pose.position_W.z(), ise.position_W.z());
+    EXPECT_LT(v.pose.position_W.x(), 6.0 - 1.0);  // stays over the known floor
+    EXPECT_TRUE(w.sphereEmpty(v.pose.position_W, 1.0));
+  }
+}
+
 TEST(Viewpoints, IsesWithoutAnyValidPoseAreReported) {
   // A closed, known pocket: free voxels inside an occupied shell with an unknown core face.
   const Aabb bounds = test::box({0, 0, 0}, {6, 6, 6});

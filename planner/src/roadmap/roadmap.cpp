@@ -10,7 +10,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <deque>
+
 #include <mutex>
 #include <queue>
 #include <random>
@@ -24,11 +24,45 @@ constexpr std::uint8_t kUnknown = 0;
 constexpr std::uint8_t kValid = 1;
 constexpr std::uint8_t kInvalid = 2;
 constexpr std::uint32_t kOverlayBit = 0x80000000u;  // edge ids with this bit are query edges
-constexpr double kGridCell = 2.0;                   // [m] neighbour grids
+constexpr double kGridCell = 4.0;                   // [m] milestone neighbour grid
+
+// Contiguous array of atomic validity flags. Grows only in the single-threaded phases (adding
+// milestones or queries); searches running in parallel only load and store elements.
+class AtomicFlags {
+ public:
+  std::size_t size() const { return size_; }
+  std::atomic<std::uint8_t>& operator[](std::size_t i) const { return data_[i]; }
+  void emplace_back(std::uint8_t v) {
+    if (size_ == capacity_) {
+      const std::size_t cap = std::max<std::size_t>(1024, 2 * capacity_);
+      std::unique_ptr<std::atomic<std::uint8_t>[]> grown(new std::atomic<std::uint8_t>[cap]);
+      for (std::size_t i = 0; i < size_; ++i) grown[i].store(data_[i].load());
+      data_ = std::move(grown);
+      capacity_ = cap;
+    }
+    data_[size_++].store(v);
+  }
+  void pop_back() { --size_; }
+  void clear() { size_ = 0; }
+  void fill(std::uint8_t v) {
+    for (std::size_t i = 0; i < size_; ++i) data_[i].store(v);
+  }
+  std::size_t count(std::uint8_t v) const {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < size_; ++i) n += data_[i].load() == v;
+    return n;
+  }
+
+ private:
+  std::unique_ptr<std::atomic<std::uint8_t>[]> data_;
+  std::size_t size_ = 0;
+  std::size_t capacity_ = 0;
+};
 
 struct Adjacent {
   std::uint32_t to;
   std::uint32_t edge;
+  double length;  // copied here so a search touches one array per relaxation
 };
 
 struct Edge {
@@ -85,17 +119,17 @@ struct Roadmap::Impl {
   // Vertices: milestones [0, num_milestones), then the round's queries.
   std::vector<Eigen::Vector3d> position;
   std::vector<const ompl::base::State*> state;
-  mutable std::deque<std::atomic<std::uint8_t>> vertex_validity;
+  AtomicFlags vertex_validity;
   std::size_t num_milestones = 0;
   std::vector<ompl::base::State*> query_states;  // owned here
   std::vector<double> exempt_radius;             // per vertex (0 for milestones)
 
   std::vector<Edge> edges;  // milestone-milestone (persistent)
-  mutable std::deque<std::atomic<std::uint8_t>> edge_validity;
+  AtomicFlags edge_validity;
   std::vector<std::vector<Adjacent>> adjacency;  // per milestone
 
   std::vector<Edge> query_edges;  // edges touching a query (per round)
-  mutable std::deque<std::atomic<std::uint8_t>> query_edge_validity;
+  AtomicFlags query_edge_validity;
   std::vector<std::vector<Adjacent>> query_adjacency;  // per vertex
 
   Grid milestone_grid;
@@ -153,20 +187,50 @@ struct Roadmap::Impl {
     return true;
   }
 
-  double edgeLength(std::uint32_t edge_id) const {
-    const std::uint32_t i = edge_id & ~kOverlayBit;
-    return (edge_id & kOverlayBit) ? query_edges[i].length : edges[i].length;
-  }
-
   template <typename F>  // F(const Adjacent&)
   void forEachAdjacent(std::uint32_t v, F&& f) const {
+    if (compact_fresh) {
+      for (std::uint32_t k = compact_offset[v]; k < compact_offset[v + 1]; ++k) f(compact[k]);
+      return;
+    }
     if (v < num_milestones) {
       for (const Adjacent& a : adjacency[v]) f(a);
     }
     for (const Adjacent& a : query_adjacency[v]) f(a);
   }
 
+  // Compacted search graph: the adjacency without what is already known to be invalid (most
+  // milestones lie in unseen space, and each has dozens of star-strategy neighbours), in one
+  // contiguous array. Stale as soon as vertices are added or validity is reset.
+  std::vector<std::uint32_t> compact_offset;
+  std::vector<Adjacent> compact;
+  bool compact_fresh = false;
+
+  void buildCompact() {
+    const std::size_t n = position.size();
+    compact_offset.assign(n + 1, 0);
+    compact.clear();
+    auto keep = [&](std::uint32_t v, const Adjacent& a) {
+      const std::uint32_t i = a.edge & ~kOverlayBit;
+      const auto& flag = (a.edge & kOverlayBit) ? query_edge_validity[i] : edge_validity[i];
+      return flag.load() != kInvalid && vertex_validity[a.to].load() != kInvalid &&
+             vertex_validity[v].load() != kInvalid;
+    };
+    for (std::uint32_t v = 0; v < n; ++v) {
+      compact_offset[v] = static_cast<std::uint32_t>(compact.size());
+      if (v < num_milestones) {
+        for (const Adjacent& a : adjacency[v])
+          if (keep(v, a)) compact.push_back(a);
+      }
+      for (const Adjacent& a : query_adjacency[v])
+        if (keep(v, a)) compact.push_back(a);
+    }
+    compact_offset[n] = static_cast<std::uint32_t>(compact.size());
+    compact_fresh = true;
+  }
+
   std::uint32_t addMilestone(const Eigen::Vector3d& p) {
+    compact_fresh = false;
     std::vector<std::uint32_t> neighbours;
     const ompl::base::State* s = nullptr;
     const std::uint32_t id = prm->add(p, &neighbours, &s);
@@ -180,8 +244,8 @@ struct Roadmap::Impl {
       const auto e = static_cast<std::uint32_t>(edges.size());
       edges.push_back({id, n, (p - position[n]).norm()});
       edge_validity.emplace_back(kUnknown);
-      adjacency[id].push_back({n, e});
-      adjacency[n].push_back({id, e});
+      adjacency[id].push_back({n, e, edges.back().length});
+      adjacency[n].push_back({id, e, edges.back().length});
     }
     milestone_grid[cellOf(p, kGridCell)].push_back(id);
     num_milestones = position.size();
@@ -189,6 +253,7 @@ struct Roadmap::Impl {
   }
 
   void clearQueries() {
+    compact_fresh = false;
     for (ompl::base::State* s : query_states) si->freeState(s);
     query_states.clear();
     position.resize(num_milestones);
@@ -202,11 +267,12 @@ struct Roadmap::Impl {
   }
 
   void addQueryEdge(std::uint32_t a, std::uint32_t b) {
+    compact_fresh = false;
     const auto e = static_cast<std::uint32_t>(query_edges.size()) | kOverlayBit;
     query_edges.push_back({a, b, (position[a] - position[b]).norm()});
     query_edge_validity.emplace_back(kUnknown);
-    query_adjacency[a].push_back({b, e});
-    query_adjacency[b].push_back({a, e});
+    query_adjacency[a].push_back({b, e, query_edges.back().length});
+    query_adjacency[b].push_back({a, e, query_edges.back().length});
   }
 };
 
@@ -340,13 +406,15 @@ void Roadmap::invalidate(std::span<const mapping::BlockIndex> changed_blocks, do
   for (std::size_t i = 0; i < impl_->query_edges.size(); ++i)
     touch(impl_->query_edges[i], impl_->query_edge_validity[i]);
   impl_->last_invalidated = reset;
+  impl_->compact_fresh = false;
 }
 
 void Roadmap::invalidateAll() {
-  for (auto& f : impl_->vertex_validity) f.store(kUnknown);
-  for (auto& f : impl_->edge_validity) f.store(kUnknown);
-  for (auto& f : impl_->query_edge_validity) f.store(kUnknown);
+  impl_->vertex_validity.fill(kUnknown);
+  impl_->edge_validity.fill(kUnknown);
+  impl_->query_edge_validity.fill(kUnknown);
   impl_->last_invalidated = impl_->edges.size() + impl_->query_edges.size();
+  impl_->compact_fresh = false;
 }
 
 void Roadmap::clearQueries() {
@@ -405,6 +473,10 @@ Status Roadmap::addQuery(const Eigen::Vector3d& p_W, QueryId* id, const QueryOpt
   m.query_grid[cellOf(p_W, std::max(rq, 0.5))].push_back(v);
   *id = static_cast<QueryId>(v - m.num_milestones);
   return Status::success();
+}
+
+void Roadmap::compact() {
+  if (status_.ok()) impl_->buildCompact();
 }
 
 std::size_t Roadmap::numQueries() const { return impl_->position.size() - impl_->num_milestones; }
@@ -469,8 +541,10 @@ SearchResult Roadmap::searchTargets(std::span<const QueryId> sources,
       if (stop_on_targets && is_target[q] && --targets_left == 0) break;
     }
     m.forEachAdjacent(v, [&](const Adjacent& a) {
-      const double nd = d + m.edgeLength(a.edge);
+      const double nd = d + a.length;
       if (nd >= dist[a.to] || nd > max_distance) return;
+      // A known-invalid end vertex rules the edge out without touching the edge's flag.
+      if (m.vertex_validity[a.to].load(std::memory_order_relaxed) == kInvalid) return;
       if (!m.edgeValid(a.edge)) return;
       if (dist[a.to] == kUnreachable) touched.push_back(a.to);
       dist[a.to] = nd;
@@ -512,8 +586,10 @@ Status Roadmap::findPath(QueryId from, QueryId to, std::span<const SphereObstacl
     if (d > dist[v]) continue;
     if (v == dst) break;
     m.forEachAdjacent(v, [&](const Adjacent& a) {
-      const double nd = d + m.edgeLength(a.edge);
+      const double nd = d + a.length;
       if (nd >= dist[a.to]) return;
+      // A known-invalid end vertex rules the edge out without touching the edge's flag.
+      if (m.vertex_validity[a.to].load(std::memory_order_relaxed) == kInvalid) return;
       if (!m.edgeValid(a.edge)) return;
       if (!obstacles.empty() && !m.segmentFree(v, a.to, obstacles)) return;
       dist[a.to] = nd;
@@ -564,9 +640,9 @@ RoadmapStats Roadmap::stats() const {
   s.edges = m.edges.size();
   s.queries = numQueries();
   s.query_edges = m.query_edges.size();
-  for (const auto& f : m.vertex_validity) s.validated_vertices += f.load() != kUnknown;
-  for (const auto& f : m.edge_validity) s.validated_edges += f.load() != kUnknown;
-  for (const auto& f : m.query_edge_validity) s.validated_edges += f.load() != kUnknown;
+  s.validated_vertices = m.vertex_validity.size() - m.vertex_validity.count(kUnknown);
+  s.validated_edges = m.edge_validity.size() - m.edge_validity.count(kUnknown) +
+                      m.query_edge_validity.size() - m.query_edge_validity.count(kUnknown);
   s.invalidated_edges = m.last_invalidated;
   return s;
 }

@@ -202,6 +202,26 @@ int main(int argc, char** argv) {
     warm1.add(planner.run(ises, uavs, {}).ms);
   }
   last = planner.run(ises, uavs, threadsParallelFor(2));
+  // Steady state of a mission: one more frame arrives, its changed blocks invalidate the
+  // roadmap locally, and the next round runs on the updated ISE set.
+  std::vector<double> invalidate_ms, after_frame_ms;
+  std::size_t invalidated = 0, changed = 0;
+  for (int i = 0; i < reps; ++i) {
+    mapping::testing::RenderedFrame f;
+    const Eigen::Vector3d eye(30, -6.0 + 2.0 * i, 4);
+    mapping::testing::render(scene, mapping::testing::lookAt(eye, eye + Eigen::Vector3d(-1, 0, 0)),
+                             k, kW, kH, &f);
+    const auto ir = mapper.integrate(f.frame);
+    const auto t0 = Clock::now();
+    planner.mapChanged(ir.changed_blocks, mapper.layer().blockSize());
+    invalidate_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    const std::vector<planner::IseInput> now =
+        planner::makeIseInputs(mapper.layer(), mapper.ises().ises());
+    const planner::RoundResult ra = planner.run(now, uavs, threadsParallelFor(2));
+    after_frame_ms.push_back(ra.ms.total);
+    invalidated = ra.roadmap.invalidated_edges;
+    changed = ir.changed_blocks.size();
+  }
   std::size_t merged_sources = 0, nominal = 0;
   for (const auto& v : last.viewpoints) {
     merged_sources += v.source_ises.size();
@@ -224,6 +244,10 @@ int main(int argc, char** argv) {
   cold.print("cold, 2 threads");
   warm1.print("warm, 1 thread");
   warm2.print("warm, 2 threads");
+  std::printf(
+      "after a new frame (%zu changed blocks, %zu roadmap edges invalidated): "
+      "invalidate %.2f ms, round %.1f ms (medians)\n",
+      changed, invalidated, median(invalidate_ms), median(after_frame_ms));
   std::printf(
       "ratios: warm 1 thread / 2 threads = %.2f; cold / warm (2 threads) = %.2f; "
       "target warm 2 threads <= 500 ms: %s\n",

@@ -109,6 +109,11 @@ class Roadmap {
   std::size_t numQueries() const;
   Eigen::Vector3d queryPosition(QueryId id) const;
 
+  // Rebuilds the search graph without the vertices and edges already known to be invalid, so
+  // later searches relax far fewer edges. Call between search phases (e.g. after a first round
+  // of searches validated the explored region); adding vertices or invalidating drops it.
+  void compact();
+
   // Dijkstra from every source at once (distance 0), over lazily validated edges, settling
   // vertices up to max_distance. Thread-safe with respect to other searches.
   SearchResult search(std::span<const QueryId> sources, double max_distance = kUnreachable) const;
