@@ -21,6 +21,7 @@ packages=(
   libbenchmark-dev
   libpcl-dev
   libopen3d-dev
+  nodejs chromium
 )
 
 missing=()

@@ -55,6 +55,7 @@ export class EventStream {
     this.retryMs = 500;
     this.timer = null;
     this.count = 0;
+    this.live = false;
     this.lastEventAt = 0;
   }
 
@@ -71,11 +72,13 @@ export class EventStream {
       this.retryMs = 500;
       const reconnected = this.everOpened;
       this.everOpened = true;
+      this.live = true;
       this.onState('live');
       this.onOpen(reconnected);
     };
     es.onerror = () => {
       if (this.source !== es) return;
+      this.live = false;
       this.onState('reconnecting');
       if (es.readyState === EventSource.CLOSED) this.scheduleReconnect();
       // CONNECTING: the browser retries by itself (and sends Last-Event-ID).

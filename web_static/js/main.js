@@ -30,6 +30,7 @@ const state = {
   uavsAt: -1e9,
   inFlight: new Set(),
   meshFramesAt: -1,
+  statusAt: -1e9,   // when a status last arrived (event or fetch)
   errors: [],       // fetch failures, shown in the info line instead of thrown
 };
 
@@ -67,6 +68,7 @@ function applyStatus(s, { force = false } = {}) {
     state.meshFramesAt = -1;
   }
   state.status = s;
+  state.statusAt = performance.now();
   renderStatus(s);
   if (s.bounds) view.setBounds(s.bounds.min, s.bounds.max);
   chart.add(s.sim_time_s, s);
@@ -140,7 +142,11 @@ function tick() {
   const now = performance.now();
   const s = state.status;
   const active = s && (s.state === 'running' || (s.state === 'waiting' && s.uavs_registered > 0));
-  if (active && now - state.uavsAt > 500) refreshUavs();
+  // Nothing is polled while the stream is down: gsd is gone, and the reconnect resyncs.
+  if (stream.live && active && now - state.uavsAt > 500) refreshUavs();
+  // gsd sends status every few sim seconds; when its clock stands still (waiting, a fleet
+  // that stopped answering, a long planning round) the panels would go stale: poll instead.
+  if (stream.live && now - state.statusAt > 1000) refreshStatus();
   if (state.isesDirty && now - state.isesAt > 1500) refreshIses();
   // Only ask for a mesh once something is mapped: before that gsd answers 404.
   if (state.meshDirty && s && s.blocks > 0 && now - state.meshAt > state.meshMinIntervalMs) {
@@ -174,7 +180,10 @@ const stream = new EventStream({
     renderPlanner(state.round, p);
     refreshPlan();
   },
-  uav: () => refreshUavs(),
+  uav: () => {
+    refreshUavs();
+    refreshStatus();
+  },
   uav_refused: (r) => showControlMessage(`UAV refused: ${r.reason || JSON.stringify(r)}`, 'error'),
 }, {
   onState: (c) => {
@@ -224,7 +233,7 @@ async function control(action) {
   try {
     const s = await postWithToken(`/mission/${action}`, token);
     sessionStorage.setItem(TOKEN_KEY, token);
-    showControlMessage(`Mission ${action}: accepted (state ${s && s.state ? s.state : '?'})`, 'ok');
+    showControlMessage(`Mission ${action}: accepted by gsd`, 'ok');
     if (s && s.state) applyStatus(s, { force: true });
   } catch (err) {
     if (err instanceof HttpError && err.status === 401) {

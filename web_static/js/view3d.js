@@ -5,7 +5,8 @@ import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 
 THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
 
-const UAV_COLOURS = [0x4fb0ff, 0xff9f43, 0x3ecf8e, 0xe056fd, 0xfeca57, 0x54a0ff, 0xff6b6b, 0x1dd1a1];
+// No magenta here: that hue is the ISEs' alone.
+const UAV_COLOURS = [0x4fb0ff, 0xff9f43, 0x3ecf8e, 0xa3e635, 0xfeca57, 0x54a0ff, 0xff6b6b, 0x1dd1a1];
 export const ISE_COLOUR = 0xff2bd6;  // distinctive so a pixel check can find it
 
 export function uavColour(id) {
