@@ -336,13 +336,20 @@ Batch<Msg> Reader<Msg>::take(size_t max_samples) {
       }
       continue;
     }
+    // Rejects name the sender, so a log line says which UAV sent what.
+    auto fromSender = [&sample](Error e) {
+      if constexpr (requires { sample.uav_id; }) {
+        e.reason = "from UAV " + std::to_string(sample.uav_id) + ": " + e.reason;
+      }
+      return e;
+    };
     Result<Msg> decoded = idl::decode(sample);
     if (!decoded) {
-      batch.rejected.push_back(decoded.error());
+      batch.rejected.push_back(fromSender(decoded.error()));
       continue;
     }
     if (auto e = validate(*decoded, limits)) {
-      batch.rejected.push_back(*e);
+      batch.rejected.push_back(fromSender(*e));
       continue;
     }
     batch.messages.push_back(std::move(decoded).value());

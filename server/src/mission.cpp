@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "gs/planner/mission_planner.h"
 #include "gs/protocol/validation.h"
@@ -69,7 +70,8 @@ Mission::Mission(MissionConfig config, EventBus* events)
     : config_(std::move(config)),
       events_(events),
       wall_start_(Clock::now()),
-      mapper_(std::make_unique<mapping::Mapper>(mapperConfig(config_))) {
+      mapper_(std::make_unique<mapping::Mapper>(mapperConfig(config_))),
+      hold_frames_(config_.clock == ClockMode::kLockstep) {
   pool_ = std::make_unique<ThreadPool>(std::max(1, config_.planner_threads));
   planner_ =
       std::make_unique<planner::MissionPlanner>(plannerConfig(config_), pool_->asParallelFor());
@@ -113,8 +115,10 @@ void Mission::onHello(const protocol::UavHello& hello) {
 
 protocol::Status Mission::onFrame(protocol::DepthFrame frame) {
   protocol::CameraModel camera;
+  bool hold = false;
   {
     std::lock_guard lock(mutex_);
+    hold = hold_frames_ && phase_ == MissionPhase::kRunning;
     ++stats_.frames_received;
     auto& seen = last_seq_seen_[frame.uav_id];
     seen = std::max(seen, frame.seq);
@@ -129,17 +133,33 @@ protocol::Status Mission::onFrame(protocol::DepthFrame frame) {
   }
   {
     std::lock_guard lock(queue_mutex_);
-    if (queue_.size() >= config_.frame_queue) {
+    auto& target = hold ? held_frames_ : queue_;
+    if (target.size() >= config_.frame_queue) {
       std::lock_guard l2(mutex_);
       ++stats_.frames_dropped;
       spdlog::warn("integration behind: dropped frame {} of UAV {} ({} queued)", frame.seq,
-                   frame.uav_id, queue_.size());
+                   frame.uav_id, target.size());
       return protocol::makeError("queue", "integration is behind; frame dropped");
     }
-    queue_.push_back(QueuedFrame{std::move(frame), camera});
+    target.push_back(QueuedFrame{std::move(frame), camera});
   }
   queue_cv_.notify_one();
   return std::nullopt;
+}
+
+void Mission::releaseHeldFrames() {
+  {
+    std::lock_guard lock(queue_mutex_);
+    // Arrival order across UAVs depends on the network; integration order decides the exact
+    // floating-point map, so a lockstep step integrates in (UAV, sequence) order.
+    std::sort(
+        held_frames_.begin(), held_frames_.end(), [](const QueuedFrame& a, const QueuedFrame& b) {
+          return std::tie(a.frame.uav_id, a.frame.seq) < std::tie(b.frame.uav_id, b.frame.seq);
+        });
+    for (auto& f : held_frames_) queue_.push_back(std::move(f));
+    held_frames_.clear();
+  }
+  queue_cv_.notify_all();
 }
 
 void Mission::onState(const protocol::UavState& state) {
@@ -187,6 +207,10 @@ void Mission::onUavGone(uint32_t uav_id) {
 
 void Mission::onRejected(const std::string& topic, const protocol::Error& error) {
   spdlog::warn("{} sample refused: {}", topic, error.message());
+  if (events_) {
+    events_->publish("rejected",
+                     {{"topic", topic}, {"field", error.field}, {"reason", error.reason}});
+  }
   std::lock_guard lock(mutex_);
   if (topic == "DepthFrame") ++stats_.frames_rejected;
 }
@@ -330,6 +354,7 @@ MissionPhase Mission::run() {
       runFreeRunning();
     }
   }
+  releaseHeldFrames();
   waitForIntegrationIdle();
   publishMissionState();
   if (!config_.out_dir.empty()) {
@@ -409,6 +434,7 @@ void Mission::runLockstep() {
       if (auto e = link_->sendTick(tick)) spdlog::error("clock tick: {}", e->message());
     }
     waitForStep(step_);
+    releaseHeldFrames();
     waitForIntegrationIdle();
     recordSamples(sim_time_s_);
     const auto t0 = Clock::now();

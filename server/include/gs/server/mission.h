@@ -108,6 +108,8 @@ class Mission : public MissionService {
   // UAVs silent for longer than lost_timeout_s as lost.
   void waitForStep(uint64_t step);
   void waitForIntegrationIdle();
+  // Lockstep: frames wait in held_frames_ until their step is complete.
+  void releaseHeldFrames();
   // Replanning policy + planner; returns true when the mission is complete.
   bool planStep(double sim_time_s);
   void publishPlans(const planner::FleetPlan& plan);
@@ -144,6 +146,8 @@ class Mission : public MissionService {
   std::mutex queue_mutex_;
   std::condition_variable queue_cv_;
   std::deque<QueuedFrame> queue_;
+  std::deque<QueuedFrame> held_frames_;
+  bool hold_frames_ = false;
   bool integrating_ = false;
   std::vector<mapping::BlockIndex> changed_since_plan_;  // guarded by map_mutex_
   bool shutdown_ = false;

@@ -1,0 +1,90 @@
+// `mission run` end to end: gsd and uav-sim as real processes, evaluation, metrics.json.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "process.h"
+
+namespace gs::testing {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+json runMission(const fs::path& out, uint64_t seed, int uavs = 2) {
+  Process mission;
+  const auto scenario = sourceDir() / "sim_clients/scenarios/box_small.yaml";
+  EXPECT_TRUE(mission.start({(binDir() / "mission").string(), "run", "--scenario",
+                             scenario.string(), "--uavs", std::to_string(uavs), "--seed",
+                             std::to_string(seed), "--out", out.string(), "--timeout", "240"},
+                            out.string() + ".log"));
+  const int rc = mission.wait(std::chrono::seconds(300));
+  EXPECT_EQ(rc, 0) << mission.log() << readFile(out / "logs" / "gsd.log");
+  return json::parse(readFile(out / "metrics.json"), nullptr, false);
+}
+
+TEST(MissionRun, TwoUavsCompleteASmallSceneWithEveryMetric) {
+  const auto dir = tempDir("mission_two");
+  const json m = runMission(dir / "run", 3);
+  ASSERT_FALSE(m.is_discarded());
+  for (const char* key :
+       {"completion_time_s", "path_length_m", "path_length_per_uav_m", "coverage_pct",
+        "error_mean_cm", "error_std_cm", "rmse_cm", "frames", "replans", "planning_ms",
+        "wall_time_s", "ises_remaining", "ises_unreachable"}) {
+    EXPECT_TRUE(m.contains(key)) << key;
+  }
+  EXPECT_EQ(m["state"], "complete");
+  EXPECT_GT(m["completion_time_s"].get<double>(), 0.0);
+  EXPECT_GT(m["path_length_m"].get<double>(), 0.0);
+  EXPECT_EQ(m["path_length_per_uav_m"].size(), 2u);
+  for (const auto& [id, d] : m["path_length_per_uav_m"].items()) EXPECT_GT(d.get<double>(), 0.0);
+  EXPECT_GE(m["coverage_pct"].get<double>(), 90.0);
+  EXPECT_LT(m["rmse_cm"].get<double>(), 15.0);
+  EXPECT_GT(m["frames"].get<int>(), 0);
+  EXPECT_GT(m["replans"].get<int>(), 0);
+  EXPECT_GT(m["planning_ms"]["max"].get<double>(), 0.0);
+  EXPECT_GE(m["planning_ms"]["max"].get<double>(), m["planning_ms"]["mean"].get<double>());
+  EXPECT_EQ(m["ises_remaining"], 0);
+  // The other outputs exist and the trajectory has both UAVs.
+  EXPECT_TRUE(fs::exists(dir / "run" / "mesh.ply"));
+  EXPECT_TRUE(fs::exists(dir / "run" / "map.gsmap"));
+  const std::string csv = readFile(dir / "run" / "paths.csv");
+  EXPECT_EQ(csv.rfind("uav,t,x,y,z,yaw\n", 0), 0u);
+  EXPECT_NE(csv.find("\n0,"), std::string::npos);
+  EXPECT_NE(csv.find("\n1,"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(MissionRun, SameSeedTwiceInLockstepGivesIdenticalResults) {
+  const auto dir = tempDir("mission_repro");
+  json a = runMission(dir / "a", 11);
+  json b = runMission(dir / "b", 11);
+  ASSERT_FALSE(a.is_discarded());
+  ASSERT_FALSE(b.is_discarded());
+  // Wall-clock measurements are the only fields allowed to differ.
+  for (json* m : {&a, &b}) {
+    for (const char* k : {"wall_time_s", "mission_wall_time_s", "eval_wall_time_s", "planning_ms",
+                          "integration_ms"}) {
+      m->erase(k);
+    }
+  }
+  EXPECT_EQ(a.dump(2), b.dump(2));
+  EXPECT_EQ(readFile(dir / "a" / "mesh.ply"), readFile(dir / "b" / "mesh.ply"));
+  EXPECT_EQ(readFile(dir / "a" / "paths.csv"), readFile(dir / "b" / "paths.csv"));
+  fs::remove_all(dir);
+}
+
+TEST(MissionRun, BadArgumentsFailClearly) {
+  const auto dir = tempDir("mission_bad");
+  Process p;
+  ASSERT_TRUE(p.start({(binDir() / "mission").string(), "run", "--scenario",
+                       (sourceDir() / "sim_clients/scenarios/box_small.yaml").string(), "--uavs",
+                       "9", "--out", (dir / "o").string()},
+                      dir / "log"));
+  EXPECT_EQ(p.wait(std::chrono::seconds(30)), 2);
+  EXPECT_NE(p.log().find("UAV starts"), std::string::npos) << p.log();
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace gs::testing
