@@ -143,8 +143,8 @@ try {
   procs.gsd = await startGsd({
     binDir, config: scenario, uavs: 3, token: TOKEN, domain: DOMAIN, partition: PARTITION,
     outDir: path.join(outDir, 'mission'), logDir: path.join(outDir, 'logs'), tag: 'first',
-    // Slow sim steps keep the mission long enough to pause; a paused fleet must not be lost.
-    extra: ['--step', '0.05', '--lost-timeout', '300', '--start-timeout', '300', '--seed', '7'],
+    // Short sim steps give the live checks time; --linger keeps the final state up to compare.
+    extra: ['--step', '0.025', '--lost-timeout', '300', '--start-timeout', '300', '--seed', '7', '--linger', '600'],
   });
   const base = procs.gsd.url;
   console.log(`gsd at ${base} (DDS domain ${DOMAIN}, partition ${PARTITION})`);
@@ -300,27 +300,17 @@ try {
     throw new Error(reasons.join(' | '));
   });
 
-  await step('mesh from /api/v1/mesh.ply and ISEs are drawn', async () => {
-    await waitFor('the view to hold ISEs and a mesh', async () => {
-      const st = await page.evaluate(() => window.gsDashboard.view.stats);
-      return st.ises > 0 && st.triangles > 0 ? true : st;
-    }, 15000, 250);
-    await sleep(300);
-    const s = await viewStats(page, path.join(outDir, 'view-paused.png'));
-    check(s.grey > baseline.grey + 0.01, `mesh not visible: grey share ${s.grey.toFixed(4)} vs ${baseline.grey.toFixed(4)} empty`);
-  });
-
   await step('the ISE toggle shows and hides the ISEs (pixel check)', async () => {
     const on = await viewStats(page);
     const onPx = on.magenta * on.pixels;
     check(onPx >= 20, `only ${onPx} ISE-coloured pixels with the toggle on`);
     await page.uncheck('#tg-ises');
-    await sleep(300);
+    await sleep(200);
     const off = await viewStats(page);
     const offPx = off.magenta * off.pixels;
     check(offPx <= Math.max(3, onPx * 0.02), `${offPx} ISE-coloured pixels left with the toggle off (on: ${onPx})`);
     await page.check('#tg-ises');
-    await sleep(300);
+    await sleep(200);
     const again = await viewStats(page);
     const againPx = again.magenta * again.pixels;
     // The mission runs on meanwhile, so the ISE set may have shrunk: some must be back.
@@ -328,14 +318,59 @@ try {
     console.log(`     ISE pixels: on ${Math.round(onPx)}, off ${Math.round(offPx)}, on again ${Math.round(againPx)}`);
   });
 
-  await step('screenshots for people: laptop and tablet widths, nothing overflows', async () => {
+  await step('mission completes by itself; gsd lingers; the page shows the final state', async () => {
+    await waitFor('state complete', async () => {
+      const st = await api(base, 'status');
+      if (st.state === 'aborted') throw new Error(`mission aborted: ${st.reason}`);
+      return st.state === 'complete';
+    }, 240000, 500);
+    // gsd writes its outputs just after it declares the mission complete.
+    await waitFor('gsd to write metrics.json', async () => existsSync(path.join(outDir, 'mission', 'metrics.json')), 15000, 200);
+    await waitFor('the complete badge', async () => (await shown(page)).badge === 'complete', 10000);
+    await expectShownEqualsStatus(page, base, 10000);
+    const [startOff, stopOff] = [await page.isDisabled('#btn-start'), await page.isDisabled('#btn-stop')];
+    check(startOff && stopOff, 'start/stop should be disabled once the mission is over');
+  });
+
+  await step('final map: view holds exactly the PLY\'s triangles and /ises, UAV rows equal /uavs', async () => {
+    const res = await fetch(new URL('api/v1/mesh.ply', base));
+    check(res.ok, `mesh.ply: HTTP ${res.status}`);
+    const head = Buffer.from(await res.arrayBuffer()).toString('latin1', 0, 512);
+    const faces = Number((head.match(/element face (\d+)/) || [])[1]);
+    check(faces > 0, 'mesh.ply has no faces');
+    const ises = await api(base, 'ises');
+    const uavs = await api(base, 'uavs');
+    await waitFor('the final mesh and ISEs in the view', async () => {
+      const st = await page.evaluate(() => window.gsDashboard.view.stats);
+      return st.triangles === faces && st.ises === ises.count ? true : { ...st, faces, ises: ises.count };
+    }, 15000, 250);
+    check(uavs.length === 2 && uavs.every((u) => u.distance_flown_m > 0), 'both UAVs should have flown');
+    await waitFor('UAV rows equal to /api/v1/uavs', async () => {
+      const rows = await page.evaluate(() => [...document.querySelectorAll('#uav-rows tr[data-uav]')].map((tr) => ({
+        id: Number(tr.dataset.uav), status: tr.children[1].textContent, flown: Number(tr.children[2].dataset.value),
+      })));
+      const bad = uavs.filter((u) => {
+        const r = rows.find((x) => x.id === u.id);
+        return !r || r.status !== u.status || r.flown !== u.distance_flown_m;
+      });
+      return bad.length ? JSON.stringify({ rows, api: uavs.map((u) => [u.id, u.status, u.distance_flown_m]) }) && false : true;
+    }, 12000, 250);
+    const trails = await page.evaluate(() => [...window.gsDashboard.view.trails.values()].map((t) => t.points.length));
+    check(trails.length === 2 && trails.every((n) => n > 5), `flown trails ${JSON.stringify(trails)}`);
+    await sleep(300);
+    const px = await viewStats(page, path.join(outDir, 'view-final.png'));
+    check(px.grey > baseline.grey + 0.01, `mesh not visible: grey share ${px.grey.toFixed(4)} vs ${baseline.grey.toFixed(4)} empty`);
+    console.log(`     ${faces} triangles, ${ises.count} ISEs left, flown ${uavs.map((u) => u.distance_flown_m.toFixed(1)).join(' / ')} m`);
+  });
+
+  await step('screenshots for people; laptop and tablet widths, nothing overflows', async () => {
     await page.check('#tg-viewpoints');
     await page.check('#tg-clusters');
-    await sleep(400);
+    await sleep(300);
     await page.screenshot({ path: path.join(outDir, 'dashboard.png') });
     for (const vp of [{ width: 1366, height: 768 }, { width: 820, height: 1180 }, { width: 1180, height: 820 }]) {
       await page.setViewportSize(vp);
-      await sleep(500);
+      await sleep(400);
       const lay = await page.evaluate(() => ({
         overflow: document.documentElement.scrollWidth - document.documentElement.clientWidth,
         view: document.getElementById('view3d').getBoundingClientRect().height,
@@ -350,24 +385,11 @@ try {
     await page.setViewportSize({ width: 1366, height: 768 });
   });
 
-  await step('mission still running after the pause (no UAV lost), sim time moving on', async () => {
-    const before = (await shown(page)).sim.text;
-    await waitFor('sim time to move', async () => (await shown(page)).sim.text !== before, 30000, 100);
-    const s = await api(base, 'status');
-    check(s.state === 'running' && s.uavs_active === 2, `state ${s.state} (${s.reason}), ${s.uavs_active} UAVs active`);
-  });
-
-  await step('stop from the dashboard (token from sessionStorage, no second prompt) aborts gsd', async () => {
+  await step('gsd killed and restarted on the same port: the page reconnects and shows the new mission', async () => {
     phase = 'outage';
-    await page.click('#btn-stop');
-    check(!(await page.locator('#token-dialog[open]').count()), 'asked for the token again');
-    await page.locator('#control-msg[data-kind="ok"]').filter({ hasText: 'stop' }).waitFor({ timeout: 5000 });
-    const exit = await Promise.race([procs.gsd.exited, sleep(30000).then(() => null)]);
-    check(exit && exit.code === 3, `gsd should exit 3 (aborted), got ${JSON.stringify(exit)}`);
+    procs.gsd.child.kill('SIGKILL');  // it lingers in a sleep; this is also what a crash looks like
+    await procs.gsd.exited;
     await page.waitForSelector('#conn[data-conn="reconnecting"]', { timeout: 10000 });
-  });
-
-  await step('gsd restarted on the same port: the page reconnects and shows the new mission', async () => {
     procs.gsd2 = await startGsd({
       binDir, config: scenario, uavs: 1, port: procs.gsd.port, token: TOKEN, domain: DOMAIN,
       partition: `${PARTITION}-2`, outDir: path.join(outDir, 'mission2'), logDir: path.join(outDir, 'logs'), tag: 'restart',
@@ -377,6 +399,18 @@ try {
     phase = 'after-restart';
     await expectShownEqualsStatus(page, procs.gsd2.url, 12000);
     check((await shown(page)).sim.text === '0.0 s', 'sim time of the new mission should be 0');
+    const st = await page.evaluate(() => ({ ...window.gsDashboard.view.stats, trails: window.gsDashboard.view.trails.size,
+      chart: window.gsDashboard.chart.series[0].points.length }));
+    check(st.triangles === 0 && st.trails === 0 && st.chart <= 1, `old mission still drawn: ${JSON.stringify(st)}`);
+  });
+
+  await step('stop from the dashboard (token from sessionStorage, no second prompt) aborts gsd', async () => {
+    phase = 'outage';  // a stopped gsd exits: its event stream ends mid-chunk
+    await page.click('#btn-stop');
+    check(!(await page.locator('#token-dialog[open]').count()), 'asked for the token again');
+    await page.locator('#control-msg[data-kind="ok"]').filter({ hasText: 'stop' }).waitFor({ timeout: 5000 });
+    const exit = await Promise.race([procs.gsd2.exited, sleep(30000).then(() => null)]);
+    check(exit && exit.code === 3, `gsd should exit 3 (aborted), got ${JSON.stringify(exit)}`);
   });
 
   await step('no console errors (beyond the refused POST and the outage, which are expected)', async () => {

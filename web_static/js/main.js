@@ -67,6 +67,11 @@ function applyStatus(s, { force = false } = {}) {
     view.resetHistory();
     state.meshFramesAt = -1;
   }
+  if (prev && prev.state !== s.state) {
+    // The mission began or ended: the fleet's last word and the last plan are worth a look.
+    state.uavsAt = -1e9;
+    refreshPlan();
+  }
   state.status = s;
   state.statusAt = performance.now();
   renderStatus(s);
@@ -143,7 +148,7 @@ function tick() {
   const s = state.status;
   const active = s && (s.state === 'running' || (s.state === 'waiting' && s.uavs_registered > 0));
   // Nothing is polled while the stream is down: gsd is gone, and the reconnect resyncs.
-  if (stream.live && active && now - state.uavsAt > 500) refreshUavs();
+  if (stream.live && now - state.uavsAt > (active ? 500 : 4000)) refreshUavs();
   // gsd sends status every few sim seconds; when its clock stands still (waiting, a fleet
   // that stopped answering, a long planning round) the panels would go stale: poll instead.
   if (stream.live && now - state.statusAt > 1000) refreshStatus();
