@@ -19,7 +19,9 @@ export function renderStatus(s) {
   badge.textContent = s.state || '—';
   badge.dataset.state = s.state || 'unknown';
   $('mission-scenario').textContent = s.scenario ? `${s.scenario} · ${s.planner || ''}` : '';
-  setText('st-state', s.reason ? `${s.state} (${s.reason})` : s.state, s.state);
+  setText('st-state', s.state || '—', s.state);
+  $('st-reason').hidden = $('st-reason-label').hidden = !s.reason;
+  setText('st-reason', s.reason || '');
   setText('st-sim-time', formatSimTime(s.sim_time_s), s.sim_time_s);
   setText('st-frames-integrated', int(s.frames_integrated), s.frames_integrated);
   setText('st-frames-other',
@@ -100,10 +102,15 @@ export function renderPlanner(round, plan) {
   }
 }
 
+let hideTimer = null;
+
+// Refusals stay until the next action; confirmations fade after a few seconds.
 export function showControlMessage(text, kind) {
   const el = $('control-msg');
   el.textContent = text;
   el.className = `control-msg ${kind}`;
   el.dataset.kind = kind;
   el.hidden = false;
+  clearTimeout(hideTimer);
+  if (kind === 'ok') hideTimer = setTimeout(() => { el.hidden = true; }, 6000);
 }
