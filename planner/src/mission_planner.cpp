@@ -79,6 +79,7 @@ struct MissionPlanner::State {
   std::unique_ptr<RoundPlanner> round;
   std::vector<mapping::BlockIndex> pending_changes;
   std::unordered_map<mapping::GlobalVoxelIndex, int, mapping::Index3Hash> visits;
+  std::unordered_set<mapping::Index3, mapping::Index3Hash> swept;  // recovery sweeps done
   uint64_t rounds = 0;
 };
 
@@ -252,6 +253,10 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
     const int k = alloc.assignments[a].uav;
     UavPath& path = out.paths[a];
     path.utility = alloc.assignments[a].utility;
+    path.allocated_clusters = static_cast<int>(alloc.assignments[a].clusters.size());
+    for (int c = 0; c < M; ++c) {
+      path.reachable_clusters += std::isfinite(round.uav_cluster_links[k][c].distance) ? 1 : 0;
+    }
     std::vector<SphereObstacle> obstacles;
     for (int j = 0; j < N; ++j) {
       if (j == k) continue;
@@ -261,14 +266,34 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
     int prev_node = M + k;
     std::set<uint32_t> seen_ises;
     for (int c : alloc.assignments[a].clusters) {
+      if (config_.horizon_clusters > 0 &&
+          static_cast<int>(path.clusters.size()) >= config_.horizon_clusters) {
+        break;
+      }
       const ClusterLink& link = entryOf(prev_node, c);
       const auto& order = intra[c].order[memberIndex(c, link.entry_viewpoint)];
       bool reached = true;
       for (int member : order) {
         const uint32_t vp = round.clusters[c].viewpoints[member];
         RoadmapPath leg;
-        if (!st.round->roadmap().findPath(at, round.viewpoint_query[vp], obstacles, &leg).ok()) {
+        // Other UAVs are where they are now only for the first leg; by the later legs they
+        // have moved on. A UAV already inside another's sphere (e.g. neighbours at the start)
+        // cannot avoid it by planning, so such spheres are left out rather than blocking it.
+        std::vector<SphereObstacle> leg_obstacles;
+        if (path.waypoints.empty()) {
+          const Eigen::Vector3d from = st.round->roadmap().queryPosition(at);
+          const Eigen::Vector3d to = round.viewpoints[vp].pose.position_W;
+          for (const auto& o : obstacles) {
+            if ((o.center_W - from).norm() > o.radius && (o.center_W - to).norm() > o.radius) {
+              leg_obstacles.push_back(o);
+            }
+          }
+        }
+        if (!st.round->roadmap()
+                 .findPath(at, round.viewpoint_query[vp], leg_obstacles, &leg)
+                 .ok()) {
           reached = false;  // blocked by another UAV now: leave the rest for a later round
+          path.blocked = true;
           break;
         }
         const Pose4& pose = round.viewpoints[vp].pose;
@@ -286,6 +311,20 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
       prev_node = c;
     }
     for (uint32_t i : seen_ises) path.scheduled_ises.push_back(ise_inputs[i].voxel);
+    // Nothing reachable from here: look around once at this spot (new frames reveal the free
+    // space the roadmap needs) instead of idling.
+    if (path.waypoints.empty()) {
+      const Eigen::Vector3d& p = uavs[k].pose.position_W;
+      const mapping::Index3 spot(static_cast<int>(std::floor(p.x())),
+                                 static_cast<int>(std::floor(p.y())),
+                                 static_cast<int>(std::floor(p.z())));
+      if (st.swept.insert(spot).second) {
+        for (int i = 1; i <= 4; ++i) {
+          path.waypoints.push_back({p, wrapAngle(uavs[k].pose.yaw + i * 1.5707963267948966), true});
+        }
+        path.recovery_sweep = true;
+      }
+    }
   }
   out.ms_by_stage.push_back({"paths", msSince(t_paths)});
   out.ms_total = msSince(t_start);

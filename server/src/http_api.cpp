@@ -182,7 +182,7 @@ void HttpApi::registerRoutes() {
   auto getBinary = [&svr](const char* path, const char* type, std::function<std::string()> fn) {
     svr.Get(path, [fn, type](const httplib::Request&, httplib::Response& res) {
       auto body = fn();
-      if (body.empty()) return sendError(res, 404, "map", "nothing mapped yet");
+      if (body.empty()) return sendError(res, 500, "map", "map export failed");
       res.set_content(std::move(body), type);
     });
   };

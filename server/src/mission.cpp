@@ -55,6 +55,8 @@ planner::MissionPlannerConfig plannerConfig(const MissionConfig& mc) {
   c.bounds.min = s.bounds.min;
   c.bounds.max = s.bounds.max;
   c.algorithm = mc.planner;
+  c.horizon_clusters = s.planner.horizon_clusters;
+  c.horizon_clusters = s.planner.horizon_clusters;
   c.seed = mc.seed;
   return c;
 }
@@ -195,6 +197,11 @@ void Mission::onUavGone(uint32_t uav_id) {
   std::lock_guard lock(mutex_);
   auto* r = registry_.find(uav_id);
   if (!r || r->lost) return;
+  // After the end, UAV processes leaving is how a mission finishes, not a loss.
+  if (phase_ == MissionPhase::kComplete || phase_ == MissionPhase::kAborted) {
+    r->state.status = protocol::UavStatus::kDone;
+    return;
+  }
   registry_.markLost(uav_id);
   spdlog::warn("UAV {} lost (liveliness); its clusters return to the pool", uav_id);
   if (events_) {
@@ -557,13 +564,21 @@ bool Mission::planStep(double sim_time_s) {
     ises_reachable_ = plan.ises - plan.ises_unreachable;
   }
   bool any_work = false;
-  for (const auto& p : plan.paths) any_work = any_work || !p.waypoints.empty();
+  std::string per_uav;
+  for (const auto& p : plan.paths) {
+    any_work = any_work || !p.waypoints.empty();
+    per_uav += " uav" + std::to_string(p.id) + ":" + std::to_string(p.clusters.size()) + "c/" +
+               std::to_string(p.waypoints.size()) + "w(a" + std::to_string(p.allocated_clusters) +
+               ",r" + std::to_string(p.reachable_clusters) + (p.blocked ? ",blocked" : "") +
+               (p.recovery_sweep ? ",sweep" : "") + ")";
+  }
   const bool complete = all_idle && plan.nothing_left && !any_work;
   if (!complete) publishPlans(plan);
   spdlog::info(
-      "t={:.1f}s plan #{}: {} ISEs ({} unreachable), {} viewpoints, {} clusters, {:.0f} ms",
-      sim_time_s, stats_.replans, plan.ises, plan.ises_unreachable, plan.viewpoints.size(),
-      plan.clusters.size(), plan.ms_total);
+      "t={:.1f}s plan #{}: {} ISEs ({} unreachable, {} held), {} viewpoints, {} clusters, {:.0f} "
+      "ms;{}",
+      sim_time_s, stats_.replans, plan.ises, plan.ises_unreachable, plan.ises_held,
+      plan.viewpoints.size(), plan.clusters.size(), plan.ms_total, per_uav);
   return complete;
 }
 

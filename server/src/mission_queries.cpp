@@ -250,7 +250,7 @@ std::string Mission::meshPly() const {
     std::shared_lock map_lock(map_mutex_);
     mesh = mapper_->mesh().extract();
   }
-  if (mesh.triangles.empty()) return {};
+  // An empty map is a valid, empty PLY: clients need no special case before the first frame.
   std::ostringstream out;
   if (!mapping::writePly(mesh, out).ok()) return {};
   return out.str();
@@ -258,7 +258,6 @@ std::string Mission::meshPly() const {
 
 std::string Mission::octomapBt() const {
   std::shared_lock map_lock(map_mutex_);
-  if (mapper_->layer().numBlocks() == 0) return {};
   std::ostringstream out;
   if (!mapping::exportOctomap(mapper_->layer(), out).ok()) return {};
   return out.str();
@@ -266,7 +265,6 @@ std::string Mission::octomapBt() const {
 
 std::string Mission::mapSnapshot() const {
   std::shared_lock map_lock(map_mutex_);
-  if (mapper_->layer().numBlocks() == 0) return {};
   std::ostringstream out;
   if (!mapping::saveLayer(mapper_->layer(), out).ok()) return {};
   return out.str();

@@ -18,10 +18,11 @@
 namespace {
 
 gs::server::Mission* g_mission = nullptr;
+volatile std::sig_atomic_t g_signalled = 0;
 
 void onSignal(int) {
-  // Only sets a flag under a mutex-free path would be ideal; requestStop takes a mutex but
-  // is short, and gsd has no other use for these signals.
+  g_signalled = 1;
+  // requestStop takes a mutex; it is short, and gsd has no other use for these signals.
   if (g_mission) g_mission->requestStop("signal");
 }
 
@@ -88,6 +89,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--start-timeout", start_timeout, "Wall seconds to wait for the fleet")
       ->capture_default_str();
+  double lease = 3.0;
+  app.add_option("--liveliness-lease", lease,
+                 "DDS liveliness lease of UAV state, s (uav-sim must use the same)")
+      ->capture_default_str();
   app.add_option("--linger", linger, "Keep serving REST this many seconds after the mission ends")
       ->capture_default_str();
   app.add_option("--threads", threads, "Threads for integration and planning")
@@ -128,6 +133,11 @@ int main(int argc, char** argv) {
   gs::protocol::DdsConfig dds;
   dds.domain_id = domain;
   dds.partition = partition;
+  if (!(lease > 0.05 && lease < 3600)) {
+    spdlog::error("--liveliness-lease must be in (0.05, 3600) s");
+    return 2;
+  }
+  dds.liveliness_lease = std::chrono::milliseconds(static_cast<int64_t>(lease * 1000));
   dds.network = network == "lan"   ? gs::protocol::DdsNetwork::kLan
                 : network == "env" ? gs::protocol::DdsNetwork::kEnvironment
                                    : gs::protocol::DdsNetwork::kLoopback;
@@ -182,8 +192,13 @@ int main(int argc, char** argv) {
 
   const auto phase = mission.run();
   if (api && linger > 0) {
-    spdlog::info("mission over; serving REST for {:.0f} more seconds", linger);
-    std::this_thread::sleep_for(std::chrono::duration<double>(linger));
+    spdlog::info("mission over; serving REST for {:.0f} more seconds (SIGTERM ends it)", linger);
+    const auto until = std::chrono::steady_clock::now() +
+                       std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                           std::chrono::duration<double>(linger));
+    while (!g_signalled && std::chrono::steady_clock::now() < until) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
   }
   (*bridge)->stop();
   if (api) api->stop();

@@ -124,6 +124,7 @@ int main(int argc, char** argv) {
   std::string start_text, partition, network = "loopback", log_level = "info";
   uint32_t domain = 0;
   int sweep = 6, threads = 1;
+  double lease = 3.0;
   app.add_option("--export-scene", export_args, "NAME|SCENARIO.yaml OUT.ply")->expected(2);
   app.add_option("--scenario", scenario, "scenario YAML file");
   app.add_option("--render", render_pose, "x,y,z,yaw_deg: render one depth frame there");
@@ -138,6 +139,8 @@ int main(int argc, char** argv) {
   app.add_option("--partition", partition, "DDS partition, as given to gsd");
   app.add_option("--network", network, "DDS network: loopback, lan or env")
       ->check(CLI::IsMember({"loopback", "lan", "env"}));
+  app.add_option("--liveliness-lease", lease, "DDS liveliness lease, s (as given to gsd)")
+      ->capture_default_str();
   app.add_option("--sweep", sweep, "captures of the initial yaw sweep")->capture_default_str();
   app.add_option("--threads", threads, "ray-casting threads")->capture_default_str();
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
@@ -180,6 +183,11 @@ int main(int argc, char** argv) {
   cfg.camera_threads = threads;
   cfg.dds.domain_id = domain;
   cfg.dds.partition = partition;
+  if (!(lease > 0.05 && lease < 3600)) {
+    std::cerr << "uav-sim: --liveliness-lease must be in (0.05, 3600) s\n";
+    return 2;
+  }
+  cfg.dds.liveliness_lease = std::chrono::milliseconds(static_cast<int64_t>(lease * 1000));
   if (auto n = gs::protocol::ddsNetworkFromString(network)) cfg.dds.network = *n;
   if (auto e = gs::protocol::validateDdsConfig(cfg.dds)) {
     std::cerr << "uav-sim: " << e->message() << "\n";

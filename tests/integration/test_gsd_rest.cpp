@@ -200,10 +200,8 @@ TEST_F(GsdRest, PrometheusTextParsesAndEveryDocumentedRouteIsServed) {
     std::string url = std::regex_replace(path, std::regex("\\{id\\}"), "7");
     auto res = client->Get(url.c_str());
     ASSERT_TRUE(res) << url;
-    // Map exports answer 404 with a JSON reason before anything is mapped; never "no route".
-    EXPECT_TRUE(res->status == 200 ||
-                (res->status == 404 && res->body.find("nothing mapped") != std::string::npos))
-        << url << " " << res->status << " " << res->body;
+    // Map exports are valid (empty) files before anything is mapped.
+    EXPECT_EQ(res->status, 200) << url << " " << res->body;
   }
 }
 

@@ -144,7 +144,7 @@ try {
     binDir, config: scenario, uavs: 3, token: TOKEN, domain: DOMAIN, partition: PARTITION,
     outDir: path.join(outDir, 'mission'), logDir: path.join(outDir, 'logs'), tag: 'first',
     // Short sim steps give the live checks time; --linger keeps the final state up to compare.
-    extra: ['--step', '0.025', '--lost-timeout', '300', '--start-timeout', '300', '--seed', '7', '--linger', '600'],
+    extra: ['--step', '0.025', '--lost-timeout', '300', '--liveliness-lease', '300', '--start-timeout', '300', '--seed', '7', '--linger', '600'],
   });
   const base = procs.gsd.url;
   console.log(`gsd at ${base} (DDS domain ${DOMAIN}, partition ${PARTITION})`);

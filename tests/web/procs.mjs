@@ -53,7 +53,9 @@ export async function startGsd({ binDir, config, uavs, port = 0, token, domain, 
 }
 
 export function startUav({ binDir, id, scenario, domain, partition, logDir }) {
-  const args = ['--id', String(id), '--scenario', scenario, '--domain', String(domain), '--partition', partition];
+  // A long liveliness lease (as gsd gets): the test freezes UAVs with SIGSTOP on purpose.
+  const args = ['--id', String(id), '--scenario', scenario, '--domain', String(domain), '--partition', partition,
+    '--liveliness-lease', '300'];
   const child = spawn(path.join(binDir, 'uav-sim'), args, { stdio: ['ignore', 'pipe', 'pipe'] });
   return track(`uav-sim ${id}`, child, path.join(logDir, `uav-sim-${id}.log`));
 }

@@ -153,7 +153,7 @@ function tick() {
   // that stopped answering, a long planning round) the panels would go stale: poll instead.
   if (stream.live && now - state.statusAt > 1000) refreshStatus();
   if (state.isesDirty && now - state.isesAt > 1500) refreshIses();
-  // Only ask for a mesh once something is mapped: before that gsd answers 404.
+  // Only ask for a mesh once something is mapped (before that it is an empty PLY anyway).
   if (state.meshDirty && s && s.blocks > 0 && now - state.meshAt > state.meshMinIntervalMs) {
     refreshMesh();
   }

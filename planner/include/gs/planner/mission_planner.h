@@ -42,6 +42,10 @@ struct MissionPlannerConfig {
   // given up (counted with C_rem): sensor noise or grazing views can keep a voxel an ISE
   // however often it is looked at, and chasing it would never end the mission.
   int max_visits_per_ise = 2;
+  // Clusters of its tour a UAV is sent (0 = the whole tour, as in the paper). The allocation
+  // still weighs every cluster; sending only the head of each tour keeps a UAV that replans
+  // alone from holding every free cluster, and plans fresh as the map grows.
+  int horizon_clusters = 0;
 };
 
 struct PlannedWaypoint {
@@ -65,6 +69,10 @@ struct UavPath {
   std::vector<mapping::GlobalVoxelIndex> scheduled_ises;  // ISEs its viewpoints should see
   double utility = 0.0;
   double length_m = 0.0;
+  int allocated_clusters = 0;   // what the allocator gave, before path expansion
+  int reachable_clusters = 0;   // clusters with a finite roadmap distance from this UAV
+  bool blocked = false;         // a leg had no collision-free path (e.g. another UAV in the way)
+  bool recovery_sweep = false;  // nothing reachable: a yaw sweep on the spot instead
 };
 
 // What a round decided, as plain data for the REST API and the dashboard.

@@ -73,6 +73,7 @@ struct PlannerSpec {
   double aggregation_eps = 0.5;         // m: poses closer than this may merge
   double aggregation_angle_deg = 20.0;  // and whose directions differ by less than this
   std::string algorithm = "tsga";       // tsga | nnb
+  int horizon_clusters = 3;             // clusters of its tour sent to a UAV; 0 = the whole tour
 };
 
 struct UavStartSpec {
