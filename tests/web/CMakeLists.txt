@@ -14,6 +14,7 @@ add_test(NAME web_dashboard
                  ${CMAKE_CURRENT_BINARY_DIR}/dashboard)
 set_tests_properties(web_dashboard PROPERTIES
   LABELS "browser;slow"
+  SKIP_RETURN_CODE 77
   TIMEOUT 300
   # Its mid-mission pause must stay inside the UAVs' 3 s DDS liveliness lease: keep the
   # machine's two cores for it rather than racing another test for them.

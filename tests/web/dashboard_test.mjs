@@ -21,6 +21,17 @@ const TOKEN = `web-test-${process.pid}`;
 const DOMAIN = 150 + (process.pid % 80);  // 150..229: clear of the other tests' defaults
 const PARTITION = `web-${process.pid}-${Date.now()}`;
 
+// playwright-core needs Node.js 20 and a Chromium to drive; without them the test is skipped
+// (ctest SKIP_RETURN_CODE 77) with the reason, rather than failing on a machine that lacks them.
+if (Number(process.versions.node.split('.')[0]) < 20) {
+  console.log(`SKIP: Node.js ${process.versions.node} is older than the 20 playwright-core needs`);
+  process.exit(77);
+}
+if (!existsSync(chromiumPath)) {
+  console.log(`SKIP: no Chromium at ${chromiumPath} (install the Debian package chromium)`);
+  process.exit(77);
+}
+
 function requireFromDashboard(name) {
   const pkg = path.join(sourceDir, 'web_static/package.json');
   try {
