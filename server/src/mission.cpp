@@ -405,24 +405,26 @@ void Mission::waitForStep(uint64_t step) {
   }
 }
 
+bool Mission::abortIfOverLocked() {
+  if (stop_requested_) {
+    setPhase(MissionPhase::kAborted, end_reason_.empty() ? "stopped" : end_reason_);
+  } else if (registry_.activeCount() == 0) {
+    setPhase(MissionPhase::kAborted, "every UAV was lost");
+  } else if (sim_time_s_ > config_.scenario.timeout_s) {
+    setPhase(MissionPhase::kAborted, "sim-time limit reached");
+  } else {
+    return false;
+  }
+  return true;
+}
+
 void Mission::runLockstep() {
   const int64_t step_ns = protocol::secondsToNs(config_.step_s);
   int64_t hold_ns = 0;
   for (;;) {
     {
       std::lock_guard lock(mutex_);
-      if (stop_requested_) {
-        setPhase(MissionPhase::kAborted, end_reason_.empty() ? "stopped" : end_reason_);
-        return;
-      }
-      if (registry_.activeCount() == 0) {
-        setPhase(MissionPhase::kAborted, "every UAV was lost");
-        return;
-      }
-      if (sim_time_s_ > config_.scenario.timeout_s) {
-        setPhase(MissionPhase::kAborted, "sim-time limit reached");
-        return;
-      }
+      if (abortIfOverLocked()) return;
       ++step_;
       sim_time_s_ += protocol::nsToSeconds(step_ns + hold_ns);
     }
@@ -468,20 +470,9 @@ void Mission::runFreeRunning() {
     {
       std::unique_lock lock(mutex_);
       cv_.wait_for(lock, std::chrono::duration_cast<Clock::duration>(period));
-      if (stop_requested_) {
-        setPhase(MissionPhase::kAborted, end_reason_.empty() ? "stopped" : end_reason_);
-        return;
-      }
-      if (registry_.activeCount() == 0) {
-        setPhase(MissionPhase::kAborted, "every UAV was lost");
-        return;
-      }
       const double wall = std::chrono::duration<double>(Clock::now() - t_start).count();
       sim_time_s_ = wall * config_.time_scale;
-      if (sim_time_s_ > config_.scenario.timeout_s) {
-        setPhase(MissionPhase::kAborted, "sim-time limit reached");
-        return;
-      }
+      if (abortIfOverLocked()) return;
       ++step_;
     }
     protocol::ClockTick tick;

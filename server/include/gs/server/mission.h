@@ -102,6 +102,8 @@ class Mission : public MissionService {
   void integrationWorker();
   void setPhase(protocol::MissionPhase phase, const std::string& reason);
   bool waitForFleet();
+  // Ends the mission (aborted) on a stop request, a lost fleet or the sim-time limit.
+  bool abortIfOverLocked();
   void runLockstep();
   void runFreeRunning();
   // Waits until every active UAV acknowledged `step` and its frames are integrated; marks
