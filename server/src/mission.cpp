@@ -520,8 +520,8 @@ bool Mission::planStep(double sim_time_s) {
       in.scheduled_ises = r->scheduled_ises;
       // A UAV is idle once it reports idle having received our newest plan for it (or
       // finished its start-up sweep before any plan).
-      const bool idle =
-          r->state.status == protocol::UavStatus::kIdle && r->state.plan_id == r->plan_id;
+      const bool idle = r->state_received && r->state.status == protocol::UavStatus::kIdle &&
+                        r->state.plan_id == r->plan_id;
       const bool drained =
           !r->scheduled_ises.empty() && planner_->shouldReplan(r->scheduled_ises, mapper_->ises());
       // An idle UAV that was given nothing is asked again only once the map has changed.

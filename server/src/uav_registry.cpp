@@ -53,6 +53,7 @@ Status UavRegistry::updateState(const protocol::UavState& state) {
   if (!r) return makeError("uav_id", "UAV " + std::to_string(state.uav_id) + " never registered");
   if (auto e = protocol::validate(state, limits_)) return e;
   r->state = state;
+  r->state_received = true;
   return std::nullopt;
 }
 

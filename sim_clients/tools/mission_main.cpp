@@ -321,6 +321,11 @@ int main(int argc, char** argv) {
   if (!no_eval) {
     auto gt = gs::sim::loadScene(*scenario, scene_dir);
     auto rec = gs::sim::loadMesh(out / "mesh.ply");
+    // gsd writes a valid PLY with no faces when nothing was reconstructed; Assimp refuses to
+    // read those, and the honest evaluation of nothing is an empty mesh.
+    if (!rec && fs::exists(out / "mesh.ply") && metrics.value("frames", 0) == 0) {
+      rec = gs::sim::TriangleMesh{};
+    }
     if (!gt || !rec) {
       std::cerr << "mission: evaluation skipped: "
                 << (!gt ? gt.error().message() : rec.error().message()) << "\n";

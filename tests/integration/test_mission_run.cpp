@@ -11,13 +11,24 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-json runMission(const fs::path& out, uint64_t seed, int uavs = 2) {
+json runMission(const fs::path& out, uint64_t seed, int uavs = 2,
+                std::vector<std::string> extra = {}) {
   Process mission;
   const auto scenario = sourceDir() / "sim_clients/scenarios/box_small.yaml";
-  EXPECT_TRUE(mission.start({(binDir() / "mission").string(), "run", "--scenario",
-                             scenario.string(), "--uavs", std::to_string(uavs), "--seed",
-                             std::to_string(seed), "--out", out.string(), "--timeout", "240"},
-                            out.string() + ".log"));
+  std::vector<std::string> args = {(binDir() / "mission").string(),
+                                   "run",
+                                   "--scenario",
+                                   scenario.string(),
+                                   "--uavs",
+                                   std::to_string(uavs),
+                                   "--seed",
+                                   std::to_string(seed),
+                                   "--out",
+                                   out.string(),
+                                   "--timeout",
+                                   "240"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  EXPECT_TRUE(mission.start(args, out.string() + ".log"));
   const int rc = mission.wait(std::chrono::seconds(300));
   EXPECT_EQ(rc, 0) << mission.log() << readFile(out / "logs" / "gsd.log");
   return json::parse(readFile(out / "metrics.json"), nullptr, false);
@@ -71,6 +82,16 @@ TEST(MissionRun, SameSeedTwiceInLockstepGivesIdenticalResults) {
   EXPECT_EQ(a.dump(2), b.dump(2));
   EXPECT_EQ(readFile(dir / "a" / "mesh.ply"), readFile(dir / "b" / "mesh.ply"));
   EXPECT_EQ(readFile(dir / "a" / "paths.csv"), readFile(dir / "b" / "paths.csv"));
+  fs::remove_all(dir);
+}
+
+TEST(MissionRun, FreeRunningClockAlsoCompletes) {
+  const auto dir = tempDir("mission_free");
+  const json m = runMission(dir / "run", 5, 2, {"--free-running"});
+  ASSERT_FALSE(m.is_discarded());
+  EXPECT_EQ(m["state"], "complete");
+  EXPECT_GT(m["frames"].get<int>(), 10);
+  EXPECT_GE(m["coverage_pct"].get<double>(), 90.0);
   fs::remove_all(dir);
 }
 

@@ -19,6 +19,7 @@ struct UavRecord {
   uint32_t id = 0;
   protocol::CameraModel camera;
   protocol::UavState state;  // last valid state received
+  bool state_received = false;
   bool lost = false;
   uint32_t registrations = 0;  // > 1 after coming back from lost
   uint64_t frames = 0;         // integrated
