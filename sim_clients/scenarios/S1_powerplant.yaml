@@ -11,10 +11,13 @@ camera: {width: 752, height: 434, fx: 376, fy: 376, range: [1.6, 8.0], fov: [90,
 uav: {speed: 0.5, collision_radius: 1.0, sensing_time: 1.0, yaw_rate: 45}
 planner: {delta_pose: 4.7, d_v: 2.0, d_v_max: 5.0, lambda_tc: 0.3, lambda_ic: 0.03,
           replan_fraction: 0.5}
+# The mesh has no ground plane, so a UAV sees nothing farther than the 8 m camera range: the
+# ground station stands 4.6 m west of the building's west wall (x = -34.4), UAVs 3 m apart
+# (collision radius 1 m) facing it, so the start-up sweep already reveals the first ISEs.
 uavs:
-  - {start: [-39, -24, 2, 45]}
-  - {start: [-37, -24, 2, 45]}
-  - {start: [-39, -22, 2, 45]}
-  - {start: [-37, -22, 2, 45]}
-  - {start: [-38, -25.5, 2, 45]}
+  - {start: [-39, -14, 2, 0]}
+  - {start: [-39, -11, 2, 0]}
+  - {start: [-39, -8, 2, 0]}
+  - {start: [-39, -5, 2, 0]}
+  - {start: [-39, -17, 2, 0]}
 timeout: 7200
