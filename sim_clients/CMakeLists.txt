@@ -32,5 +32,5 @@ gs_add_executable(gs-eval SOURCES tools/gs_eval_main.cpp
 gs_add_executable(uav-sim SOURCES tools/uav_sim_main.cpp
   LIBS gs_sim ${OpenCV_LIBS} CLI11::CLI11 spdlog::spdlog)
 target_include_directories(uav-sim SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-gs_add_executable(mission SOURCES tools/mission_main.cpp
+gs_add_executable(mission SOURCES tools/mission_main.cpp tools/mission_sweep.cpp
   LIBS gs_sim_eval CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)

@@ -39,33 +39,87 @@ RoundConfig roundConfig(const MissionPlannerConfig& c) {
   return r;
 }
 
-// Open path through a cluster's members from each possible entry member: order and length.
+// Members of a cluster worth flying to from `entry`: the entry (the link leads there) and then,
+// greedily, the member seeing most of C_u not yet seen, until C_u is seen. Members within d_v of
+// each other see nearly the same ISEs, so flying to each would take overlapping frames.
+std::vector<int> coveringMembers(const Cluster& cluster,
+                                 const std::vector<std::vector<std::uint32_t>>& visible,
+                                 int entry) {
+  const int m = static_cast<int>(cluster.viewpoints.size());
+  const auto& all = cluster.covered;
+  auto local = [&](std::uint32_t ise) {
+    return static_cast<std::size_t>(std::lower_bound(all.begin(), all.end(), ise) - all.begin());
+  };
+  std::vector<char> seen(all.size(), 0);
+  std::size_t n_seen = 0;
+  auto take = [&](int member) {
+    for (std::uint32_t i : visible[cluster.viewpoints[member]]) {
+      const std::size_t k = local(i);
+      if (k < all.size() && !seen[k]) {
+        seen[k] = 1;
+        ++n_seen;
+      }
+    }
+  };
+  std::vector<int> out = {entry};
+  std::vector<char> chosen(m, 0);
+  chosen[entry] = 1;
+  take(entry);
+  while (n_seen < all.size()) {
+    int best = -1;
+    std::size_t best_new = 0;
+    for (int j = 0; j < m; ++j) {
+      if (chosen[j]) continue;
+      std::size_t fresh = 0;
+      for (std::uint32_t i : visible[cluster.viewpoints[j]]) {
+        const std::size_t k = local(i);
+        fresh += (k < all.size() && !seen[k]) ? 1 : 0;
+      }
+      if (fresh > best_new) {
+        best_new = fresh;
+        best = j;
+      }
+    }
+    if (best < 0) break;
+    chosen[best] = 1;
+    out.push_back(best);
+    take(best);
+  }
+  return out;
+}
+
+// Open path through a cluster's covering members from each possible entry member.
 struct IntraPaths {
   std::vector<std::vector<int>> order;  // per entry member: member indices, entry first
   std::vector<double> length;           // per entry member
 };
 
-IntraPaths intraPaths(const Cluster& cluster, uint64_t seed) {
+IntraPaths intraPaths(const Cluster& cluster,
+                      const std::vector<std::vector<std::uint32_t>>& visible, uint64_t seed) {
   const int m = static_cast<int>(cluster.viewpoints.size());
   IntraPaths out;
   out.order.resize(m);
   out.length.assign(m, 0.0);
-  if (m == 1) {
-    out.order[0] = {0};
-    return out;
-  }
-  tsp::CostMatrix costs(m);
-  for (int i = 0; i < m; ++i) {
-    for (int j = 0; j < m; ++j) {
-      costs(i, j) = i == j ? 0.0 : cluster.member_distance[static_cast<size_t>(i) * m + j];
-    }
-  }
   tsp::SolverConfig sc;
   sc.seed = seed;
-  sc.max_kicks = m <= 3 ? 0 : 20;
   for (int s = 0; s < m; ++s) {
-    auto r = tsp::solveOpenPath(costs, s, sc);
-    out.order[s] = r.order;
+    const std::vector<int> members = coveringMembers(cluster, visible, s);
+    const int k = static_cast<int>(members.size());
+    if (k == 1) {
+      out.order[s] = {s};
+      continue;
+    }
+    tsp::CostMatrix costs(k);
+    for (int i = 0; i < k; ++i) {
+      for (int j = 0; j < k; ++j) {
+        costs(i, j) =
+            i == j ? 0.0
+                   : cluster.member_distance[static_cast<size_t>(members[i]) * m + members[j]];
+      }
+    }
+    sc.max_kicks = k <= 3 ? 0 : 20;
+    const auto r = tsp::solveOpenPath(costs, 0, sc);
+    for (int i : r.order) out.order[s].push_back(members[i]);
     out.length[s] = r.feasible ? r.cost : kUnreachable;
   }
   return out;
@@ -190,7 +244,9 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
     ci.viewpoints.assign(round.clusters[c].viewpoints.begin(), round.clusters[c].viewpoints.end());
     out.clusters.push_back(std::move(ci));
   }
-  out.nothing_left = M == 0;
+  // Complete only when no ISE outside C_rem has a valid pose; poses the UAVs cannot reach yet
+  // are not the end (a look around reveals the free space the roadmap needs).
+  out.nothing_left = round.viewpoints.empty();
 
   // Who is planned this round, as indices into the round's UAV list.
   std::vector<int> planned;
@@ -198,7 +254,22 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
     if (uavs[k].needs_plan) planned.push_back(static_cast<int>(k));
   }
   for (int k : planned) out.paths.push_back(UavPath{uavs[k].id, {}, {}, {}, 0.0, 0.0});
+  // Nothing reachable from here: look around once at this spot (new frames reveal the free
+  // space the roadmap needs) instead of idling.
+  auto sweepIfStuck = [&](int k, UavPath& path) {
+    if (!path.waypoints.empty() || out.nothing_left) return;
+    const Eigen::Vector3d& p = uavs[k].pose.position_W;
+    const mapping::Index3 spot(static_cast<int>(std::floor(p.x())),
+                               static_cast<int>(std::floor(p.y())),
+                               static_cast<int>(std::floor(p.z())));
+    if (!st.swept.insert(spot).second) return;
+    for (int i = 1; i <= 4; ++i) {
+      path.waypoints.push_back({p, wrapAngle(uavs[k].pose.yaw + i * 1.5707963267948966), true});
+    }
+    path.recovery_sweep = true;
+  };
   if (M == 0 || planned.empty()) {
+    for (size_t a = 0; a < planned.size(); ++a) sweepIfStuck(planned[a], out.paths[a]);
     out.ms_total = msSince(t_start);
     return out;
   }
@@ -207,7 +278,8 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
   // the entry pose each predecessor leads to.
   const auto t_graph = Clock::now();
   std::vector<IntraPaths> intra(M);
-  for (int c = 0; c < M; ++c) intra[c] = intraPaths(round.clusters[c], config_.seed + c);
+  for (int c = 0; c < M; ++c)
+    intra[c] = intraPaths(round.clusters[c], round.visible, config_.seed + c);
   auto memberIndex = [&](int c, uint32_t viewpoint) {
     const auto& vps = round.clusters[c].viewpoints;
     return static_cast<int>(std::lower_bound(vps.begin(), vps.end(), viewpoint) - vps.begin());
@@ -311,20 +383,7 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
       prev_node = c;
     }
     for (uint32_t i : seen_ises) path.scheduled_ises.push_back(ise_inputs[i].voxel);
-    // Nothing reachable from here: look around once at this spot (new frames reveal the free
-    // space the roadmap needs) instead of idling.
-    if (path.waypoints.empty()) {
-      const Eigen::Vector3d& p = uavs[k].pose.position_W;
-      const mapping::Index3 spot(static_cast<int>(std::floor(p.x())),
-                                 static_cast<int>(std::floor(p.y())),
-                                 static_cast<int>(std::floor(p.z())));
-      if (st.swept.insert(spot).second) {
-        for (int i = 1; i <= 4; ++i) {
-          path.waypoints.push_back({p, wrapAngle(uavs[k].pose.yaw + i * 1.5707963267948966), true});
-        }
-        path.recovery_sweep = true;
-      }
-    }
+    sweepIfStuck(k, path);
   }
   out.ms_by_stage.push_back({"paths", msSince(t_paths)});
   out.ms_total = msSince(t_start);

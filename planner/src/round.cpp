@@ -119,7 +119,9 @@ RoundResult RoundPlanner::run(std::span<const IseInput> ises, std::span<const Ua
   for (const UavState& u : uavs) {
     QueryId q = 0;
     Roadmap::QueryOptions opt;
-    opt.exempt_radius = std::max(u.collision_radius, 1e-3);
+    // The camera never sees closer than its min range, so the ball around a UAV stays unknown
+    // however long it looks around; it is free all the same (the UAV is in it).
+    opt.exempt_radius = std::max(u.collision_radius + config_.viewpoints.camera.min_range, 1e-3);
     const Status s = rm.addQuery(u.position_W, &q, opt);
     if (!s.ok()) {
       r = RoundResult();

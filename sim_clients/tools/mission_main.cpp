@@ -6,6 +6,7 @@
 #include "gs/sim/eval.h"
 #include "gs/sim/mesh_io.h"
 #include "gs/sim/scenes.h"
+#include "mission_sweep.h"
 
 #include <fcntl.h>
 #include <httplib.h>
@@ -159,7 +160,27 @@ int main(int argc, char** argv) {
   run->add_flag("--free-running", free_running, "free-running clock instead of lockstep");
   run->add_flag("--charge-planning-time", charge, "UAVs hover while the station plans");
   run->add_flag("--no-eval", no_eval, "skip the evaluation against the ground truth");
+  gs::sim::SweepOptions sweep_opt;
+  std::string sweep_out;
+  auto* sweep = app.add_subcommand(
+      "sweep", "run the experiment grid (resumable) and write Table II / III and runs.csv");
+  sweep->add_option("--scenarios", sweep_opt.scenarios, "comma list of scenario files")->required();
+  sweep->add_option("--uavs", sweep_opt.uavs, "comma list of fleet sizes")->capture_default_str();
+  sweep->add_option("--planners", sweep_opt.planners, "comma list of tsga, nnb")
+      ->capture_default_str();
+  sweep->add_option("--trials", sweep_opt.trials, "runs per cell (seeds 1000, 1001, ...)")
+      ->capture_default_str();
+  sweep->add_option("--jobs", sweep_opt.jobs, "runs at once")->capture_default_str();
+  sweep->add_option("--out", sweep_out, "output directory")->required();
+  sweep->add_option("--scene-dir", sweep_opt.scene_dir, "directory of real scene meshes");
   CLI11_PARSE(app, argc, argv);
+  if (*sweep) {
+    sweep_opt.out = fs::absolute(sweep_out);
+    sweep_opt.self = selfDir() / "mission";
+    std::error_code sec;
+    fs::create_directories(sweep_opt.out, sec);
+    return gs::sim::runSweep(sweep_opt);
+  }
 
   auto scenario = gs::protocol::loadScenario(scenario_file);
   if (!scenario) {

@@ -1,0 +1,264 @@
+// `mission sweep`: the experiment grid (scenarios × fleet sizes × planners × trials) as
+// `mission run` child processes, at most J at once, resumable, then aggregated into the
+// paper's Table II / III layout (mean ± std) and a CSV of every run.
+#include "mission_sweep.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+extern char** environ;
+
+namespace gs::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Cell {
+  std::string scenario;  // path as given
+  std::string label;     // file stem
+  int uavs = 1;
+  std::string planner;
+  int trial = 0;
+  fs::path dir;
+};
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+bool finished(const fs::path& dir) {
+  std::ifstream in(dir / "metrics.json");
+  if (!in) return false;
+  const json m = json::parse(in, nullptr, false);
+  return !m.is_discarded() && m.contains("state");
+}
+
+struct Stat {
+  double mean = 0, std = 0;
+  int n = 0;
+};
+
+Stat stat(const std::vector<double>& v) {
+  Stat s;
+  s.n = static_cast<int>(v.size());
+  if (v.empty()) return s;
+  for (double x : v) s.mean += x;
+  s.mean /= s.n;
+  for (double x : v) s.std += (x - s.mean) * (x - s.mean);
+  s.std = s.n > 1 ? std::sqrt(s.std / (s.n - 1)) : 0.0;
+  return s;
+}
+
+std::string pm(const Stat& s, int prec = 1) {
+  if (s.n == 0) return "—";
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(prec);
+  o << s.mean << " ± " << s.std;
+  return o.str();
+}
+
+std::string minutes(const Stat& s) {
+  if (s.n == 0) return "—";
+  const int total = static_cast<int>(std::lround(s.mean));
+  std::ostringstream o;
+  o << total / 60 << "'" << (total % 60 < 10 ? "0" : "") << total % 60 << "'' ± "
+    << std::lround(s.std) << " s";
+  return o.str();
+}
+
+}  // namespace
+
+int runSweep(const SweepOptions& opt) {
+  const auto scenarios = split(opt.scenarios);
+  std::vector<int> fleet;
+  for (const auto& u : split(opt.uavs)) {
+    try {
+      fleet.push_back(std::stoi(u));
+    } catch (const std::exception&) {
+      std::cerr << "mission sweep: --uavs wants a comma list of integers\n";
+      return 2;
+    }
+  }
+  const auto planners = split(opt.planners);
+  for (const auto& p : planners) {
+    if (p != "tsga" && p != "nnb") {
+      std::cerr << "mission sweep: unknown planner '" << p << "'\n";
+      return 2;
+    }
+  }
+  if (scenarios.empty() || fleet.empty() || planners.empty() || opt.trials < 1 || opt.jobs < 1) {
+    std::cerr << "mission sweep: empty grid\n";
+    return 2;
+  }
+  std::vector<Cell> cells;
+  for (const auto& s : scenarios) {
+    if (!fs::exists(s)) {
+      std::cerr << "mission sweep: scenario " << s << " not found\n";
+      return 2;
+    }
+    for (int n : fleet) {
+      for (const auto& p : planners) {
+        // One UAV is the single-UAV planner whatever the fleet planner: run it once.
+        if (n == 1 && p != planners.front()) continue;
+        for (int t = 0; t < opt.trials; ++t) {
+          const std::string label = fs::path(s).stem().string();
+          cells.push_back({s, label, n, n == 1 ? "tsga" : p, t,
+                           opt.out / (label + "-n" + std::to_string(n) + "-" +
+                                      (n == 1 ? "tsga" : p) + "-t" + std::to_string(t))});
+        }
+      }
+    }
+  }
+
+  // Run what is not finished, J at a time.
+  std::vector<std::pair<pid_t, const Cell*>> running;
+  size_t next = 0, skipped = 0, failed = 0;
+  auto reap = [&](bool block) {
+    for (auto it = running.begin(); it != running.end();) {
+      int st = 0;
+      const pid_t r = waitpid(it->first, &st, block ? 0 : WNOHANG);
+      if (r == it->first) {
+        const bool ok = WIFEXITED(st) && (WEXITSTATUS(st) == 0 || WEXITSTATUS(st) == 3);
+        std::cout << "sweep: " << it->second->dir.filename().string() << (ok ? " done" : " FAILED")
+                  << std::endl;
+        failed += ok ? 0 : 1;
+        it = running.erase(it);
+        if (block) return;
+      } else {
+        ++it;
+      }
+    }
+  };
+  while (next < cells.size() || !running.empty()) {
+    while (next < cells.size() && static_cast<int>(running.size()) < opt.jobs) {
+      const Cell& c = cells[next++];
+      if (finished(c.dir)) {
+        ++skipped;
+        continue;
+      }
+      std::vector<std::string> args = {opt.self.string(), "run",
+                                       "--scenario",      c.scenario,
+                                       "--uavs",          std::to_string(c.uavs),
+                                       "--planner",       c.planner,
+                                       "--seed",          std::to_string(1000 + c.trial),
+                                       "--out",           c.dir.string()};
+      if (!opt.scene_dir.empty()) args.insert(args.end(), {"--scene-dir", opt.scene_dir});
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      fs::create_directories(c.dir);
+      posix_spawn_file_actions_t fa;
+      posix_spawn_file_actions_init(&fa);
+      const std::string log = (c.dir / "mission.log").string();
+      posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      posix_spawn_file_actions_adddup2(&fa, 1, 2);
+      pid_t pid = -1;
+      if (posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) == 0) {
+        running.emplace_back(pid, &c);
+        std::cout << "sweep: started " << c.dir.filename().string() << std::endl;
+      } else {
+        ++failed;
+      }
+      posix_spawn_file_actions_destroy(&fa);
+    }
+    if (!running.empty()) reap(true);
+  }
+  std::cout << "sweep: " << cells.size() << " runs (" << skipped << " already done, " << failed
+            << " failed)" << std::endl;
+
+  // Aggregate.
+  std::ofstream csv(opt.out / "runs.csv");
+  csv << "scenario,uavs,planner,trial,state,completion_time_s,path_length_m,coverage_pct,"
+         "error_mean_cm,error_std_cm,rmse_cm,frames,replans,wall_time_s\n";
+  using Key = std::tuple<std::string, int, std::string>;
+  std::map<Key, std::map<std::string, std::vector<double>>> values;
+  const char* keys[] = {"completion_time_s", "path_length_m", "coverage_pct",
+                        "error_mean_cm",     "error_std_cm",  "rmse_cm"};
+  for (const auto& c : cells) {
+    std::ifstream in(c.dir / "metrics.json");
+    const json m = in ? json::parse(in, nullptr, false) : json();
+    if (m.is_discarded() || !m.is_object()) continue;
+    auto num = [&](const char* k) {
+      return m.contains(k) && m[k].is_number() ? m[k].get<double>() : NAN;
+    };
+    csv << c.label << ',' << c.uavs << ',' << c.planner << ',' << c.trial << ','
+        << m.value("state", "?");
+    for (const char* k : keys) csv << ',' << num(k);
+    csv << ',' << num("frames") << ',' << num("replans") << ',' << num("mission_wall_time_s")
+        << '\n';
+    if (m.value("state", "") != "complete") continue;  // tables average completed runs only
+    for (const char* k : keys) {
+      if (std::isfinite(num(k))) values[{c.label, c.uavs, c.planner}][k].push_back(num(k));
+    }
+  }
+
+  std::ofstream t2(opt.out / "table2.md");
+  t2 << "# Table II (measured): mean ± std over completed runs\n\n"
+     << "| scenario | UAVs | planner | runs | path length [m] | completion time | time gain vs 1 "
+        "UAV [%] | coverage [%] | error mean [cm] | error std [cm] | RMSE [cm] |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [key, v] : values) {
+    const auto& [label, n, planner] = key;
+    const Stat t = stat(v.at("completion_time_s"));
+    std::string gain = "—";
+    const auto single = values.find({label, 1, "tsga"});
+    if (n > 1 && single != values.end()) {
+      const double t1 = stat(single->second.at("completion_time_s")).mean;
+      std::ostringstream o;
+      o.setf(std::ios::fixed);
+      o.precision(1);
+      o << 100.0 * (t1 - t.mean) / t1;
+      gain = o.str();
+    }
+    auto get = [&](const char* k) { return v.count(k) ? stat(v.at(k)) : Stat{}; };
+    t2 << "| " << label << " | " << n << " | " << (n == 1 ? "single" : planner) << " | " << t.n
+       << " | " << pm(get("path_length_m")) << " | " << minutes(t) << " | " << gain << " | "
+       << pm(get("coverage_pct")) << " | " << pm(get("error_mean_cm"), 2) << " | "
+       << pm(get("error_std_cm"), 2) << " | " << pm(get("rmse_cm"), 2) << " |\n";
+  }
+  std::ofstream t3(opt.out / "table3.md");
+  t3 << "# Table III (measured): TSGA vs NNB gains, (NNB − TSGA) / NNB\n\n"
+     << "| scenario | UAVs | path-length gain [%] | completion-time gain [%] "
+        "|\n|---|---|---|---|\n";
+  for (const auto& [key, v] : values) {
+    const auto& [label, n, planner] = key;
+    if (planner != "tsga" || n == 1) continue;
+    const auto nnb = values.find({label, n, "nnb"});
+    if (nnb == values.end()) continue;
+    auto gain = [&](const char* k) {
+      const double a = stat(v.at(k)).mean, b = stat(nnb->second.at(k)).mean;
+      std::ostringstream o;
+      o.setf(std::ios::fixed);
+      o.precision(1);
+      o << 100.0 * (b - a) / b;
+      return o.str();
+    };
+    t3 << "| " << label << " | " << n << " | " << gain("path_length_m") << " | "
+       << gain("completion_time_s") << " |\n";
+  }
+  std::cout << "sweep: tables in " << (opt.out / "table2.md").string() << ", "
+            << (opt.out / "table3.md").string() << ", every run in "
+            << (opt.out / "runs.csv").string() << std::endl;
+  return failed == 0 ? 0 : 1;
+}
+
+}  // namespace gs::sim

@@ -1,0 +1,24 @@
+#pragma once
+// `mission sweep`: the experiment grid of `mission run`s and its Table II / III aggregation.
+
+#include <filesystem>
+#include <string>
+
+namespace gs::sim {
+
+struct SweepOptions {
+  std::string scenarios;  // comma list of scenario files
+  std::string uavs = "1,3,5";
+  std::string planners = "tsga,nnb";
+  int trials = 1;
+  int jobs = 1;
+  std::filesystem::path out;
+  std::string scene_dir;
+  std::filesystem::path self;  // this executable, to start `mission run` children
+};
+
+// Runs the unfinished cells (a cell is finished when its metrics.json exists), then writes
+// OUT/table2.md, OUT/table3.md and OUT/runs.csv. Returns 0 when no run failed.
+int runSweep(const SweepOptions& options);
+
+}  // namespace gs::sim
