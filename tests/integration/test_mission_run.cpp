@@ -1,6 +1,8 @@
 // `mission run` end to end: gsd and uav-sim as real processes, evaluation, metrics.json.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include "process.h"
@@ -92,6 +94,41 @@ TEST(MissionRun, FreeRunningClockAlsoCompletes) {
   EXPECT_EQ(m["state"], "complete");
   EXPECT_GT(m["frames"].get<int>(), 10);
   EXPECT_GE(m["coverage_pct"].get<double>(), 90.0);
+  fs::remove_all(dir);
+}
+
+TEST(MissionSweep, RunsTheGridResumesAndWritesTheTables) {
+  const auto dir = tempDir("mission_sweep");
+  const auto scenario = (sourceDir() / "sim_clients/scenarios/box_small.yaml").string();
+  const std::vector<std::string> args = {(binDir() / "mission").string(),
+                                         "sweep",
+                                         "--scenarios",
+                                         scenario,
+                                         "--uavs",
+                                         "1,2",
+                                         "--planners",
+                                         "tsga,nnb",
+                                         "--trials",
+                                         "1",
+                                         "--jobs",
+                                         "2",
+                                         "--out",
+                                         (dir / "sweep").string()};
+  Process first;
+  ASSERT_TRUE(first.start(args, dir / "first.log"));
+  ASSERT_EQ(first.wait(std::chrono::seconds(400)), 0) << first.log();
+  const std::string table2 = readFile(dir / "sweep" / "table2.md");
+  EXPECT_NE(table2.find("| box_small | 1 | single | 1 |"), std::string::npos) << table2;
+  EXPECT_NE(table2.find("| box_small | 2 | tsga | 1 |"), std::string::npos) << table2;
+  EXPECT_NE(table2.find("| box_small | 2 | nnb | 1 |"), std::string::npos) << table2;
+  EXPECT_NE(readFile(dir / "sweep" / "table3.md").find("| box_small | 2 |"), std::string::npos);
+  const std::string csv = readFile(dir / "sweep" / "runs.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);  // header + 3 runs (one single-UAV)
+  // A second sweep finds every run done and only aggregates.
+  Process second;
+  ASSERT_TRUE(second.start(args, dir / "second.log"));
+  ASSERT_EQ(second.wait(std::chrono::seconds(60)), 0) << second.log();
+  EXPECT_NE(second.log().find("3 already done"), std::string::npos) << second.log();
   fs::remove_all(dir);
 }
 
