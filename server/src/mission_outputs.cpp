@@ -31,6 +31,16 @@ protocol::Status Mission::writeOutputs(const std::filesystem::path& dir) const {
     if (!out) return protocol::makeError("metrics.json", "write failed");
   }
   {
+    std::ofstream out(dir / "timeline.csv");
+    out << "t,ises,ises_unreachable,frames,replans,path_length_m\n"
+        << std::fixed << std::setprecision(3);
+    for (const auto& s : timeline_) {
+      out << s.t << ',' << s.ises << ',' << s.ises_unreachable << ',' << s.frames << ','
+          << s.replans << ',' << s.path_length_m << '\n';
+    }
+    if (!out) return protocol::makeError("timeline.csv", "write failed");
+  }
+  {
     std::ofstream out(dir / "paths.csv");
     out << "uav,t,x,y,z,yaw\n" << std::fixed << std::setprecision(4);
     for (const auto& s : samples_) {

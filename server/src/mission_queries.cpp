@@ -100,6 +100,13 @@ void Mission::publishMissionState() {
     std::shared_lock map_lock(map_mutex_);
     ms.ises_left = static_cast<uint32_t>(mapper_->ises().size());
   }
+  {
+    std::lock_guard lock(mutex_);
+    double flown = 0.0;
+    for (const auto& [id, d] : registry_.distancesFlown()) flown += d;
+    timeline_.push_back({sim_time_s_, ms.ises_left, ises_unreachable_, stats_.frames_integrated,
+                         stats_.replans, flown});
+  }
   if (link_) link_->sendMissionState(ms);
   if (events_) events_->publish("status", status());
 }
@@ -184,16 +191,12 @@ json Mission::plan() const {
 }
 
 json Mission::metricsLocked() const {
-  std::map<uint32_t, double> flown;
   double total = 0.0;
-  for (uint32_t id = 0; id <= 255; ++id) {
-    if (const auto* r = registry_.find(id)) {
-      flown[id] = r->state.distance_flown_m;
-      total += r->state.distance_flown_m;
-    }
-  }
   json per = json::object();
-  for (const auto& [id, d] : flown) per[std::to_string(id)] = d;
+  for (const auto& [id, d] : registry_.distancesFlown()) {
+    per[std::to_string(id)] = d;
+    total += d;
+  }
   return {{"completion_time_s", completion_time_s_ >= 0 ? completion_time_s_ : sim_time_s_},
           {"completed", phase_ == protocol::MissionPhase::kComplete},
           {"state", protocol::toString(phase_)},

@@ -82,6 +82,12 @@ std::vector<uint32_t> UavRegistry::activeIds() const {
   return ids;
 }
 
+std::map<uint32_t, double> UavRegistry::distancesFlown() const {
+  std::map<uint32_t, double> out;
+  for (const auto& [id, r] : uavs_) out[id] = r.state.distance_flown_m;
+  return out;
+}
+
 nlohmann::json UavRegistry::toJson(const UavRecord& r) const {
   nlohmann::json j = protocol::toJson(r.state);
   j["id"] = r.id;

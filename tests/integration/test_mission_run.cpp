@@ -65,6 +65,9 @@ TEST(MissionRun, TwoUavsCompleteASmallSceneWithEveryMetric) {
   EXPECT_EQ(csv.rfind("uav,t,x,y,z,yaw\n", 0), 0u);
   EXPECT_NE(csv.find("\n0,"), std::string::npos);
   EXPECT_NE(csv.find("\n1,"), std::string::npos);
+  const std::string timeline = readFile(dir / "run" / "timeline.csv");
+  EXPECT_EQ(timeline.rfind("t,ises,ises_unreachable,frames,replans,path_length_m\n", 0), 0u);
+  EXPECT_GT(std::count(timeline.begin(), timeline.end(), '\n'), 3);
   fs::remove_all(dir);
 }
 

@@ -44,6 +44,14 @@ struct PathSample {
   double t = 0, x = 0, y = 0, z = 0, yaw = 0;
 };
 
+// How the mission converges: one row every few sim seconds (timeline.csv).
+struct TimelineSample {
+  double t = 0;
+  size_t ises = 0, ises_unreachable = 0;
+  uint64_t frames = 0, replans = 0;
+  double path_length_m = 0;
+};
+
 class Mission : public MissionService {
  public:
   Mission(MissionConfig config, EventBus* events);
@@ -138,6 +146,7 @@ class Mission : public MissionService {
   uint64_t next_plan_id_ = 1;
   Stats stats_;
   std::vector<PathSample> samples_;
+  std::vector<TimelineSample> timeline_;
   std::map<uint32_t, std::chrono::steady_clock::time_point> last_heard_;
   std::map<uint32_t, uint64_t> last_seq_seen_;  // accepted or rejected, for step sync
 

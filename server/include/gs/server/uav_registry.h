@@ -50,6 +50,8 @@ class UavRegistry {
   UavRecord* find(uint32_t id);
   const UavRecord* find(uint32_t id) const;
   std::vector<uint32_t> activeIds() const;  // registered and not lost, ascending
+  // Distance each registered UAV (lost ones included) reported flown, by id.
+  std::map<uint32_t, double> distancesFlown() const;
   size_t registeredCount() const { return uavs_.size(); }
   size_t activeCount() const { return activeIds().size(); }
 
