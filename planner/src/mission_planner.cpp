@@ -39,9 +39,45 @@ RoundConfig roundConfig(const MissionPlannerConfig& c) {
   return r;
 }
 
-// Members of a cluster worth flying to from `entry`: the entry (the link leads there) and then,
-// greedily, the member seeing most of C_u not yet seen, until C_u is seen. Members within d_v of
-// each other see nearly the same ISEs, so flying to each would take overlapping frames.
+// Open path through a cluster's covering members from each possible entry member.
+struct IntraPaths {
+  std::vector<std::vector<int>> order;  // per entry member: member indices, entry first
+  std::vector<double> length;           // per entry member
+};
+
+IntraPaths intraPaths(const Cluster& cluster,
+                      const std::vector<std::vector<std::uint32_t>>& visible, uint64_t seed) {
+  const int m = static_cast<int>(cluster.viewpoints.size());
+  IntraPaths out;
+  out.order.resize(m);
+  out.length.assign(m, 0.0);
+  tsp::SolverConfig sc;
+  sc.seed = seed;
+  for (int s = 0; s < m; ++s) {
+    const std::vector<int> members = coveringMembers(cluster, visible, s);
+    const int k = static_cast<int>(members.size());
+    if (k == 1) {
+      out.order[s] = {s};
+      continue;
+    }
+    tsp::CostMatrix costs(k);
+    for (int i = 0; i < k; ++i) {
+      for (int j = 0; j < k; ++j) {
+        costs(i, j) =
+            i == j ? 0.0
+                   : cluster.member_distance[static_cast<size_t>(members[i]) * m + members[j]];
+      }
+    }
+    sc.max_kicks = k <= 3 ? 0 : 20;
+    const auto r = tsp::solveOpenPath(costs, 0, sc);
+    for (int i : r.order) out.order[s].push_back(members[i]);
+    out.length[s] = r.feasible ? r.cost : kUnreachable;
+  }
+  return out;
+}
+
+}  // namespace
+
 std::vector<int> coveringMembers(const Cluster& cluster,
                                  const std::vector<std::vector<std::uint32_t>>& visible,
                                  int entry) {
@@ -87,45 +123,6 @@ std::vector<int> coveringMembers(const Cluster& cluster,
   }
   return out;
 }
-
-// Open path through a cluster's covering members from each possible entry member.
-struct IntraPaths {
-  std::vector<std::vector<int>> order;  // per entry member: member indices, entry first
-  std::vector<double> length;           // per entry member
-};
-
-IntraPaths intraPaths(const Cluster& cluster,
-                      const std::vector<std::vector<std::uint32_t>>& visible, uint64_t seed) {
-  const int m = static_cast<int>(cluster.viewpoints.size());
-  IntraPaths out;
-  out.order.resize(m);
-  out.length.assign(m, 0.0);
-  tsp::SolverConfig sc;
-  sc.seed = seed;
-  for (int s = 0; s < m; ++s) {
-    const std::vector<int> members = coveringMembers(cluster, visible, s);
-    const int k = static_cast<int>(members.size());
-    if (k == 1) {
-      out.order[s] = {s};
-      continue;
-    }
-    tsp::CostMatrix costs(k);
-    for (int i = 0; i < k; ++i) {
-      for (int j = 0; j < k; ++j) {
-        costs(i, j) =
-            i == j ? 0.0
-                   : cluster.member_distance[static_cast<size_t>(members[i]) * m + members[j]];
-      }
-    }
-    sc.max_kicks = k <= 3 ? 0 : 20;
-    const auto r = tsp::solveOpenPath(costs, 0, sc);
-    for (int i : r.order) out.order[s].push_back(members[i]);
-    out.length[s] = r.feasible ? r.cost : kUnreachable;
-  }
-  return out;
-}
-
-}  // namespace
 
 struct MissionPlanner::State {
   std::unique_ptr<LayerMapView> view;

@@ -13,6 +13,7 @@
 
 #include "gs/mapping/mapper.h"
 #include "gs/planner/common.h"
+#include "gs/planner/round.h"
 
 namespace gs::planner {
 
@@ -100,6 +101,14 @@ struct FleetPlan {
   double ms_total = 0.0;
   std::vector<std::pair<std::string, double>> ms_by_stage;
 };
+
+// The members of `cluster` a UAV flies to when it enters at member `entry` (indices into
+// cluster.viewpoints, entry first): then greedily the member seeing most of C_u not yet seen
+// (ties: the lowest index), until C_u is seen. `visible` holds C_q per round viewpoint. Poses
+// within d_v of each other see nearly the same ISEs; flying to each would only repeat frames,
+// and g(u) is the same with the covering subset.
+std::vector<int> coveringMembers(const Cluster& cluster,
+                                 const std::vector<std::vector<std::uint32_t>>& visible, int entry);
 
 class MissionPlanner {
  public:

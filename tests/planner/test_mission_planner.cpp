@@ -1,0 +1,55 @@
+// coveringMembers: the subset of a cluster's poses a UAV flies to.
+#include <gtest/gtest.h>
+
+#include "gs/planner/mission_planner.h"
+
+namespace gs::planner {
+namespace {
+
+Cluster clusterOf(std::vector<std::uint32_t> members,
+                  const std::vector<std::vector<std::uint32_t>>& visible) {
+  Cluster c;
+  c.viewpoints = std::move(members);
+  for (std::uint32_t vp : c.viewpoints)
+    c.covered.insert(c.covered.end(), visible[vp].begin(), visible[vp].end());
+  std::sort(c.covered.begin(), c.covered.end());
+  c.covered.erase(std::unique(c.covered.begin(), c.covered.end()), c.covered.end());
+  return c;
+}
+
+TEST(CoveringMembers, SkipsPosesWhoseIsesOthersAlreadySee) {
+  // Pose 1 sees everything 0 and 2 see; 3 adds ISE 9 only.
+  const std::vector<std::vector<std::uint32_t>> visible = {{1, 2}, {1, 2, 3, 4, 5}, {4, 5}, {5, 9}};
+  const Cluster c = clusterOf({0, 1, 2, 3}, visible);
+  EXPECT_EQ(coveringMembers(c, visible, 0), (std::vector<int>{0, 1, 3}));
+  EXPECT_EQ(coveringMembers(c, visible, 1), (std::vector<int>{1, 3}));
+  EXPECT_EQ(coveringMembers(c, visible, 2), (std::vector<int>{2, 1, 3}));
+}
+
+TEST(CoveringMembers, CoversTheClusterGainFromAnyEntry) {
+  std::vector<std::vector<std::uint32_t>> visible;
+  for (std::uint32_t q = 0; q < 12; ++q) visible.push_back({q, q + 1, q + 2, 40 + q % 3});
+  std::vector<std::uint32_t> members;
+  for (std::uint32_t q = 0; q < 12; ++q) members.push_back(q);
+  const Cluster c = clusterOf(members, visible);
+  for (int entry = 0; entry < 12; ++entry) {
+    const std::vector<int> picked = coveringMembers(c, visible, entry);
+    ASSERT_FALSE(picked.empty());
+    EXPECT_EQ(picked.front(), entry);
+    EXPECT_LT(picked.size(), members.size());
+    std::vector<std::uint32_t> seen;
+    for (int m : picked) seen.insert(seen.end(), visible[m].begin(), visible[m].end());
+    std::sort(seen.begin(), seen.end());
+    seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+    EXPECT_EQ(seen, c.covered) << "entry " << entry;
+  }
+}
+
+TEST(CoveringMembers, SingleMemberAndEmptySets) {
+  const std::vector<std::vector<std::uint32_t>> visible = {{}, {}};
+  const Cluster c = clusterOf({0, 1}, visible);
+  EXPECT_EQ(coveringMembers(c, visible, 1), (std::vector<int>{1}));
+}
+
+}  // namespace
+}  // namespace gs::planner
