@@ -51,6 +51,8 @@ const std::vector<RouteDoc>& routeDocs() {
       {"get", "/api/v1/ises", "Current incomplete surface elements", "application/json", false},
       {"get", "/api/v1/viewpoints", "Viewpoints and clusters of the last round", "application/json",
        false},
+      {"get", "/api/v1/clusters", "Clusters of the last round: gain, viewpoints, UAV",
+       "application/json", false},
       {"get", "/api/v1/plan", "Each UAV's assigned path", "application/json", false},
       {"get", "/api/v1/metrics", "Mission metrics (metrics.json keys)", "application/json", false},
       {"get", "/api/v1/mesh.ply", "Reconstructed mesh, binary PLY", "application/octet-stream",
@@ -167,6 +169,7 @@ void HttpApi::registerRoutes() {
   getJson("/api/v1/uavs", [this] { return mission_->uavs(); });
   getJson("/api/v1/ises", [this] { return mission_->ises(); });
   getJson("/api/v1/viewpoints", [this] { return mission_->viewpoints(); });
+  getJson("/api/v1/clusters", [this] { return mission_->clusters(); });
   getJson("/api/v1/plan", [this] { return mission_->plan(); });
   getJson("/api/v1/metrics", [this] { return mission_->metrics(); });
   getJson("/api/v1/openapi.json", [] { return openApi(); });

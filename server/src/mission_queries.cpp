@@ -108,7 +108,10 @@ void Mission::publishMissionState() {
                          stats_.replans, flown});
   }
   if (link_) link_->sendMissionState(ms);
-  if (events_) events_->publish("status", status());
+  if (events_) {
+    events_->publish("status", status());
+    events_->publish("uavs", uavs());
+  }
 }
 
 json Mission::status() const {
@@ -175,6 +178,12 @@ json Mission::ises() const {
 json Mission::viewpoints() const {
   std::lock_guard lock(mutex_);
   return last_round_json_;
+}
+
+json Mission::clusters() const {
+  std::lock_guard lock(mutex_);
+  return {{"t", last_round_json_.value("t", 0.0)},
+          {"clusters", last_round_json_.value("clusters", json::array())}};
 }
 
 json Mission::plan() const {

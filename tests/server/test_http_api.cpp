@@ -24,6 +24,7 @@ class RecordingService : public MissionService {
   }
   json ises() const override { return json::array(); }
   json viewpoints() const override { return json::array(); }
+  json clusters() const override { return json::object(); }
   json plan() const override { return json::object(); }
   json metrics() const override { return {{"frames", frames.load()}}; }
   std::string prometheusMetrics() const override { return "gs_frames_total 0\n"; }
@@ -89,7 +90,7 @@ TEST_F(HttpApiTest, EveryDocumentedGetRouteAnswers) {
     EXPECT_EQ(res->status, 200) << url << " " << res->body;
     ++checked;
   }
-  EXPECT_GE(checked, 12);
+  EXPECT_GE(checked, 13);
 }
 
 TEST_F(HttpApiTest, WritesNeedTheRightToken) {

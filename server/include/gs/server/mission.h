@@ -82,6 +82,7 @@ class Mission : public MissionService {
   std::optional<nlohmann::json> uav(int id) const override;
   nlohmann::json ises() const override;
   nlohmann::json viewpoints() const override;
+  nlohmann::json clusters() const override;
   nlohmann::json plan() const override;
   nlohmann::json metrics() const override;
   std::string prometheusMetrics() const override;

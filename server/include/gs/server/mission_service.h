@@ -36,6 +36,7 @@ class MissionService {
   virtual std::optional<nlohmann::json> uav(int id) const = 0;
   virtual nlohmann::json ises() const = 0;
   virtual nlohmann::json viewpoints() const = 0;
+  virtual nlohmann::json clusters() const = 0;
   virtual nlohmann::json plan() const = 0;
   virtual nlohmann::json metrics() const = 0;
   virtual std::string prometheusMetrics() const = 0;
