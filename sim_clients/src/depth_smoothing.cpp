@@ -15,16 +15,49 @@ namespace gs::sim {
 void smoothDepth(DepthImage& image, double max_rel_jump, int threads) {
   const int W = image.width, H = image.height;
   if (W < 1 || H < 1) return;
-  const cv::Mat src = cv::Mat(H, W, CV_32F, image.depth.data()).clone();
-  cv::Mat dst(H, W, CV_32F, image.depth.data());
+  cv::Mat img(H, W, CV_32F, image.depth.data());
   const float jump = static_cast<float>(max_rel_jump);
-  auto body = [&](int row_begin, int row_end) {
+  threads = std::clamp(threads, 1, H);
+  // In place, without a copy of the whole image (a fresh 1.3 MB buffer a frame cost more in
+  // page faults than the filter itself): each band keeps the unfiltered previous and current
+  // rows in two row buffers, and the rows just outside each band are saved before any
+  // thread writes.
+  std::vector<int> band(static_cast<std::size_t>(threads) + 1);
+  for (int t = 0; t <= threads; ++t) band[static_cast<std::size_t>(t)] = H * t / threads;
+  // before[t] / after[t]: the unfiltered rows just above and below band t.
+  std::vector<std::vector<float>> before(static_cast<std::size_t>(threads)),
+      after(static_cast<std::size_t>(threads));
+  for (int t = 0; t < threads; ++t) {
+    const int begin = band[static_cast<std::size_t>(t)];
+    const int end = band[static_cast<std::size_t>(t) + 1];
+    if (begin >= end) continue;
+    if (begin > 0) {
+      const float* r = img.ptr<float>(begin - 1);
+      before[static_cast<std::size_t>(t)].assign(r, r + W);
+    }
+    if (end < H) {
+      const float* r = img.ptr<float>(end);
+      after[static_cast<std::size_t>(t)].assign(r, r + W);
+    }
+  }
+  auto body = [&](int t) {
+    const int row_begin = band[static_cast<std::size_t>(t)];
+    const int row_end = band[static_cast<std::size_t>(t) + 1];
+    if (row_begin >= row_end) return;
+    std::vector<float> prev_buf(static_cast<std::size_t>(W)), cur_buf(static_cast<std::size_t>(W));
+    if (row_begin > 0) {
+      const std::vector<float>& h = before[static_cast<std::size_t>(t)];
+      std::copy(h.begin(), h.end(), prev_buf.begin());
+    }
     for (int v = row_begin; v < row_end; ++v) {
-      const float* prev = src.ptr<float>(std::max(v - 1, 0));
-      const float* cur = src.ptr<float>(v);
-      const float* next = src.ptr<float>(std::min(v + 1, H - 1));
+      float* out = img.ptr<float>(v);
+      std::copy(out, out + W, cur_buf.begin());
+      const float* prev = prev_buf.data();
+      const float* cur = cur_buf.data();
+      const float* next = v + 1 >= H         ? cur
+                          : v + 1 == row_end ? after[static_cast<std::size_t>(t)].data()
+                                             : img.ptr<float>(v + 1);
       const bool has_prev = v > 0, has_next = v + 1 < H;
-      float* out = dst.ptr<float>(v);
       for (int u = 0; u < W; ++u) {
         const float z = cur[u];
         // Holes stay holes: only pixels that had a return get a value.
@@ -48,12 +81,12 @@ void smoothDepth(DepthImage& image, double max_rel_jump, int threads) {
         }
         out[u] = sum / static_cast<float>(n);  // n >= 1: the centre always counts
       }
+      std::swap(prev_buf, cur_buf);
     }
   };
-  threads = std::clamp(threads, 1, H);
   std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(body, H * t / threads, H * (t + 1) / threads);
-  body(0, H / threads);
+  for (int t = 1; t < threads; ++t) pool.emplace_back(body, t);
+  body(0);
   for (auto& th : pool) th.join();
 }
 
