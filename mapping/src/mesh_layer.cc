@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <fstream>
 #include <ostream>
 #include <set>
@@ -49,6 +50,50 @@ MeshLayer::MeshLayer(const TsdfLayer* layer, const Config& config)
     : layer_(layer), config_(config) {}
 
 void MeshLayer::meshBlock(const BlockIndex& b) {
+  // Most re-meshed blocks (neighbours of a change) hold no zero crossing. Row masks over the
+  // cube corners (local 0 .. 8, x along the bits) find the cubes that can produce triangles,
+  // all 8 corners weighted and mixed signs, before the stencil copy is built.
+  constexpr int kC = kBlockSide + 1;
+  std::uint16_t wrow[kC][kC], nrow[kC][kC];  // [z][y]: weighted corners, phi < 0 corners
+  {
+    const TsdfBlock* around[8];
+    for (int i = 0; i < 8; ++i) {
+      around[i] = layer_->block(b + BlockIndex(i & 1, (i >> 1) & 1, (i >> 2) & 1));
+    }
+    const float min_w = config_.min_corner_weight;
+    for (int z = 0; z < kC; ++z)
+      for (int y = 0; y < kC; ++y) {
+        std::uint16_t w = 0, n = 0;
+        const int byz = 2 * (y >> kBlockShift) + 4 * (z >> kBlockShift);
+        for (int x = 0; x < kC; ++x) {
+          const TsdfBlock* blk = around[(x >> kBlockShift) + byz];
+          if (blk == nullptr) continue;  // zero voxels: weight 0 fails the corner test
+          const TsdfVoxel& vox =
+              blk->at(x & (kBlockSide - 1), y & (kBlockSide - 1), z & (kBlockSide - 1));
+          const auto bit = static_cast<std::uint16_t>(1u << x);
+          if (vox.weight >= min_w && vox.weight > 0.0f) w |= bit;
+          if (vox.distance < 0.0f) n |= bit;
+        }
+        wrow[z][y] = w;
+        nrow[z][y] = n;
+      }
+  }
+  std::uint8_t candidates[kBlockSide][kBlockSide];
+  bool any = false;
+  for (int z = 0; z < kBlockSide; ++z)
+    for (int y = 0; y < kBlockSide; ++y) {
+      const unsigned w4 = wrow[z][y] & wrow[z][y + 1] & wrow[z + 1][y] & wrow[z + 1][y + 1];
+      const unsigned n_or = nrow[z][y] | nrow[z][y + 1] | nrow[z + 1][y] | nrow[z + 1][y + 1];
+      const unsigned n_and = nrow[z][y] & nrow[z][y + 1] & nrow[z + 1][y] & nrow[z + 1][y + 1];
+      const unsigned c = (w4 & (w4 >> 1)) & (n_or | (n_or >> 1)) & ~(n_and & (n_and >> 1));
+      candidates[z][y] = static_cast<std::uint8_t>(c & 0xFFu);
+      any |= candidates[z][y] != 0;
+    }
+  if (!any) {
+    blocks_.erase(b);
+    return;
+  }
+
   const Neighborhood nb(*layer_, b);
   const auto& table = mc::table();
   const float v = static_cast<float>(layer_->voxelSize());
@@ -59,7 +104,8 @@ void MeshLayer::meshBlock(const BlockIndex& b) {
 
   for (int z = 0; z < kBlockSide; ++z)
     for (int y = 0; y < kBlockSide; ++y)
-      for (int x = 0; x < kBlockSide; ++x) {
+      for (unsigned cand = candidates[z][y]; cand != 0; cand &= cand - 1) {
+        const int x = std::countr_zero(cand);
         int mask = 0;
         bool weighted = true;
         for (int c = 0; c < 8 && weighted; ++c) {

@@ -1,5 +1,5 @@
 // Dense copy of a block plus a two-voxel apron from its 26 neighbours, so that per-voxel
-// stencils (ISE tests, gradients, marching cubes) are plain array reads instead of hash look-ups.
+// stencils (gradients, marching cubes) are plain array reads instead of hash look-ups.
 #pragma once
 
 #include "gs/mapping/tsdf_layer.h"
@@ -20,7 +20,6 @@ class Neighborhood {
         for (int dx = -1; dx <= 1; ++dx) {
           around[(dx + 1) + 3 * (dy + 1) + 9 * (dz + 1)] = layer.block(b + BlockIndex(dx, dy, dz));
         }
-    any_neighbor_missing_ = false;
     for (int z = -kApron; z < kBlockSide + kApron; ++z)
       for (int y = -kApron; y < kBlockSide + kApron; ++y)
         for (int x = -kApron; x < kBlockSide + kApron; ++x) {
@@ -28,13 +27,9 @@ class Neighborhood {
                     bz = (z + kBlockSide) >> kBlockShift;
           const TsdfBlock* blk = around[bx + 3 * by + 9 * bz];
           TsdfVoxel& dst = voxels_[index(x, y, z)];
-          if (blk == nullptr) {
-            dst = TsdfVoxel();
-            any_neighbor_missing_ = true;
-          } else {
-            dst = blk->at(x & (kBlockSide - 1), y & (kBlockSide - 1), z & (kBlockSide - 1));
-          }
-          states_[index(x, y, z)] = layer.stateOf(dst);
+          dst = blk == nullptr
+                    ? TsdfVoxel()
+                    : blk->at(x & (kBlockSide - 1), y & (kBlockSide - 1), z & (kBlockSide - 1));
         }
   }
 
@@ -42,14 +37,11 @@ class Neighborhood {
     return (x + kApron) + kSide * ((y + kApron) + kSide * (z + kApron));
   }
   const TsdfVoxel& voxel(int x, int y, int z) const { return voxels_[index(x, y, z)]; }
-  VoxelState state(int x, int y, int z) const { return states_[index(x, y, z)]; }
   const TsdfLayer& layer() const { return layer_; }
 
  private:
   const TsdfLayer& layer_;
-  bool any_neighbor_missing_ = false;
   std::array<TsdfVoxel, kSide * kSide * kSide> voxels_;
-  std::array<VoxelState, kSide * kSide * kSide> states_;
 };
 
 // Neighbour offsets: the first 6 are the faces (N6), the first 18 add the edges (N18), all 26

@@ -19,6 +19,7 @@
 #include <chrono>
 #include <cstdio>
 #include <random>
+#include <string>
 #include <vector>
 
 using namespace gs::mapping;
@@ -65,7 +66,7 @@ double median(std::vector<double> v) {
 }
 
 double benchOurs(const std::vector<testing::RenderedFrame>& frames, double voxel, int threads,
-                 std::size_t* blocks) {
+                 std::size_t* blocks, std::uint64_t* checksum) {
   TsdfLayer::Config lc;
   lc.voxel_size = voxel;
   TsdfLayer layer(lc);
@@ -80,6 +81,7 @@ double benchOurs(const std::vector<testing::RenderedFrame>& frames, double voxel
     if (!r.ok()) std::fprintf(stderr, "integration refused: %s\n", r.status.message.c_str());
   }
   *blocks = layer.numBlocks();
+  *checksum = layer.checksum();
   return median(t);
 }
 
@@ -146,27 +148,34 @@ double benchOctomap(const std::vector<testing::RenderedFrame>& frames, double vo
 
 }  // namespace
 
+// Usage: bench_mapping [frames=8] [octomap_frames=2] [--ours-only]. --ours-only skips the
+// peers (for profiling); the layer checksum printed per configuration shows that a speed-up
+// left the map bit-identical.
 int main(int argc, char** argv) {
   const int n_frames = argc > 1 ? std::atoi(argv[1]) : 8;
   const int octo_frames = argc > 2 ? std::atoi(argv[2]) : 2;
+  const bool ours_only = argc > 3 && std::string(argv[3]) == "--ours-only";
   const testing::AnalyticScene scene = buildingScene();
   std::printf("frames %dx%d fx=fy=376, %d frames per config (OctoMap: %d)\n", kW, kH, n_frames,
               octo_frames);
-  std::printf("%-6s %-5s %-3s | %10s %10s %10s | %9s %9s | %s\n", "voxel", "range", "thr",
-              "ours ms", "open3d ms", "octomap ms", "ours/o3d", "octo/ours", "blocks");
+  std::printf("%-6s %-5s %-3s | %10s %10s %10s | %9s %9s | %-6s %s\n", "voxel", "range", "thr",
+              "ours ms", "open3d ms", "octomap ms", "ours/o3d", "octo/ours", "blocks",
+              "layer checksum");
   for (double voxel : {0.15, 0.3})
     for (double range : {5.0, 8.0}) {
       const auto frames = renderFrames(scene, range, n_frames);
       for (int threads : {1, 2}) {
         std::size_t blocks = 0;
-        const double ours = benchOurs(frames, voxel, threads, &blocks);
-        double o3d = 0.0;
+        std::uint64_t checksum = 0;
+        const double ours = benchOurs(frames, voxel, threads, &blocks, &checksum);
+        double o3d = 0.0, octo = 0.0;
 #ifdef GS_HAVE_OPEN3D
-        o3d = benchOpen3d(frames, voxel, range, threads);
+        if (!ours_only) o3d = benchOpen3d(frames, voxel, range, threads);
 #endif
-        const double octo = benchOctomap(frames, voxel, range, threads, octo_frames);
-        std::printf("%-6.2f %-5.1f %-3d | %10.2f %10.2f %10.2f | %9.2f %9.1f | %zu\n", voxel, range,
-                    threads, ours, o3d, octo, o3d > 0 ? ours / o3d : 0.0, octo / ours, blocks);
+        if (!ours_only) octo = benchOctomap(frames, voxel, range, threads, octo_frames);
+        std::printf("%-6.2f %-5.1f %-3d | %10.2f %10.2f %10.2f | %9.2f %9.1f | %-6zu %016llx\n",
+                    voxel, range, threads, ours, o3d, octo, o3d > 0 ? ours / o3d : 0.0, octo / ours,
+                    blocks, static_cast<unsigned long long>(checksum));
         std::fflush(stdout);
       }
     }
@@ -181,37 +190,68 @@ int main(int argc, char** argv) {
     MeshLayer mesh(&mapper.layer());
     IseTracker ises(&mapper.layer());
     CollisionMap collision(&mapper.layer());
-    std::vector<double> t_mesh_ise, t_esdf;
+    std::vector<double> t_mesh_ise, t_ise, t_esdf;
     for (const auto& f : frames) {
       const IntegrationResult r = mapper.integrate(f.frame);
       const auto a = Clock::now();
       ises.update(r.changed_blocks);
+      t_ise.push_back(ms(a, Clock::now()));
       mesh.update(r.changed_blocks);
       const auto b = Clock::now();
       collision.update(r.changed_blocks);
       t_esdf.push_back(ms(b, Clock::now()));
       t_mesh_ise.push_back(ms(a, b));
     }
-    // Queries at points inside the observed volume (mixed free / blocked answers).
+    // Queries at random points of the scene's box: mostly never-observed space, which answers
+    // "blocked" after one hash miss. The planner's roadmap queries free space, so the rate is
+    // also measured at points whose sphere is free (every look-up hits a distance block).
     std::mt19937 rng(1);
     std::uniform_real_distribution<double> ux(-12, 12), uz(0.5, 8);
-    std::vector<Eigen::Vector3d> pts(200000);
+    std::vector<Eigen::Vector3d> pts(200000), free_pts;
     for (auto& p : pts) p = Eigen::Vector3d(ux(rng), ux(rng), uz(rng));
-    std::size_t free = 0;
-    const int reps = 10;
-    const auto a = Clock::now();
-    for (int r = 0; r < reps; ++r)
-      for (const auto& p : pts) free += collision.isSphereFree(p, 1.0);
-    const double secs = ms(a, Clock::now()) / 1000.0;
+    for (int tries = 0; free_pts.size() < 100000 && tries < 2000000; ++tries) {
+      const Eigen::Vector3d p(ux(rng), ux(rng), uz(rng));
+      if (collision.isSphereFree(p, 1.0)) free_pts.push_back(p);
+    }
+    auto rate = [&](const std::vector<Eigen::Vector3d>& q, std::size_t* n_free) {
+      std::vector<double> mps;
+      for (int rep = 0; rep < 5 && !q.empty(); ++rep) {
+        std::size_t f = 0;
+        const auto a = Clock::now();
+        for (const auto& p : q) f += collision.isSphereFree(p, 1.0);
+        mps.push_back(static_cast<double>(q.size()) / (ms(a, Clock::now()) * 1e3));
+        *n_free = f;
+      }
+      return median(mps);
+    };
+    std::size_t free_mixed = 0, free_free = 0;
+    const double rate_mixed = rate(pts, &free_mixed);
+    const double rate_free = rate(free_pts, &free_free);
     const TsdfLayer& layer = mapper.layer();
+    // Fingerprints of the derived layers: a speed-up must leave them unchanged.
+    const Mesh m = mesh.extract();
+    std::uint64_t h = 1469598103934665603ULL;
+    auto mix = [&h](const void* data, std::size_t n) {
+      for (std::size_t i = 0; i < n; ++i)
+        h = (h ^ static_cast<const unsigned char*>(data)[i]) * 1099511628211ULL;
+    };
+    for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+      mix(m.vertices[i].data(), sizeof(float) * 3);
+      mix(m.normals[i].data(), sizeof(float) * 3);
+    }
+    for (const auto& t : m.triangles) mix(t.data(), sizeof(t));
+    for (const auto& g : ises.ises()) mix(g.data(), sizeof(int) * 3);
+    std::printf("voxel %.2f: ISE update %.2f ms/frame, mesh+ISE fingerprint %016llx\n", voxel,
+                median(t_ise), static_cast<unsigned long long>(h));
     std::printf(
         "voxel %.2f: mesh+ISE update %.2f ms/frame (median), ESDF update %.2f ms/frame, "
-        "sphere(r=1 m) queries %.2f M/s (%.1f%% free), %zu blocks, %zu B/block TSDF "
-        "(%.0f B/block incl. hash), %zu ISEs, %zu mesh triangles\n",
-        voxel, median(t_mesh_ise), median(t_esdf), reps * pts.size() / secs / 1e6,
-        100.0 * free / (reps * pts.size()), layer.numBlocks(), sizeof(TsdfBlock),
+        "sphere(r=1 m) queries %.2f M/s random (%.1f%% free), %.2f M/s in free space "
+        "(%zu points), %zu blocks, %zu B/block TSDF (%.0f B/block incl. hash), %zu ISEs, "
+        "%zu mesh triangles\n",
+        voxel, median(t_mesh_ise), median(t_esdf), rate_mixed, 100.0 * free_mixed / pts.size(),
+        rate_free, free_pts.size(), layer.numBlocks(), sizeof(TsdfBlock),
         static_cast<double>(layer.memoryBytes()) / std::max<std::size_t>(1, layer.numBlocks()),
-        ises.size(), mesh.extract().triangles.size());
+        ises.size(), m.triangles.size());
   }
   return 0;
 }
