@@ -94,7 +94,6 @@ Mission::~Mission() {
 void Mission::onHello(const protocol::UavHello& hello) {
   std::lock_guard lock(mutex_);
   const auto* before = registry_.find(hello.uav_id);
-  const bool was_lost = before && before->lost;
   const bool is_new = before == nullptr;
   if (auto e = registry_.registerUav(hello)) {
     spdlog::warn("UAV {} refused: {}", hello.uav_id, e->message());
@@ -105,12 +104,10 @@ void Mission::onHello(const protocol::UavHello& hello) {
     return;
   }
   last_heard_[hello.uav_id] = Clock::now();
-  if (is_new || was_lost) {
-    spdlog::info("UAV {} {}", hello.uav_id, is_new ? "registered" : "is back");
-    last_seq_seen_.erase(hello.uav_id);
-    if (events_) {
-      events_->publish("uav", {{"uav", hello.uav_id}, {"event", is_new ? "registered" : "back"}});
-    }
+  spdlog::info("UAV {} {}", hello.uav_id, is_new ? "registered" : "is back (re-registered)");
+  last_seq_seen_.erase(hello.uav_id);
+  if (events_) {
+    events_->publish("uav", {{"uav", hello.uav_id}, {"event", is_new ? "registered" : "back"}});
   }
   cv_.notify_all();
 }

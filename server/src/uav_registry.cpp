@@ -24,12 +24,12 @@ Status UavRegistry::registerUav(const protocol::UavHello& hello) {
     return makeError("camera", "UAV " + std::to_string(hello.uav_id) +
                                    " re-registered with a different camera model");
   }
-  if (r.lost) {
-    r.lost = false;
-    ++r.registrations;
-    // A UAV that restarted counts its frames from scratch.
-    sequences_.reset(hello.uav_id);
-  }
+  // A hello from a registered UAV means its process (re)started: it is back if it was lost,
+  // and it counts its frames from scratch either way.
+  r.lost = false;
+  ++r.registrations;
+  r.last_frame_seq_announced = 0;
+  sequences_.reset(hello.uav_id);
   return std::nullopt;
 }
 

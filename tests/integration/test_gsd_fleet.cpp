@@ -66,6 +66,57 @@ TEST(GsdFleet, KilledUavIsLostItsClustersReallocatedAndTheMissionCompletes) {
   fs::remove_all(dir);
 }
 
+TEST(GsdFleet, RestartedUavComesBackAndGetsNewWork) {
+  const auto dir = tempDir("fleet_back");
+  const auto scenario = (sourceDir() / "sim_clients/scenarios/box_small.yaml").string();
+  Gsd gsd(dir, scenario, 2, {"--lost-timeout", "4"});
+  ASSERT_TRUE(gsd.ok()) << gsd.process.log();
+  gsd.collectEvents();
+  auto startUav = [&](Process& p, int id, const std::string& tag) {
+    return p.start(
+        {(binDir() / "uav-sim").string(), "--id", std::to_string(id), "--scenario", scenario,
+         "--domain", std::to_string(gsd.domain()), "--partition", gsd.partition()},
+        dir / ("uav" + tag + ".log"));
+  };
+  Process uav0, uav1, uav1_again;
+  ASSERT_TRUE(startUav(uav0, 0, "0"));
+  ASSERT_TRUE(startUav(uav1, 1, "1"));
+  auto planFor = [](int id) {
+    return [id](const std::string& t, const json& d) {
+      if (t != "plan") return false;
+      for (const auto& u : d["uavs"]) {
+        if (u["uav"] == id && u["waypoints"].get<int>() > 0) return true;
+      }
+      return false;
+    };
+  };
+  ASSERT_TRUE(gsd.waitForEvent(planFor(1), std::chrono::seconds(60))) << gsd.process.log();
+  uav1.kill(SIGKILL);
+  ASSERT_TRUE(startUav(uav1_again, 1, "1b"));
+  EXPECT_TRUE(gsd.waitForEvent(
+      [](const std::string& t, const json& d) {
+        return t == "uav" && d["uav"] == 1 && d["event"] == "back";
+      },
+      std::chrono::seconds(30)))
+      << gsd.process.log();
+  EXPECT_EQ(gsd.process.wait(std::chrono::seconds(240)), 0) << gsd.process.log();
+  // After coming back, UAV 1 was planned again.
+  const auto events = gsd.events();
+  size_t back = events.size();
+  for (size_t i = 0; i < events.size(); ++i) {
+    if (events[i].first == "uav" && events[i].second["uav"] == 1 &&
+        events[i].second["event"] == "back") {
+      back = i;
+    }
+  }
+  ASSERT_LT(back, events.size());
+  bool planned = false;
+  for (size_t i = back + 1; i < events.size(); ++i)
+    planned = planned || planFor(1)(events[i].first, events[i].second);
+  EXPECT_TRUE(planned) << "UAV 1 got no plan after coming back";
+  fs::remove_all(dir);
+}
+
 TEST(GsdFleet, UavSpeakingAnotherProtocolVersionIsRefusedNamingBothVersions) {
   const auto dir = tempDir("fleet_version");
   const auto scenario = (sourceDir() / "sim_clients/scenarios/box_small.yaml").string();

@@ -70,6 +70,17 @@ TEST(UavRegistry, LostUavComesBackAndRestartsItsSequence) {
   EXPECT_EQ(reg.activeCount(), 2u);
 }
 
+TEST(UavRegistry, RestartedUavReRegistersBeforeBeingLostAndRestartsItsSequence) {
+  UavRegistry reg;
+  ASSERT_FALSE(reg.registerUav(hello(1)));
+  ASSERT_FALSE(reg.acceptFrame(frame(1, 40)));
+  reg.find(1)->last_frame_seq_announced = 40;
+  ASSERT_FALSE(reg.registerUav(hello(1)));  // the new process says hello again
+  EXPECT_EQ(reg.find(1)->registrations, 2u);
+  EXPECT_EQ(reg.find(1)->last_frame_seq_announced, 0u);
+  EXPECT_FALSE(reg.acceptFrame(frame(1, 1)));
+}
+
 TEST(UavRegistry, ReRegistrationWithAnotherCameraIsRefused) {
   UavRegistry reg;
   ASSERT_FALSE(reg.registerUav(hello(1)));
