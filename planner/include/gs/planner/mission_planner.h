@@ -42,7 +42,7 @@ struct MissionPlannerConfig {
   // An ISE still incomplete after this many finished visits of plans scheduled to see it is
   // given up (counted with C_rem): sensor noise or grazing views can keep a voxel an ISE
   // however often it is looked at, and chasing it would never end the mission.
-  int max_visits_per_ise = 2;
+  int max_visits_per_ise = 1;
   // Clusters of its tour a UAV is sent (0 = the whole tour, as in the paper). The allocation
   // still weighs every cluster; sending only the head of each tour keeps a UAV that replans
   // alone from holding every free cluster, and plans fresh as the map grows.
