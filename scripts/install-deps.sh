@@ -22,6 +22,7 @@ packages=(
   libpcl-dev
   libopen3d-dev
   nodejs chromium
+  gnuplot-nox
 )
 
 missing=()

@@ -85,6 +85,48 @@ std::string minutes(const Stat& s) {
   return o.str();
 }
 
+// PNG plots with gnuplot (Debian gnuplot-nox), when it is installed: ISEs left against sim
+// time for every fleet size and planner (first trial), and top views of the flown paths.
+void writePlots(const fs::path& out, const std::vector<Cell>& cells) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) {
+    std::cout << "sweep: gnuplot not found, no plots (apt-get install gnuplot-nox)" << std::endl;
+    return;
+  }
+  std::map<std::string, std::vector<const Cell*>> by_scenario;
+  for (const auto& c : cells) {
+    if (c.trial == 0 && fs::exists(c.dir / "timeline.csv")) by_scenario[c.label].push_back(&c);
+  }
+  for (const auto& [label, runs] : by_scenario) {
+    std::ofstream gp(out / (label + "_plots.gp"));
+    gp << "set terminal pngcairo size 900,560 noenhanced\nset datafile separator ','\nset key "
+          "autotitle "
+          "columnhead\nset grid\n";
+    gp << "set output '" << (out / (label + "_ises.png")).string() << "'\n"
+       << "set title 'ISEs left against sim time: " << label << "'\n"
+       << "set xlabel 'sim time [s]'\nset ylabel 'ISEs'\nplot ";
+    for (size_t i = 0; i < runs.size(); ++i) {
+      gp << (i ? ", " : "") << "'" << (runs[i]->dir / "timeline.csv").string()
+         << "' using 1:2 with lines lw 2 title '" << runs[i]->uavs << " UAV " << runs[i]->planner
+         << "'";
+    }
+    gp << "\n";
+    for (const Cell* c : runs) {
+      if (c->uavs < 2 || !fs::exists(c->dir / "paths.csv")) continue;
+      gp << "set output '"
+         << (out / (label + "_paths_n" + std::to_string(c->uavs) + "_" + c->planner + ".png"))
+                .string()
+         << "'\nset title 'Top view of the flown paths: " << label << ", " << c->uavs << " UAVs, "
+         << c->planner << "'\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nset size ratio -1\n"
+         << "plot for [u=0:" << c->uavs - 1 << "] '" << (c->dir / "paths.csv").string()
+         << "' using ($1==u ? $3 : 1/0):4 with points pt 7 ps 0.4 title sprintf('UAV %d', u)\n"
+         << "set size noratio\n";
+    }
+    gp.close();
+    const std::string cmd = "gnuplot '" + (out / (label + "_plots.gp")).string() + "' 2>&1";
+    if (std::system(cmd.c_str()) != 0) std::cout << "sweep: gnuplot failed for " << label << "\n";
+  }
+}
+
 }  // namespace
 
 int runSweep(const SweepOptions& opt) {
@@ -255,6 +297,7 @@ int runSweep(const SweepOptions& opt) {
     t3 << "| " << label << " | " << n << " | " << gain("path_length_m") << " | "
        << gain("completion_time_s") << " |\n";
   }
+  writePlots(opt.out, cells);
   std::cout << "sweep: tables in " << (opt.out / "table2.md").string() << ", "
             << (opt.out / "table3.md").string() << ", every run in "
             << (opt.out / "runs.csv").string() << std::endl;

@@ -127,6 +127,10 @@ TEST(MissionSweep, RunsTheGridResumesAndWritesTheTables) {
   EXPECT_NE(readFile(dir / "sweep" / "table3.md").find("| box_small | 2 |"), std::string::npos);
   const std::string csv = readFile(dir / "sweep" / "runs.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);  // header + 3 runs (one single-UAV)
+  if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
+    EXPECT_TRUE(fs::exists(dir / "sweep" / "box_small_ises.png"));
+    EXPECT_TRUE(fs::exists(dir / "sweep" / "box_small_paths_n2_tsga.png"));
+  }
   // A second sweep finds every run done and only aggregates.
   Process second;
   ASSERT_TRUE(second.start(args, dir / "second.log"));
