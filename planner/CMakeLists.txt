@@ -23,3 +23,8 @@ gs_add_library(gs_planner SOURCES ${GS_PLANNER_SOURCES}
   PUBLIC_LIBS gs_mapping gs_ompl Eigen3::Eigen)
 
 gs_add_executable(gs-tsp SOURCES tools/gs_tsp.cpp LIBS gs_planner CLI11::CLI11)
+
+# The known-map oracle for experiments: scene loading and ray casting from the simulation
+# next to our TSP solver. A tool only; no library depends on it.
+gs_add_executable(gs-oracle SOURCES tools/gs_oracle.cpp
+  LIBS gs_planner gs_sim_eval CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)

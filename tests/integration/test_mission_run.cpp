@@ -139,6 +139,28 @@ TEST(MissionSweep, RunsTheGridResumesAndWritesTheTables) {
   fs::remove_all(dir);
 }
 
+TEST(Oracle, CoversTheSceneAndMoreUavsFinishSooner) {
+  const auto dir = tempDir("oracle");
+  Process p;
+  ASSERT_TRUE(p.start({(binDir() / "gs-oracle").string(), "--scenario",
+                       (sourceDir() / "sim_clients/scenarios/box_small.yaml").string(), "--uavs",
+                       "1,2,3", "--json"},
+                      dir / "oracle.json"));
+  ASSERT_EQ(p.wait(std::chrono::seconds(120)), 0) << p.log();
+  const json r = json::parse(p.log(), nullptr, false);
+  ASSERT_FALSE(r.is_discarded()) << p.log();
+  EXPECT_GT(r["viewpoints"].get<int>(), 3);
+  EXPECT_GE(r["coverage_of_coverable"].get<double>(), 0.95);
+  ASSERT_EQ(r["fleets"].size(), 3u);
+  double previous = 1e18;
+  for (const auto& f : r["fleets"]) {
+    EXPECT_GT(f["path_length_m"].get<double>(), 0.0);
+    EXPECT_LT(f["completion_time_s"].get<double>(), previous);
+    previous = f["completion_time_s"].get<double>();
+  }
+  fs::remove_all(dir);
+}
+
 TEST(MissionRun, BadArgumentsFailClearly) {
   const auto dir = tempDir("mission_bad");
   Process p;

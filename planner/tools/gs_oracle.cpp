@@ -1,0 +1,298 @@
+// gs-oracle: what an omniscient planner would fly. With the ground truth known, choose
+// horizontal-camera viewpoints (same camera, clearance and bounds as the mission) that see the
+// visible surface by greedy set cover, order them with our LK solver, split the tour over N
+// UAVs to minimise the longest, and report completion time and path length. Straight legs
+// between viewpoints (no obstacle detours), so it is close to a lower bound but not a strict
+// one; experiments report mission ÷ oracle.
+//
+// A tool, not a library: it links the simulation's scene loading and ray casting next to the
+// planner's solver. No UAV process ever links it.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <sstream>
+#include <thread>
+
+#include "gs/planner/tsp/atsp.h"
+#include "gs/protocol/scenario.h"
+#include "gs/sim/eval.h"
+#include "gs/sim/raycast_scene.h"
+#include "gs/sim/scenes.h"
+
+namespace {
+
+using Eigen::Vector3d;
+using Eigen::Vector3f;
+
+struct Candidate {
+  Vector3d position;
+  double yaw = 0.0;
+  std::vector<uint32_t> sees;  // sample indices
+};
+
+struct Camera {
+  double half_h = 0, half_v = 0, min_range = 0, max_range = 0;
+};
+
+bool inFrustum(const Camera& cam, const Vector3d& p, double yaw, const Vector3d& x) {
+  const Vector3d d = x - p;
+  const double fwd = std::cos(yaw) * d.x() + std::sin(yaw) * d.y();
+  const double right = std::sin(yaw) * d.x() - std::cos(yaw) * d.y();
+  if (fwd < cam.min_range || d.norm() > cam.max_range) return false;
+  return std::abs(right) <= std::tan(cam.half_h) * fwd &&
+         std::abs(d.z()) <= std::tan(cam.half_v) * fwd;
+}
+
+// Splits an ordered tour into `n` consecutive parts so that the slowest UAV (flying from its
+// start to its part, then along it) finishes first: binary search on the time bound.
+std::vector<std::vector<int>> splitTour(const std::vector<int>& order,
+                                        const std::vector<Vector3d>& pts,
+                                        const std::vector<Vector3d>& starts, double speed,
+                                        double sensing, double* worst) {
+  const int n = static_cast<int>(starts.size());
+  auto partsFor = [&](double bound, std::vector<std::vector<int>>* parts) {
+    parts->assign(n, {});
+    size_t i = 0;
+    for (int k = 0; k < n && i < order.size(); ++k) {
+      Vector3d at = starts[k];
+      double t = 0;
+      while (i < order.size()) {
+        const double step = (pts[order[i]] - at).norm() / speed + sensing;
+        if (t + step > bound && !(*parts)[k].empty()) break;
+        if (t + step > bound && (*parts)[k].empty()) return false;
+        t += step;
+        at = pts[order[i]];
+        (*parts)[k].push_back(order[i++]);
+      }
+    }
+    return i == order.size();
+  };
+  double lo = 0, hi = 1.0;
+  std::vector<std::vector<int>> parts;
+  while (!partsFor(hi, &parts)) hi *= 2;
+  for (int it = 0; it < 50; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    if (partsFor(mid, &parts)) {
+      hi = mid;
+    } else {
+      lo = mid;
+    }
+  }
+  partsFor(hi, &parts);
+  *worst = hi;
+  return parts;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"gs-oracle: known-map viewpoint set cover + LK tour split over N UAVs"};
+  std::string scenario_file, scene_dir, uavs_text = "1,3,5";
+  double spacing = 1.0, candidate_spacing = 2.0, target = 0.95;
+  bool as_json = false;
+  app.add_option("--scenario", scenario_file, "scenario YAML")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--scene-dir", scene_dir, "directory of real scene meshes");
+  app.add_option("--uavs", uavs_text, "comma list of fleet sizes")->capture_default_str();
+  app.add_option("--spacing", spacing, "surface sample spacing (m)")->capture_default_str();
+  app.add_option("--candidate-spacing", candidate_spacing, "viewpoint candidate spacing (m)")
+      ->capture_default_str();
+  app.add_option("--coverage", target, "share of the coverable samples to cover")
+      ->capture_default_str();
+  app.add_flag("--json", as_json, "JSON output");
+  CLI11_PARSE(app, argc, argv);
+
+  auto scenario = gs::protocol::loadScenario(scenario_file);
+  if (!scenario) {
+    std::cerr << "gs-oracle: " << scenario.error().message() << "\n";
+    return 2;
+  }
+  if (!(spacing > 0.05 && candidate_spacing >= spacing && target > 0 && target <= 1)) {
+    std::cerr << "gs-oracle: need 0.05 < spacing <= candidate-spacing and 0 < coverage <= 1\n";
+    return 2;
+  }
+  std::vector<int> fleets;
+  {
+    std::stringstream ss(uavs_text);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      try {
+        fleets.push_back(std::stoi(item));
+      } catch (const std::exception&) {
+        std::cerr << "gs-oracle: --uavs wants integers\n";
+        return 2;
+      }
+      if (fleets.back() < 1 || static_cast<size_t>(fleets.back()) > scenario->uavs.size()) {
+        std::cerr << "gs-oracle: the scenario has " << scenario->uavs.size() << " UAV starts\n";
+        return 2;
+      }
+    }
+  }
+  auto mesh = gs::sim::loadScene(*scenario, scene_dir);
+  if (!mesh) {
+    std::cerr << "gs-oracle: " << mesh.error().message() << "\n";
+    return 2;
+  }
+  auto scene = gs::sim::RaycastScene::build(*mesh);
+  if (!scene) {
+    std::cerr << "gs-oracle: " << scene.error().message() << "\n";
+    return 1;
+  }
+  const auto& s = *scenario;
+  Camera cam;
+  cam.half_h = std::atan(0.5 * s.camera.width / s.camera.fx);
+  cam.half_v = std::atan(0.5 * s.camera.height / s.camera.fy);
+  cam.min_range = s.camera.min_range;
+  cam.max_range = s.camera.max_range;
+  const double r = s.uav.collision_radius;
+  const double min_z = s.bounds.min.z() + s.uav.min_altitude;
+  const double max_elev = 0.9 * cam.half_v;
+
+  const auto samples = gs::sim::sampleSurface(*mesh, spacing, 1);
+  const auto cand_samples = gs::sim::sampleSurface(*mesh, candidate_spacing, 2);
+  std::vector<Candidate> candidates;
+  auto tryCandidate = [&](const Vector3d& x, const Vector3d& dir) {
+    const Vector3d p = x + s.planner.delta_pose * dir;
+    if ((p.array() < s.bounds.min.array()).any() || (p.array() > s.bounds.max.array()).any() ||
+        p.z() < min_z) {
+      return;
+    }
+    if (scene->closestPoint(p.cast<float>(), static_cast<float>(r)).found()) return;
+    candidates.push_back({p, std::atan2(x.y() - p.y(), x.x() - p.x()), {}});
+  };
+  for (const auto& cs : cand_samples) {
+    const Vector3d x = cs.position.cast<double>();
+    for (const double side : {1.0, -1.0}) {  // faces are two-sided: try both
+      const Vector3d n = side * cs.normal.cast<double>().normalized();
+      const Vector3d h(n.x(), n.y(), 0.0);
+      const double elev = std::clamp(std::asin(std::clamp(n.z(), -1.0, 1.0)), -max_elev, max_elev);
+      if (h.norm() > 0.2) {
+        const Vector3d hd = h.normalized();
+        tryCandidate(x, std::cos(elev) * hd + std::sin(elev) * Vector3d::UnitZ());
+      } else {  // floors and roofs: look at them from four sides at the steepest angle
+        for (int a = 0; a < 4; ++a) {
+          const double az = a * std::numbers::pi / 2;
+          const Vector3d hd(std::cos(az), std::sin(az), 0.0);
+          tryCandidate(x, std::cos(elev) * hd + std::sin(elev) * Vector3d::UnitZ());
+        }
+      }
+    }
+  }
+  // Visibility: frustum, range, and a clear line of sight.
+  std::vector<char> coverable(samples.size(), 0);
+  auto see = [&](size_t c) {
+    auto& cand = candidates[c];
+    for (uint32_t i = 0; i < samples.size(); ++i) {
+      const Vector3d x = samples[i].position.cast<double>();
+      if ((x - cand.position).squaredNorm() > cam.max_range * cam.max_range) continue;
+      if (!inFrustum(cam, cand.position, cand.yaw, x)) continue;
+      gs::sim::Ray ray;
+      ray.origin = cand.position.cast<float>();
+      ray.direction = (x - cand.position).cast<float>();
+      ray.t_far = 1.0f - static_cast<float>(0.05 / (x - cand.position).norm());
+      if (!scene->occluded(ray)) cand.sees.push_back(i);
+    }
+  };
+  {
+    // Candidates are independent: split them over the cores (each writes its own list).
+    const unsigned workers = std::max(1u, std::thread::hardware_concurrency());
+    std::vector<std::thread> pool;
+    for (unsigned w = 0; w < workers; ++w) {
+      pool.emplace_back([&, w] {
+        for (size_t c = w; c < candidates.size(); c += workers) see(c);
+      });
+    }
+    for (auto& t : pool) t.join();
+  }
+  for (const auto& c : candidates) {
+    for (uint32_t i : c.sees) coverable[i] = 1;
+  }
+  const size_t n_coverable = std::count(coverable.begin(), coverable.end(), 1);
+  // Greedy set cover.
+  std::vector<char> covered(samples.size(), 0);
+  std::vector<char> used(candidates.size(), 0);
+  std::vector<int> chosen;
+  size_t n_covered = 0;
+  while (n_covered < target * n_coverable) {
+    int best = -1;
+    size_t best_gain = 0;
+    for (size_t c = 0; c < candidates.size(); ++c) {
+      if (used[c]) continue;
+      size_t gain = 0;
+      for (uint32_t i : candidates[c].sees) gain += covered[i] ? 0 : 1;
+      if (gain > best_gain) {
+        best_gain = gain;
+        best = static_cast<int>(c);
+      }
+    }
+    if (best < 0) break;
+    used[best] = 1;
+    chosen.push_back(best);
+    for (uint32_t i : candidates[best].sees) {
+      n_covered += covered[i] ? 0 : 1;
+      covered[i] = 1;
+    }
+  }
+
+  // One open tour from the fleet's mean start, then a min–max split per fleet size.
+  std::vector<Vector3d> pts;
+  for (int c : chosen) pts.push_back(candidates[c].position);
+  nlohmann::json result = {
+      {"scenario", s.name},
+      {"samples", samples.size()},
+      {"coverable_samples", n_coverable},
+      {"candidates", candidates.size()},
+      {"viewpoints", chosen.size()},
+      {"coverage_of_coverable", n_coverable ? double(n_covered) / n_coverable : 0.0},
+      {"fleets", nlohmann::json::array()}};
+  for (int n : fleets) {
+    std::vector<Vector3d> starts;
+    Vector3d mean = Vector3d::Zero();
+    for (int k = 0; k < n; ++k) {
+      starts.push_back(s.uavs[k].position);
+      mean += s.uavs[k].position;
+    }
+    mean /= n;
+    const int m = static_cast<int>(pts.size());
+    gs::planner::tsp::CostMatrix costs(m + 1);
+    for (int i = 0; i <= m; ++i) {
+      for (int j = 0; j <= m; ++j) {
+        const Vector3d a = i == m ? mean : pts[i], b = j == m ? mean : pts[j];
+        costs(i, j) = i == j ? 0.0 : (j == m ? 0.0 : (a - b).norm());
+      }
+    }
+    gs::planner::tsp::SolverConfig sc;
+    sc.seed = 1;
+    sc.max_kicks = 300;
+    const auto tour = gs::planner::tsp::solveOpenPath(costs, m, sc);
+    std::vector<int> order(tour.order.begin() + 1, tour.order.end());
+    double worst = 0;
+    const auto parts = splitTour(order, pts, starts, s.uav.speed, s.uav.sensing_time, &worst);
+    double total = 0;
+    for (int k = 0; k < n; ++k) {
+      Vector3d at = starts[k];
+      for (int v : parts[k]) {
+        total += (pts[v] - at).norm();
+        at = pts[v];
+      }
+    }
+    result["fleets"].push_back(
+        {{"uavs", n}, {"completion_time_s", worst}, {"path_length_m", total}});
+  }
+  if (as_json) {
+    std::cout << result.dump(2) << "\n";
+  } else {
+    std::cout << "gs-oracle: " << s.name << ": " << chosen.size() << " viewpoints cover "
+              << 100.0 * result["coverage_of_coverable"].get<double>() << " % of " << n_coverable
+              << " coverable samples (" << samples.size() << " sampled)\n";
+    for (const auto& f : result["fleets"]) {
+      std::cout << "  " << f["uavs"] << " UAVs: completion " << f["completion_time_s"].get<double>()
+                << " s, path " << f["path_length_m"].get<double>() << " m\n";
+    }
+  }
+  return 0;
+}
