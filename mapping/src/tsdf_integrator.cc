@@ -1,16 +1,26 @@
 #include "gs/mapping/tsdf_integrator.h"
 
 #include "gs/mapping/ray_cast.h"
+#include "integrator_detail.h"
 #include "parallel.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <string>
-#include <unordered_map>
+#include <utility>
+#include <vector>
 
 namespace gs::mapping {
 namespace {
+
+using detail::FlatMap;
+using detail::traverseVoxels;
+#ifdef GS_INTEGRATOR_SSE2
+using detail::floorToInt32;
+using detail::truncToInt64;
+#endif
 
 // Packs a grid index into 63 bits (21 per axis, ±1M cells); bit 63 flags clearing rays.
 constexpr int kKeyBits = 21;
@@ -58,6 +68,59 @@ struct PixelEnd {
   Eigen::Vector3d p_W;
   bool clearing;
 };
+
+// A ray's direction and the parameter range [t0, t1] (metres from the sensor) it updates.
+struct Segment {
+  Eigen::Vector3d dir;
+  double t0 = 0.0, t1 = 0.0, len = 0.0;
+  bool valid = false;
+};
+
+#ifdef GS_INTEGRATOR_SSE2
+// One image row of the pixel stage, two pixels per instruction. The arithmetic is the scalar
+// path's, operation for operation (Eigen's R * p_C + o_W sums rows x and y left to right and
+// row z as a0 + (a1 + a2)), so keys and fixed-point sums are bit-identical to it; the scalar
+// path's conversions were most of the stage's time.
+template <typename Add>
+void simdRow(const double* d, const std::uint8_t* kind, const double* x_of_u, int width, double y,
+             const Eigen::Matrix3d& R, const Eigen::Vector3d& o_W, double inv_v, Add&& add) {
+  const __m128d vy = _mm_set1_pd(y), vinv = _mm_set1_pd(inv_v), vfix = _mm_set1_pd(kFixedScale);
+  __m128d r[3][3], o[3];
+  for (int a = 0; a < 3; ++a) {
+    o[a] = _mm_set1_pd(o_W[a]);
+    for (int b = 0; b < 3; ++b) r[a][b] = _mm_set1_pd(R(a, b));
+  }
+  for (int u = 0; u < width; u += 2) {
+    if ((kind[u] | kind[u + 1]) == 0) continue;
+    const __m128d vd = _mm_loadu_pd(d + u);
+    const __m128d px = _mm_mul_pd(_mm_loadu_pd(x_of_u + u), vd);
+    const __m128d py = _mm_mul_pd(vy, vd);
+    __m128d w[3];
+    for (int a = 0; a < 2; ++a) {
+      w[a] = _mm_add_pd(_mm_add_pd(_mm_add_pd(_mm_mul_pd(r[a][0], px), _mm_mul_pd(r[a][1], py)),
+                                   _mm_mul_pd(r[a][2], vd)),
+                        o[a]);
+    }
+    w[2] = _mm_add_pd(_mm_add_pd(_mm_mul_pd(r[2][0], px),
+                                 _mm_add_pd(_mm_mul_pd(r[2][1], py), _mm_mul_pd(r[2][2], vd))),
+                      o[2]);
+    alignas(16) std::int32_t idx[3][4];
+    alignas(16) std::int64_t fixed[3][2];
+    for (int a = 0; a < 3; ++a) {
+      _mm_store_si128(reinterpret_cast<__m128i*>(idx[a]), floorToInt32(_mm_mul_pd(w[a], vinv)));
+      _mm_store_si128(reinterpret_cast<__m128i*>(fixed[a]), truncToInt64(_mm_mul_pd(w[a], vfix)));
+    }
+    for (int lane = 0; lane < 2; ++lane) {
+      const std::uint8_t k = kind[u + lane];
+      if (k == 0 || u + lane >= width) continue;
+      const std::uint64_t key =
+          packKey(Index3(idx[0][lane], idx[1][lane], idx[2][lane])) | (k == 2 ? kClearingBit : 0);
+      const std::int64_t f3[3] = {fixed[0][lane], fixed[1][lane], fixed[2][lane]};
+      add(key, f3);
+    }
+  }
+}
+#endif
 
 bool isOrthonormal(const Eigen::Matrix3d& R) {
   return (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-4 &&
@@ -153,73 +216,130 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
   const bool bundle = config_.bundle_rays;
 
   // --- 1. Pixels to (bundled) rays. Rows are split over threads. ---------------------------
+  const bool clearing_on = config_.clearing;
+#ifdef GS_INTEGRATOR_SSE2
+  // The SSE2 pixel path needs |coordinate| · 2^20 < 2^51 for its exact int64 conversion.
+  const bool simd =
+      bundle && !(config_.max_ray_length > 0.0) && o_W.cwiseAbs().maxCoeff() + k.max_range < 1.0e6;
+#endif
+  const double max_ray_length = config_.max_ray_length;
+  // Same expression per column as before, computed once per frame instead of per pixel.
+  std::vector<double> x_of_u(static_cast<std::size_t>(f.width) + 1, 0.0);  // +1: pair padding
+  for (int u = 0; u < f.width; ++u) {
+    x_of_u[static_cast<std::size_t>(u)] = (static_cast<double>(u) - k.cx) / k.fx;
+  }
   struct Local {
-    std::unordered_map<std::uint64_t, Accum> bundles;
+    FlatMap<Accum> bundles;
     std::vector<Ray> rays;  // unbundled mode, in pixel order
     std::size_t surface = 0, clearing = 0;
   };
   std::vector<Local> locals(static_cast<std::size_t>(threads));
-  parallelFor(static_cast<std::size_t>(f.height), threads,
-              [&](int t, std::size_t row_begin, std::size_t row_end) {
-                Local& L = locals[static_cast<std::size_t>(t)];
-                std::uint64_t run_key = 0;
-                Accum run;
-                auto flush = [&] {
-                  if (run.count == 0) return;
-                  Accum& a = L.bundles[run_key];
-                  for (int i = 0; i < 3; ++i) a.sum[i] += run.sum[i];
-                  a.count += run.count;
-                  run = Accum();
-                };
-                for (std::size_t row = row_begin; row < row_end; ++row) {
-                  const double y = (static_cast<double>(row) - k.cy) / k.fy;
-                  for (int u = 0; u < f.width; ++u) {
-                    const std::size_t i =
-                        row * static_cast<std::size_t>(f.width) + static_cast<std::size_t>(u);
-                    double d = f.depth_mm.empty() ? static_cast<double>(f.depth_m[i])
-                                                  : f.depth_mm[i] * 1e-3;
-                    bool clearing = false;
-                    if (!(d > 0.0) || d > max_z) {  // no return (0 / NaN) or beyond range
-                      if (!config_.clearing) continue;
-                      d = max_z;
-                      clearing = true;
-                    } else if (d < k.min_range) {
-                      continue;
-                    }
-                    const double x = (static_cast<double>(u) - k.cx) / k.fx;
-                    Eigen::Vector3d p_C(x * d, y * d, d);
-                    if (config_.max_ray_length > 0.0) {
-                      const double len = p_C.norm();
-                      if (len > config_.max_ray_length) {
-                        if (!config_.clearing) continue;
-                        p_C *= config_.max_ray_length / len;
-                        clearing = true;
-                      }
-                    }
-                    const Eigen::Vector3d p_W = R * p_C + o_W;
-                    if (clearing) {
-                      ++L.clearing;
-                    } else {
-                      ++L.surface;
-                    }
-                    if (!bundle) {
-                      L.rays.push_back({p_W, 1.0f, clearing});
-                      continue;
-                    }
-                    const Index3 vi(fastFloor(p_W.x() * inv_v), fastFloor(p_W.y() * inv_v),
-                                    fastFloor(p_W.z() * inv_v));
-                    const std::uint64_t key = packKey(vi) | (clearing ? kClearingBit : 0);
-                    if (key != run_key) {
-                      flush();
-                      run_key = key;
-                    }
-                    for (int a = 0; a < 3; ++a)
-                      run.sum[a] += static_cast<std::int64_t>(p_W[a] * kFixedScale);
-                    ++run.count;
-                  }
-                }
-                flush();
-              });
+  parallelFor(
+      static_cast<std::size_t>(f.height), threads,
+      [&](int t, std::size_t row_begin, std::size_t row_end) {
+        Local& L = locals[static_cast<std::size_t>(t)];
+        std::uint64_t run_key = 0;
+        Accum run;
+        auto flush = [&] {
+          if (run.count == 0) return;
+          Accum& a = L.bundles[run_key];
+          for (int i = 0; i < 3; ++i) a.sum[i] += run.sum[i];
+          a.count += run.count;
+          run = Accum();
+        };
+        auto add = [&](std::uint64_t key, const std::int64_t* fixed) {
+          if (key != run_key) {
+            flush();
+            run_key = key;
+          }
+          for (int a = 0; a < 3; ++a) run.sum[a] += fixed[a];
+          ++run.count;
+        };
+        std::vector<double> row_d(static_cast<std::size_t>(f.width) + 1, 1.0);
+        std::vector<std::uint8_t> row_kind(static_cast<std::size_t>(f.width) + 1, 0);
+        // Counters and input pointers in locals: through L and f (which the byte stores may
+        // alias) every pixel paid a load-add-store chain.
+        std::size_t n_surface = 0, n_clearing = 0;
+        const float* depth_m = f.depth_m.empty() ? nullptr : f.depth_m.data();
+        const std::uint16_t* depth_mm = f.depth_mm.empty() ? nullptr : f.depth_mm.data();
+        const double min_range = k.min_range;
+        const int width = f.width;
+        for (std::size_t row = row_begin; row < row_end; ++row) {
+          const double y = (static_cast<double>(row) - k.cy) / k.fy;
+#ifdef GS_INTEGRATOR_SSE2
+          if (simd) {
+            // Depth and kind per pixel (0 skip, 1 surface, 2 clearing), as below.
+            std::uint8_t* kinds = row_kind.data();
+            double* ds = row_d.data();
+            for (int u = 0; u < width; ++u) {
+              const std::size_t i =
+                  row * static_cast<std::size_t>(width) + static_cast<std::size_t>(u);
+              double d = depth_mm == nullptr ? static_cast<double>(depth_m[i]) : depth_mm[i] * 1e-3;
+              std::uint8_t kind = 1;
+              if (!(d > 0.0) || d > max_z) {
+                kind = clearing_on ? 2 : 0;
+                d = max_z;
+              } else if (d < min_range) {
+                kind = 0;
+              }
+              ds[u] = d;
+              kinds[u] = kind;
+              n_surface += kind == 1;
+              n_clearing += kind == 2;
+            }
+            simdRow(row_d.data(), row_kind.data(), x_of_u.data(), f.width, y, R, o_W, inv_v, add);
+            continue;
+          }
+#endif
+          for (int u = 0; u < f.width; ++u) {
+            const std::size_t i =
+                row * static_cast<std::size_t>(f.width) + static_cast<std::size_t>(u);
+            double d =
+                f.depth_mm.empty() ? static_cast<double>(f.depth_m[i]) : f.depth_mm[i] * 1e-3;
+            bool clearing = false;
+            if (!(d > 0.0) || d > max_z) {  // no return (0 / NaN) or beyond range
+              if (!clearing_on) continue;
+              d = max_z;
+              clearing = true;
+            } else if (d < k.min_range) {
+              continue;
+            }
+            const double x = x_of_u[static_cast<std::size_t>(u)];
+            Eigen::Vector3d p_C(x * d, y * d, d);
+            if (max_ray_length > 0.0) {
+              const double len = p_C.norm();
+              if (len > max_ray_length) {
+                if (!clearing_on) continue;
+                p_C *= max_ray_length / len;
+                clearing = true;
+              }
+            }
+            const Eigen::Vector3d p_W = R * p_C + o_W;
+            if (clearing) {
+              ++n_clearing;
+            } else {
+              ++n_surface;
+            }
+            if (!bundle) {
+              L.rays.push_back({p_W, 1.0f, clearing});
+              continue;
+            }
+            const Index3 vi(fastFloor(p_W.x() * inv_v), fastFloor(p_W.y() * inv_v),
+                            fastFloor(p_W.z() * inv_v));
+            const std::uint64_t key = packKey(vi) | (clearing ? kClearingBit : 0);
+            if (key != run_key) {
+              flush();
+              run_key = key;
+            }
+            for (int a = 0; a < 3; ++a)
+              run.sum[a] += static_cast<std::int64_t>(p_W[a] * kFixedScale);
+            ++run.count;
+          }
+        }
+        flush();
+        L.surface += n_surface;
+        L.clearing += n_clearing;
+      });
 
   std::vector<Ray> rays;
   for (const Local& L : locals) {
@@ -227,15 +347,17 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
     result.stats.clearing_pixels += L.clearing;
   }
   if (bundle) {
-    std::unordered_map<std::uint64_t, Accum>& merged = locals[0].bundles;
+    FlatMap<Accum>& merged = locals[0].bundles;
     for (std::size_t t = 1; t < locals.size(); ++t) {
-      for (const auto& [key, a] : locals[t].bundles) {
+      locals[t].bundles.forEach([&](std::uint64_t key, const Accum& a) {
         Accum& m = merged[key];
         for (int i = 0; i < 3; ++i) m.sum[i] += a.sum[i];
         m.count += a.count;
-      }
+      });
     }
-    std::vector<std::pair<std::uint64_t, Accum>> sorted(merged.begin(), merged.end());
+    std::vector<std::pair<std::uint64_t, Accum>> sorted;
+    sorted.reserve(merged.size());
+    merged.forEach([&](std::uint64_t key, const Accum& a) { sorted.emplace_back(key, a); });
     std::sort(sorted.begin(), sorted.end(),
               [](const auto& a, const auto& b) { return a.first < b.first; });
     rays.reserve(sorted.size());
@@ -268,14 +390,17 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
   };
 
   // --- 2. Which rays cross which block (block-level DDA), ray ids ascending per block. ---
-  std::vector<std::unordered_map<std::uint64_t, std::vector<std::uint32_t>>> block_rays(
-      static_cast<std::size_t>(threads));
+  std::vector<Segment> segments(rays.size());
+  std::vector<FlatMap<std::vector<std::uint32_t>>> block_rays(static_cast<std::size_t>(threads));
   parallelFor(rays.size(), threads, [&](int t, std::size_t begin, std::size_t end) {
     auto& map = block_rays[static_cast<std::size_t>(t)];
     for (std::size_t i = begin; i < end; ++i) {
-      Eigen::Vector3d dir;
-      double t0, t1;
-      if (!segment(rays[i], &dir, &t0, &t1)) continue;
+      Segment& sg = segments[i];
+      sg.valid = segment(rays[i], &sg.dir, &sg.t0, &sg.t1);
+      if (!sg.valid) continue;
+      sg.len = (rays[i].end_W - o_W).norm();
+      const Eigen::Vector3d dir = sg.dir;
+      const double t0 = sg.t0, t1 = sg.t1;
       traverseGrid(o_W + dir * t0, o_W + dir * t1, block_size,
                    [&](const Index3& b, double, double) {
                      map[packKey(b)].push_back(static_cast<std::uint32_t>(i));
@@ -285,10 +410,10 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
   });
   auto& all = block_rays[0];
   for (std::size_t t = 1; t < block_rays.size(); ++t) {
-    for (auto& [key, ids] : block_rays[t]) {
+    block_rays[t].forEach([&](std::uint64_t key, std::vector<std::uint32_t>& ids) {
       auto& dst = all[key];
       dst.insert(dst.end(), ids.begin(), ids.end());
-    }
+    });
   }
   struct Work {
     BlockIndex index;
@@ -297,7 +422,9 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
   };
   std::vector<Work> work;
   work.reserve(all.size());
-  for (const auto& [key, ids] : all) work.push_back({unpackKey(key), nullptr, &ids});
+  all.forEach([&](std::uint64_t key, const std::vector<std::uint32_t>& ids) {
+    work.push_back({unpackKey(key), nullptr, &ids});
+  });
   std::sort(work.begin(), work.end(),
             [](const Work& a, const Work& b) { return Index3Less()(a.index, b.index); });
   for (Work& w : work) w.block = &layer_->allocateBlock(w.index);
@@ -313,9 +440,10 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
       const Eigen::Vector3d hi = lo + Eigen::Vector3d::Constant(block_size);
       for (const std::uint32_t ri : *w.rays) {
         const Ray& r = rays[ri];
-        Eigen::Vector3d dir;
-        double s0, s1;
-        if (!segment(r, &dir, &s0, &s1)) continue;
+        const Segment& sg = segments[ri];
+        if (!sg.valid) continue;
+        const Eigen::Vector3d& dir = sg.dir;
+        double s0 = sg.t0, s1 = sg.t1;
         // Clip the segment to the block (slab test).
         for (int a = 0; a < 3; ++a) {
           if (dir[a] != 0.0) {
@@ -329,29 +457,48 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
           }
         }
         if (!(s1 > s0)) continue;
-        const double len = (r.end_W - o_W).norm();
-        traverseGrid(o_W + dir * s0, o_W + dir * s1, v, [&](const Index3& g, double, double) {
-          const Index3 l = g - base;
-          if ((l.array() < 0).any() || (l.array() >= kBlockSide).any()) return true;
-          const Eigen::Vector3d c = (g.cast<double>().array() + 0.5).matrix() * v;
-          const Eigen::Vector3d oc = c - o_W;
-          double sdf = r.clearing ? tau : len - oc.dot(dir);
-          if (sdf < -tau) return true;
-          sdf = std::min(sdf, tau);
-          const double z = std::max(oc.norm(), min_z);
-          // A ray clipping a voxel's corner says little about the voxel's centre; without this
-          // falloff grazing rays at silhouettes pull surface voxels positive (erosion).
-          const double along = oc.dot(dir);
-          const double perp = std::sqrt(std::max(0.0, oc.squaredNorm() - along * along));
-          const double falloff = 1.0 - perp * inv_half_diagonal;
-          if (falloff <= 0.0) return true;
-          const float w_inc = static_cast<float>(falloff * r.count / (z * z));
-          TsdfVoxel& vox = w.block->at(l.x(), l.y(), l.z());
-          const float new_w = vox.weight + w_inc;
-          vox.distance = (vox.distance * vox.weight + static_cast<float>(sdf) * w_inc) / new_w;
-          vox.weight = std::min(new_w, max_weight);
-          return true;
+        const double len = sg.len;
+        // Two passes: the traversal (branchy, cheap) lists the block's voxels on the segment,
+        // then the updates (divisions and square roots) run as a straight loop whose
+        // iterations overlap instead of being cut by the traversal's mispredicted steps.
+        // A segment clipped to one block crosses at most 3·8 voxels; the buffer flushes
+        // when full anyway.
+        constexpr int kMaxVisits = 64;
+        Index3 visits[kMaxVisits];
+        int n = 0;
+        auto apply = [&] {
+          for (int i = 0; i < n; ++i) {
+            const Index3& g = visits[i];
+            const Eigen::Vector3d c = (g.cast<double>().array() + 0.5).matrix() * v;
+            const Eigen::Vector3d oc = c - o_W;
+            double sdf = r.clearing ? tau : len - oc.dot(dir);
+            if (sdf < -tau) continue;
+            sdf = std::min(sdf, tau);
+            const double z = std::max(oc.norm(), min_z);
+            // A ray clipping a voxel's corner says little about the voxel's centre; without
+            // this falloff grazing rays at silhouettes pull surface voxels positive (erosion).
+            const double along = oc.dot(dir);
+            const double perp = std::sqrt(std::max(0.0, oc.squaredNorm() - along * along));
+            const double falloff = 1.0 - perp * inv_half_diagonal;
+            if (falloff <= 0.0) continue;
+            const float w_inc = static_cast<float>(falloff * r.count / (z * z));
+            const Index3 l = g - base;
+            TsdfVoxel& vox = w.block->at(l.x(), l.y(), l.z());
+            const float new_w = vox.weight + w_inc;
+            vox.distance = (vox.distance * vox.weight + static_cast<float>(sdf) * w_inc) / new_w;
+            vox.weight = std::min(new_w, max_weight);
+          }
+          n = 0;
+        };
+        traverseVoxels(o_W + dir * s0, o_W + dir * s1, v, [&](int gx, int gy, int gz) {
+          const unsigned lx = static_cast<unsigned>(gx - base.x());
+          const unsigned ly = static_cast<unsigned>(gy - base.y());
+          const unsigned lz = static_cast<unsigned>(gz - base.z());
+          if ((lx | ly | lz) >= static_cast<unsigned>(kBlockSide)) return;  // outside the block
+          visits[n++] = Index3(gx, gy, gz);
+          if (n == kMaxVisits) apply();
         });
+        apply();
       }
     }
   });

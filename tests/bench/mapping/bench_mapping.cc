@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <random>
 #include <string>
 #include <vector>
@@ -65,23 +66,34 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// CPU time of the calling thread: on the shared machine other processes preempt us, and for
+// one integration thread this is the cost without the waiting.
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
 double benchOurs(const std::vector<testing::RenderedFrame>& frames, double voxel, int threads,
-                 std::size_t* blocks, std::uint64_t* checksum) {
+                 std::size_t* blocks, std::uint64_t* checksum, double* cpu_ms) {
   TsdfLayer::Config lc;
   lc.voxel_size = voxel;
   TsdfLayer layer(lc);
   TsdfIntegrator::Config ic;
   ic.num_threads = threads;
   TsdfIntegrator integrator(&layer, ic);
-  std::vector<double> t;
+  std::vector<double> t, cpu;
   for (const auto& f : frames) {
     const auto a = Clock::now();
+    const double c0 = threadCpuMs();
     const IntegrationResult r = integrator.integrate(f.frame);
+    cpu.push_back(threadCpuMs() - c0);
     t.push_back(ms(a, Clock::now()));
     if (!r.ok()) std::fprintf(stderr, "integration refused: %s\n", r.status.message.c_str());
   }
   *blocks = layer.numBlocks();
   *checksum = layer.checksum();
+  *cpu_ms = median(cpu);
   return median(t);
 }
 
@@ -158,24 +170,26 @@ int main(int argc, char** argv) {
   const testing::AnalyticScene scene = buildingScene();
   std::printf("frames %dx%d fx=fy=376, %d frames per config (OctoMap: %d)\n", kW, kH, n_frames,
               octo_frames);
-  std::printf("%-6s %-5s %-3s | %10s %10s %10s | %9s %9s | %-6s %s\n", "voxel", "range", "thr",
-              "ours ms", "open3d ms", "octomap ms", "ours/o3d", "octo/ours", "blocks",
-              "layer checksum");
+  std::printf("%-6s %-5s %-3s | %10s %10s %10s | %9s %9s | %-6s %-16s | %s\n", "voxel", "range",
+              "thr", "ours ms", "open3d ms", "octomap ms", "ours/o3d", "octo/ours", "blocks",
+              "layer checksum", "ours main-thread cpu ms");
   for (double voxel : {0.15, 0.3})
     for (double range : {5.0, 8.0}) {
       const auto frames = renderFrames(scene, range, n_frames);
       for (int threads : {1, 2}) {
         std::size_t blocks = 0;
         std::uint64_t checksum = 0;
-        const double ours = benchOurs(frames, voxel, threads, &blocks, &checksum);
+        double cpu = 0.0;
+        const double ours = benchOurs(frames, voxel, threads, &blocks, &checksum, &cpu);
         double o3d = 0.0, octo = 0.0;
 #ifdef GS_HAVE_OPEN3D
         if (!ours_only) o3d = benchOpen3d(frames, voxel, range, threads);
 #endif
         if (!ours_only) octo = benchOctomap(frames, voxel, range, threads, octo_frames);
-        std::printf("%-6.2f %-5.1f %-3d | %10.2f %10.2f %10.2f | %9.2f %9.1f | %-6zu %016llx\n",
-                    voxel, range, threads, ours, o3d, octo, o3d > 0 ? ours / o3d : 0.0, octo / ours,
-                    blocks, static_cast<unsigned long long>(checksum));
+        std::printf(
+            "%-6.2f %-5.1f %-3d | %10.2f %10.2f %10.2f | %9.2f %9.1f | %-6zu %016llx | %.2f\n",
+            voxel, range, threads, ours, o3d, octo, o3d > 0 ? ours / o3d : 0.0, octo / ours, blocks,
+            static_cast<unsigned long long>(checksum), cpu);
         std::fflush(stdout);
       }
     }
