@@ -75,12 +75,14 @@ double threadCpuMs() {
 }
 
 double benchOurs(const std::vector<testing::RenderedFrame>& frames, double voxel, int threads,
-                 std::size_t* blocks, std::uint64_t* checksum, double* cpu_ms) {
+                 std::size_t* blocks, std::uint64_t* checksum, double* cpu_ms,
+                 bool clearing = true) {
   TsdfLayer::Config lc;
   lc.voxel_size = voxel;
   TsdfLayer layer(lc);
   TsdfIntegrator::Config ic;
   ic.num_threads = threads;
+  ic.clearing = clearing;
   TsdfIntegrator integrator(&layer, ic);
   std::vector<double> t, cpu;
   for (const auto& f : frames) {
@@ -162,7 +164,8 @@ double benchOctomap(const std::vector<testing::RenderedFrame>& frames, double vo
 
 // Usage: bench_mapping [frames=8] [octomap_frames=2] [--ours-only]. --ours-only skips the
 // peers (for profiling); the layer checksum printed per configuration shows that a speed-up
-// left the map bit-identical.
+// left the map bit-identical. "ours cpu" is the main thread's CPU ms (robust to other load
+// for one thread); "no-clear" is ours with clearing off, the work OctoMap is given.
 int main(int argc, char** argv) {
   const int n_frames = argc > 1 ? std::atoi(argv[1]) : 8;
   const int octo_frames = argc > 2 ? std::atoi(argv[2]) : 2;
@@ -170,9 +173,9 @@ int main(int argc, char** argv) {
   const testing::AnalyticScene scene = buildingScene();
   std::printf("frames %dx%d fx=fy=376, %d frames per config (OctoMap: %d)\n", kW, kH, n_frames,
               octo_frames);
-  std::printf("%-6s %-5s %-3s | %10s %10s %10s | %9s %9s | %-6s %-16s | %s\n", "voxel", "range",
-              "thr", "ours ms", "open3d ms", "octomap ms", "ours/o3d", "octo/ours", "blocks",
-              "layer checksum", "ours main-thread cpu ms");
+  std::printf("%-6s %-5s %-3s | %10s %10s %10s | %9s %9s | %-6s %-16s | %8s | %10s %9s\n", "voxel",
+              "range", "thr", "ours ms", "open3d ms", "octomap ms", "ours/o3d", "octo/ours",
+              "blocks", "layer checksum", "ours cpu", "no-clear ms", "octo/nc");
   for (double voxel : {0.15, 0.3})
     for (double range : {5.0, 8.0}) {
       const auto frames = renderFrames(scene, range, n_frames);
@@ -181,15 +184,23 @@ int main(int argc, char** argv) {
         std::uint64_t checksum = 0;
         double cpu = 0.0;
         const double ours = benchOurs(frames, voxel, threads, &blocks, &checksum, &cpu);
+        // OctoMap is given only the returns; ours also clears no-return pixels to max range.
+        // The same work as OctoMap's is our integration with clearing off (carving kept).
+        std::size_t blocks_nc = 0;
+        std::uint64_t checksum_nc = 0;
+        double cpu_nc = 0.0;
+        const double ours_nc =
+            benchOurs(frames, voxel, threads, &blocks_nc, &checksum_nc, &cpu_nc, false);
         double o3d = 0.0, octo = 0.0;
 #ifdef GS_HAVE_OPEN3D
         if (!ours_only) o3d = benchOpen3d(frames, voxel, range, threads);
 #endif
         if (!ours_only) octo = benchOctomap(frames, voxel, range, threads, octo_frames);
         std::printf(
-            "%-6.2f %-5.1f %-3d | %10.2f %10.2f %10.2f | %9.2f %9.1f | %-6zu %016llx | %.2f\n",
+            "%-6.2f %-5.1f %-3d | %10.2f %10.2f %10.2f | %9.2f %9.1f | %-6zu %016llx | %8.2f | "
+            "%10.2f %9.1f\n",
             voxel, range, threads, ours, o3d, octo, o3d > 0 ? ours / o3d : 0.0, octo / ours, blocks,
-            static_cast<unsigned long long>(checksum), cpu);
+            static_cast<unsigned long long>(checksum), cpu, ours_nc, octo / ours_nc);
         std::fflush(stdout);
       }
     }
