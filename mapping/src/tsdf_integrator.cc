@@ -5,6 +5,7 @@
 #include "parallel.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -432,9 +433,20 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
   // --- 3. Per-block voxel updates: one thread owns a block, rays applied in id order. ------
   const double min_z = v;
   const double inv_half_diagonal = 1.0 / (0.5 * std::sqrt(3.0) * v * kFalloffScale);
-  parallelFor(work.size(), threads, [&](int, std::size_t begin, std::size_t end) {
-    for (std::size_t wi = begin; wi < end; ++wi) {
-      const Work& w = work[wi];
+  // Blocks are handed out one at a time, most rays first: near blocks carry many more rays
+  // than far ones, so contiguous chunks left one thread idle. Blocks are independent, so the
+  // schedule cannot change the result.
+  std::vector<std::uint32_t> order(work.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<std::uint32_t>(i);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return work[a].rays->size() != work[b].rays->size()
+               ? work[a].rays->size() > work[b].rays->size()
+               : a < b;
+  });
+  std::atomic<std::size_t> next_work{0};
+  parallelFor(static_cast<std::size_t>(threads), threads, [&](int, std::size_t, std::size_t) {
+    for (std::size_t oi; (oi = next_work.fetch_add(1, std::memory_order_relaxed)) < order.size();) {
+      const Work& w = work[order[oi]];
       const Eigen::Vector3i base = w.index * kBlockSide;
       const Eigen::Vector3d lo = base.cast<double>() * v;
       const Eigen::Vector3d hi = lo + Eigen::Vector3d::Constant(block_size);
@@ -467,11 +479,63 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
         Index3 visits[kMaxVisits];
         int n = 0;
         auto apply = [&] {
-          for (int i = 0; i < n; ++i) {
+          // Weight increments first (two voxels per instruction where SSE2 is there; the
+          // lanes do the scalar expressions' operations in the same order), then the updates.
+          alignas(16) float w_incs[kMaxVisits + 1], sdfs[kMaxVisits + 1];
+          bool keep[kMaxVisits + 1];
+          int i = 0;
+#ifdef GS_INTEGRATOR_SSE2
+          {
+            const __m128d half = _mm_set1_pd(0.5), vv = _mm_set1_pd(v);
+            const __m128d ox = _mm_set1_pd(o_W.x()), oy = _mm_set1_pd(o_W.y()),
+                          oz = _mm_set1_pd(o_W.z());
+            const __m128d dx = _mm_set1_pd(dir.x()), dy = _mm_set1_pd(dir.y()),
+                          dz = _mm_set1_pd(dir.z());
+            const __m128d vlen = _mm_set1_pd(len), vtau = _mm_set1_pd(tau),
+                          vntau = _mm_set1_pd(-tau), vminz = _mm_set1_pd(min_z),
+                          zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0),
+                          vihd = _mm_set1_pd(inv_half_diagonal),
+                          vcount = _mm_set1_pd(static_cast<double>(r.count));
+            for (; i + 1 < n; i += 2) {
+              const Index3& g0 = visits[i];
+              const Index3& g1 = visits[i + 1];
+              const __m128d ocx =
+                  _mm_sub_pd(_mm_mul_pd(_mm_add_pd(_mm_set_pd(g1.x(), g0.x()), half), vv), ox);
+              const __m128d ocy =
+                  _mm_sub_pd(_mm_mul_pd(_mm_add_pd(_mm_set_pd(g1.y(), g0.y()), half), vv), oy);
+              const __m128d ocz =
+                  _mm_sub_pd(_mm_mul_pd(_mm_add_pd(_mm_set_pd(g1.z(), g0.z()), half), vv), oz);
+              const __m128d along = _mm_add_pd(_mm_add_pd(_mm_mul_pd(ocx, dx), _mm_mul_pd(ocy, dy)),
+                                               _mm_mul_pd(ocz, dz));
+              const __m128d sdf_raw = r.clearing ? vtau : _mm_sub_pd(vlen, along);
+              const __m128d sdf = _mm_min_pd(vtau, sdf_raw);  // std::min(sdf, tau)
+              const __m128d sq = _mm_add_pd(_mm_add_pd(_mm_mul_pd(ocx, ocx), _mm_mul_pd(ocy, ocy)),
+                                            _mm_mul_pd(ocz, ocz));
+              const __m128d z = _mm_max_pd(vminz, _mm_sqrt_pd(sq));  // std::max(norm, min_z)
+              const __m128d perp =
+                  _mm_sqrt_pd(_mm_max_pd(_mm_sub_pd(sq, _mm_mul_pd(along, along)), zero));
+              const __m128d falloff = _mm_sub_pd(one, _mm_mul_pd(perp, vihd));
+              const __m128d w_inc = _mm_div_pd(_mm_mul_pd(falloff, vcount), _mm_mul_pd(z, z));
+              const int ok = _mm_movemask_pd(
+                  _mm_andnot_pd(_mm_cmplt_pd(sdf_raw, vntau), _mm_cmpgt_pd(falloff, zero)));
+              alignas(16) float wf[4], sf[4];
+              _mm_store_ps(wf, _mm_cvtpd_ps(w_inc));
+              _mm_store_ps(sf, _mm_cvtpd_ps(sdf));
+              w_incs[i] = wf[0];
+              w_incs[i + 1] = wf[1];
+              sdfs[i] = sf[0];
+              sdfs[i + 1] = sf[1];
+              keep[i] = (ok & 1) != 0;
+              keep[i + 1] = (ok & 2) != 0;
+            }
+          }
+#endif
+          for (; i < n; ++i) {
             const Index3& g = visits[i];
             const Eigen::Vector3d c = (g.cast<double>().array() + 0.5).matrix() * v;
             const Eigen::Vector3d oc = c - o_W;
             double sdf = r.clearing ? tau : len - oc.dot(dir);
+            keep[i] = false;
             if (sdf < -tau) continue;
             sdf = std::min(sdf, tau);
             const double z = std::max(oc.norm(), min_z);
@@ -481,11 +545,17 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
             const double perp = std::sqrt(std::max(0.0, oc.squaredNorm() - along * along));
             const double falloff = 1.0 - perp * inv_half_diagonal;
             if (falloff <= 0.0) continue;
-            const float w_inc = static_cast<float>(falloff * r.count / (z * z));
-            const Index3 l = g - base;
+            w_incs[i] = static_cast<float>(falloff * r.count / (z * z));
+            sdfs[i] = static_cast<float>(sdf);
+            keep[i] = true;
+          }
+          for (int j = 0; j < n; ++j) {
+            if (!keep[j]) continue;
+            const Index3 l = visits[j] - base;
             TsdfVoxel& vox = w.block->at(l.x(), l.y(), l.z());
+            const float w_inc = w_incs[j];
             const float new_w = vox.weight + w_inc;
-            vox.distance = (vox.distance * vox.weight + static_cast<float>(sdf) * w_inc) / new_w;
+            vox.distance = (vox.distance * vox.weight + sdfs[j] * w_inc) / new_w;
             vox.weight = std::min(new_w, max_weight);
           }
           n = 0;
