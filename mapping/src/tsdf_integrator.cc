@@ -82,9 +82,15 @@ struct Segment {
 // path's, operation for operation (Eigen's R * p_C + o_W sums rows x and y left to right and
 // row z as a0 + (a1 + a2)), so keys and fixed-point sums are bit-identical to it; the scalar
 // path's conversions were most of the stage's time.
-template <typename Add>
+// The current run (same key) lives in registers during the row; `flush(key, run)` receives
+// each finished run and `run_key`/`run` carry the open one across rows.
+template <typename Flush>
 void simdRow(const double* d, const std::uint8_t* kind, const double* x_of_u, int width, double y,
-             const Eigen::Matrix3d& R, const Eigen::Vector3d& o_W, double inv_v, Add&& add) {
+             const Eigen::Matrix3d& R, const Eigen::Vector3d& o_W, double inv_v,
+             std::uint64_t* run_key, Accum* run, Flush&& flush) {
+  std::uint64_t rk = *run_key;
+  std::int64_t s0 = run->sum[0], s1 = run->sum[1], s2 = run->sum[2];
+  std::uint32_t count = run->count;
   const __m128d vy = _mm_set1_pd(y), vinv = _mm_set1_pd(inv_v), vfix = _mm_set1_pd(kFixedScale);
   __m128d r[3][3], o[3];
   for (int a = 0; a < 3; ++a) {
@@ -116,10 +122,30 @@ void simdRow(const double* d, const std::uint8_t* kind, const double* x_of_u, in
       if (k == 0 || u + lane >= width) continue;
       const std::uint64_t key =
           packKey(Index3(idx[0][lane], idx[1][lane], idx[2][lane])) | (k == 2 ? kClearingBit : 0);
-      const std::int64_t f3[3] = {fixed[0][lane], fixed[1][lane], fixed[2][lane]};
-      add(key, f3);
+      if (key != rk) {
+        if (count != 0) {
+          Accum a;
+          a.sum[0] = s0;
+          a.sum[1] = s1;
+          a.sum[2] = s2;
+          a.count = count;
+          flush(rk, a);
+        }
+        rk = key;
+        s0 = s1 = s2 = 0;
+        count = 0;
+      }
+      s0 += fixed[0][lane];
+      s1 += fixed[1][lane];
+      s2 += fixed[2][lane];
+      ++count;
     }
   }
+  *run_key = rk;
+  run->sum[0] = s0;
+  run->sum[1] = s1;
+  run->sum[2] = s2;
+  run->count = count;
 }
 #endif
 
@@ -235,112 +261,110 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
     std::size_t surface = 0, clearing = 0;
   };
   std::vector<Local> locals(static_cast<std::size_t>(threads));
-  parallelFor(
-      static_cast<std::size_t>(f.height), threads,
-      [&](int t, std::size_t row_begin, std::size_t row_end) {
-        Local& L = locals[static_cast<std::size_t>(t)];
-        std::uint64_t run_key = 0;
-        Accum run;
-        auto flush = [&] {
-          if (run.count == 0) return;
-          Accum& a = L.bundles[run_key];
-          for (int i = 0; i < 3; ++i) a.sum[i] += run.sum[i];
-          a.count += run.count;
-          run = Accum();
-        };
-        auto add = [&](std::uint64_t key, const std::int64_t* fixed) {
-          if (key != run_key) {
-            flush();
-            run_key = key;
-          }
-          for (int a = 0; a < 3; ++a) run.sum[a] += fixed[a];
-          ++run.count;
-        };
-        std::vector<double> row_d(static_cast<std::size_t>(f.width) + 1, 1.0);
-        std::vector<std::uint8_t> row_kind(static_cast<std::size_t>(f.width) + 1, 0);
-        // Counters and input pointers in locals: through L and f (which the byte stores may
-        // alias) every pixel paid a load-add-store chain.
-        std::size_t n_surface = 0, n_clearing = 0;
-        const float* depth_m = f.depth_m.empty() ? nullptr : f.depth_m.data();
-        const std::uint16_t* depth_mm = f.depth_mm.empty() ? nullptr : f.depth_mm.data();
-        const double min_range = k.min_range;
-        const int width = f.width;
-        for (std::size_t row = row_begin; row < row_end; ++row) {
-          const double y = (static_cast<double>(row) - k.cy) / k.fy;
+  parallelFor(static_cast<std::size_t>(f.height), threads,
+              [&](int t, std::size_t row_begin, std::size_t row_end) {
+                Local& L = locals[static_cast<std::size_t>(t)];
+                std::uint64_t run_key = 0;
+                Accum run;
+                auto flush = [&] {
+                  if (run.count == 0) return;
+                  Accum& a = L.bundles[run_key];
+                  for (int i = 0; i < 3; ++i) a.sum[i] += run.sum[i];
+                  a.count += run.count;
+                  run = Accum();
+                };
+                auto flush_run = [&](std::uint64_t key, const Accum& done) {
+                  Accum& a = L.bundles[key];
+                  for (int i = 0; i < 3; ++i) a.sum[i] += done.sum[i];
+                  a.count += done.count;
+                };
+                std::vector<double> row_d(static_cast<std::size_t>(f.width) + 1, 1.0);
+                std::vector<std::uint8_t> row_kind(static_cast<std::size_t>(f.width) + 1, 0);
+                // Counters and input pointers in locals: through L and f (which the byte stores may
+                // alias) every pixel paid a load-add-store chain.
+                std::size_t n_surface = 0, n_clearing = 0;
+                const float* depth_m = f.depth_m.empty() ? nullptr : f.depth_m.data();
+                const std::uint16_t* depth_mm = f.depth_mm.empty() ? nullptr : f.depth_mm.data();
+                const double min_range = k.min_range;
+                const int width = f.width;
+                for (std::size_t row = row_begin; row < row_end; ++row) {
+                  const double y = (static_cast<double>(row) - k.cy) / k.fy;
 #ifdef GS_INTEGRATOR_SSE2
-          if (simd) {
-            // Depth and kind per pixel (0 skip, 1 surface, 2 clearing), as below.
-            std::uint8_t* kinds = row_kind.data();
-            double* ds = row_d.data();
-            for (int u = 0; u < width; ++u) {
-              const std::size_t i =
-                  row * static_cast<std::size_t>(width) + static_cast<std::size_t>(u);
-              double d = depth_mm == nullptr ? static_cast<double>(depth_m[i]) : depth_mm[i] * 1e-3;
-              std::uint8_t kind = 1;
-              if (!(d > 0.0) || d > max_z) {
-                kind = clearing_on ? 2 : 0;
-                d = max_z;
-              } else if (d < min_range) {
-                kind = 0;
-              }
-              ds[u] = d;
-              kinds[u] = kind;
-              n_surface += kind == 1;
-              n_clearing += kind == 2;
-            }
-            simdRow(row_d.data(), row_kind.data(), x_of_u.data(), f.width, y, R, o_W, inv_v, add);
-            continue;
-          }
+                  if (simd) {
+                    // Depth and kind per pixel (0 skip, 1 surface, 2 clearing), as below.
+                    std::uint8_t* kinds = row_kind.data();
+                    double* ds = row_d.data();
+                    for (int u = 0; u < width; ++u) {
+                      const std::size_t i =
+                          row * static_cast<std::size_t>(width) + static_cast<std::size_t>(u);
+                      double d = depth_mm == nullptr ? static_cast<double>(depth_m[i])
+                                                     : depth_mm[i] * 1e-3;
+                      std::uint8_t kind = 1;
+                      if (!(d > 0.0) || d > max_z) {
+                        kind = clearing_on ? 2 : 0;
+                        d = max_z;
+                      } else if (d < min_range) {
+                        kind = 0;
+                      }
+                      ds[u] = d;
+                      kinds[u] = kind;
+                      n_surface += kind == 1;
+                      n_clearing += kind == 2;
+                    }
+                    simdRow(row_d.data(), row_kind.data(), x_of_u.data(), f.width, y, R, o_W, inv_v,
+                            &run_key, &run, flush_run);
+                    continue;
+                  }
 #endif
-          for (int u = 0; u < f.width; ++u) {
-            const std::size_t i =
-                row * static_cast<std::size_t>(f.width) + static_cast<std::size_t>(u);
-            double d =
-                f.depth_mm.empty() ? static_cast<double>(f.depth_m[i]) : f.depth_mm[i] * 1e-3;
-            bool clearing = false;
-            if (!(d > 0.0) || d > max_z) {  // no return (0 / NaN) or beyond range
-              if (!clearing_on) continue;
-              d = max_z;
-              clearing = true;
-            } else if (d < k.min_range) {
-              continue;
-            }
-            const double x = x_of_u[static_cast<std::size_t>(u)];
-            Eigen::Vector3d p_C(x * d, y * d, d);
-            if (max_ray_length > 0.0) {
-              const double len = p_C.norm();
-              if (len > max_ray_length) {
-                if (!clearing_on) continue;
-                p_C *= max_ray_length / len;
-                clearing = true;
-              }
-            }
-            const Eigen::Vector3d p_W = R * p_C + o_W;
-            if (clearing) {
-              ++n_clearing;
-            } else {
-              ++n_surface;
-            }
-            if (!bundle) {
-              L.rays.push_back({p_W, 1.0f, clearing});
-              continue;
-            }
-            const Index3 vi(fastFloor(p_W.x() * inv_v), fastFloor(p_W.y() * inv_v),
-                            fastFloor(p_W.z() * inv_v));
-            const std::uint64_t key = packKey(vi) | (clearing ? kClearingBit : 0);
-            if (key != run_key) {
-              flush();
-              run_key = key;
-            }
-            for (int a = 0; a < 3; ++a)
-              run.sum[a] += static_cast<std::int64_t>(p_W[a] * kFixedScale);
-            ++run.count;
-          }
-        }
-        flush();
-        L.surface += n_surface;
-        L.clearing += n_clearing;
-      });
+                  for (int u = 0; u < f.width; ++u) {
+                    const std::size_t i =
+                        row * static_cast<std::size_t>(f.width) + static_cast<std::size_t>(u);
+                    double d = f.depth_mm.empty() ? static_cast<double>(f.depth_m[i])
+                                                  : f.depth_mm[i] * 1e-3;
+                    bool clearing = false;
+                    if (!(d > 0.0) || d > max_z) {  // no return (0 / NaN) or beyond range
+                      if (!clearing_on) continue;
+                      d = max_z;
+                      clearing = true;
+                    } else if (d < k.min_range) {
+                      continue;
+                    }
+                    const double x = x_of_u[static_cast<std::size_t>(u)];
+                    Eigen::Vector3d p_C(x * d, y * d, d);
+                    if (max_ray_length > 0.0) {
+                      const double len = p_C.norm();
+                      if (len > max_ray_length) {
+                        if (!clearing_on) continue;
+                        p_C *= max_ray_length / len;
+                        clearing = true;
+                      }
+                    }
+                    const Eigen::Vector3d p_W = R * p_C + o_W;
+                    if (clearing) {
+                      ++n_clearing;
+                    } else {
+                      ++n_surface;
+                    }
+                    if (!bundle) {
+                      L.rays.push_back({p_W, 1.0f, clearing});
+                      continue;
+                    }
+                    const Index3 vi(fastFloor(p_W.x() * inv_v), fastFloor(p_W.y() * inv_v),
+                                    fastFloor(p_W.z() * inv_v));
+                    const std::uint64_t key = packKey(vi) | (clearing ? kClearingBit : 0);
+                    if (key != run_key) {
+                      flush();
+                      run_key = key;
+                    }
+                    for (int a = 0; a < 3; ++a)
+                      run.sum[a] += static_cast<std::int64_t>(p_W[a] * kFixedScale);
+                    ++run.count;
+                  }
+                }
+                flush();
+                L.surface += n_surface;
+                L.clearing += n_clearing;
+              });
 
   std::vector<Ray> rays;
   for (const Local& L : locals) {
