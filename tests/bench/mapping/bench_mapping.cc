@@ -127,20 +127,17 @@ double benchOpen3d(const std::vector<testing::RenderedFrame>& frames, double vox
 }
 #endif
 
-// Median ms of insertPointCloud alone, and in *with_cloud_ms of the frame's whole path (depth
-// image to world point cloud, then the insert): our figure includes that conversion.
 double benchOctomap(const std::vector<testing::RenderedFrame>& frames, double voxel, double range,
-                    int threads, int max_frames, double* with_cloud_ms) {
+                    int threads, int max_frames) {
 #ifdef GS_HAVE_OPENMP
   omp_set_num_threads(threads);
 #else
   (void)threads;
 #endif
   octomap::OcTree tree(voxel);
-  std::vector<double> t, t_all;
+  std::vector<double> t;
   for (int i = 0; i < max_frames && i < static_cast<int>(frames.size()); ++i) {
     const auto& f = frames[static_cast<std::size_t>(i)];
-    const auto c0 = Clock::now();
     octomap::Pointcloud cloud;
     const CameraIntrinsics& k = f.frame.intrinsics;
     for (int v = 0; v < kH; ++v)
@@ -158,11 +155,8 @@ double benchOctomap(const std::vector<testing::RenderedFrame>& frames, double vo
                           octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()),
                                            static_cast<float>(o.z())),
                           range, false, true);
-    const auto b = Clock::now();
-    t.push_back(ms(a, b));
-    t_all.push_back(ms(c0, b));
+    t.push_back(ms(a, Clock::now()));
   }
-  *with_cloud_ms = median(t_all);
   return median(t);
 }
 
@@ -171,8 +165,7 @@ double benchOctomap(const std::vector<testing::RenderedFrame>& frames, double vo
 // Usage: bench_mapping [frames=8] [octomap_frames=2] [--ours-only]. --ours-only skips the
 // peers (for profiling); the layer checksum printed per configuration shows that a speed-up
 // left the map bit-identical. "ours cpu" is the main thread's CPU ms (robust to other load
-// for one thread); "no-clear" is ours with clearing off, the work OctoMap is given;
-// "octo+cloud" adds OctoMap's depth-image-to-point-cloud step, which ours includes.
+// for one thread); "no-clear" is ours with clearing off, the work OctoMap is given.
 int main(int argc, char** argv) {
   const int n_frames = argc > 1 ? std::atoi(argv[1]) : 8;
   const int octo_frames = argc > 2 ? std::atoi(argv[2]) : 2;
@@ -198,19 +191,16 @@ int main(int argc, char** argv) {
         double cpu_nc = 0.0;
         const double ours_nc =
             benchOurs(frames, voxel, threads, &blocks_nc, &checksum_nc, &cpu_nc, false);
-        double o3d = 0.0, octo = 0.0, octo_frame = 0.0;
+        double o3d = 0.0, octo = 0.0;
 #ifdef GS_HAVE_OPEN3D
         if (!ours_only) o3d = benchOpen3d(frames, voxel, range, threads);
 #endif
-        if (!ours_only) {
-          octo = benchOctomap(frames, voxel, range, threads, octo_frames, &octo_frame);
-        }
+        if (!ours_only) octo = benchOctomap(frames, voxel, range, threads, octo_frames);
         std::printf(
             "%-6.2f %-5.1f %-3d | %10.2f %10.2f %10.2f | %9.2f %9.1f | %-6zu %016llx | %8.2f | "
-            "%10.2f %9.1f | %11.2f %9.1f\n",
+            "%10.2f %9.1f\n",
             voxel, range, threads, ours, o3d, octo, o3d > 0 ? ours / o3d : 0.0, octo / ours, blocks,
-            static_cast<unsigned long long>(checksum), cpu, ours_nc, octo / ours_nc, octo_frame,
-            octo_frame / ours);
+            static_cast<unsigned long long>(checksum), cpu, ours_nc, octo / ours_nc);
         std::fflush(stdout);
       }
     }
