@@ -1,7 +1,7 @@
 #include "gs/mapping/tsdf_integrator.h"
 
 #include "gs/mapping/ray_cast.h"
-#include "integrator_detail.h"
+#include "integrator_pixels.h"
 #include "parallel.h"
 
 #include <algorithm>
@@ -16,35 +16,20 @@
 namespace gs::mapping {
 namespace {
 
+using detail::Accum;
 using detail::FlatMap;
+using detail::kClearingBit;
+using detail::kFixedScale;
+using detail::packKey;
 using detail::traverseVoxels;
+using detail::unpackKey;
 #ifdef GS_INTEGRATOR_SSE2
-using detail::floorToInt32;
-using detail::truncToInt64;
+using detail::simdRow;
+#endif
+#ifdef GS_INTEGRATOR_AVX512
+using detail::simdRow512;
 #endif
 
-// Packs a grid index into 63 bits (21 per axis, ±1M cells); bit 63 flags clearing rays.
-constexpr int kKeyBits = 21;
-constexpr std::int64_t kKeyOffset = std::int64_t{1} << (kKeyBits - 1);
-constexpr std::uint64_t kKeyMask = (std::uint64_t{1} << kKeyBits) - 1;
-constexpr std::uint64_t kClearingBit = std::uint64_t{1} << 63;
-
-std::uint64_t packKey(const Index3& i) {
-  return (static_cast<std::uint64_t>(i.x() + kKeyOffset) & kKeyMask) |
-         ((static_cast<std::uint64_t>(i.y() + kKeyOffset) & kKeyMask) << kKeyBits) |
-         ((static_cast<std::uint64_t>(i.z() + kKeyOffset) & kKeyMask) << (2 * kKeyBits));
-}
-
-Index3 unpackKey(std::uint64_t k) {
-  return {
-      static_cast<int>(static_cast<std::int64_t>(k & kKeyMask) - kKeyOffset),
-      static_cast<int>(static_cast<std::int64_t>((k >> kKeyBits) & kKeyMask) - kKeyOffset),
-      static_cast<int>(static_cast<std::int64_t>((k >> (2 * kKeyBits)) & kKeyMask) - kKeyOffset)};
-}
-
-// End points are summed in fixed point (2^-20 m) so that bundle means do not depend on the
-// order (and therefore the thread split) in which pixels are accumulated.
-constexpr double kFixedScale = 1048576.0;
 // Rays farther than 0.6 half-diagonals from a voxel centre do not update it (see below).
 constexpr double kFalloffScale = 0.6;
 
@@ -53,11 +38,6 @@ inline int fastFloor(double x) {
   const int i = static_cast<int>(x);
   return x < i ? i - 1 : i;
 }
-
-struct Accum {
-  std::int64_t sum[3] = {0, 0, 0};
-  std::uint32_t count = 0;
-};
 
 struct Ray {
   Eigen::Vector3d end_W;
@@ -76,78 +56,6 @@ struct Segment {
   double t0 = 0.0, t1 = 0.0, len = 0.0;
   bool valid = false;
 };
-
-#ifdef GS_INTEGRATOR_SSE2
-// One image row of the pixel stage, two pixels per instruction. The arithmetic is the scalar
-// path's, operation for operation (Eigen's R * p_C + o_W sums rows x and y left to right and
-// row z as a0 + (a1 + a2)), so keys and fixed-point sums are bit-identical to it; the scalar
-// path's conversions were most of the stage's time.
-// The current run (same key) lives in registers during the row; `flush(key, run)` receives
-// each finished run and `run_key`/`run` carry the open one across rows.
-template <typename Flush>
-void simdRow(const double* d, const std::uint8_t* kind, const double* x_of_u, int width, double y,
-             const Eigen::Matrix3d& R, const Eigen::Vector3d& o_W, double inv_v,
-             std::uint64_t* run_key, Accum* run, Flush&& flush) {
-  std::uint64_t rk = *run_key;
-  std::int64_t s0 = run->sum[0], s1 = run->sum[1], s2 = run->sum[2];
-  std::uint32_t count = run->count;
-  const __m128d vy = _mm_set1_pd(y), vinv = _mm_set1_pd(inv_v), vfix = _mm_set1_pd(kFixedScale);
-  __m128d r[3][3], o[3];
-  for (int a = 0; a < 3; ++a) {
-    o[a] = _mm_set1_pd(o_W[a]);
-    for (int b = 0; b < 3; ++b) r[a][b] = _mm_set1_pd(R(a, b));
-  }
-  for (int u = 0; u < width; u += 2) {
-    if ((kind[u] | kind[u + 1]) == 0) continue;
-    const __m128d vd = _mm_loadu_pd(d + u);
-    const __m128d px = _mm_mul_pd(_mm_loadu_pd(x_of_u + u), vd);
-    const __m128d py = _mm_mul_pd(vy, vd);
-    __m128d w[3];
-    for (int a = 0; a < 2; ++a) {
-      w[a] = _mm_add_pd(_mm_add_pd(_mm_add_pd(_mm_mul_pd(r[a][0], px), _mm_mul_pd(r[a][1], py)),
-                                   _mm_mul_pd(r[a][2], vd)),
-                        o[a]);
-    }
-    w[2] = _mm_add_pd(_mm_add_pd(_mm_mul_pd(r[2][0], px),
-                                 _mm_add_pd(_mm_mul_pd(r[2][1], py), _mm_mul_pd(r[2][2], vd))),
-                      o[2]);
-    alignas(16) std::int32_t idx[3][4];
-    alignas(16) std::int64_t fixed[3][2];
-    for (int a = 0; a < 3; ++a) {
-      _mm_store_si128(reinterpret_cast<__m128i*>(idx[a]), floorToInt32(_mm_mul_pd(w[a], vinv)));
-      _mm_store_si128(reinterpret_cast<__m128i*>(fixed[a]), truncToInt64(_mm_mul_pd(w[a], vfix)));
-    }
-    for (int lane = 0; lane < 2; ++lane) {
-      const std::uint8_t k = kind[u + lane];
-      if (k == 0 || u + lane >= width) continue;
-      const std::uint64_t key =
-          packKey(Index3(idx[0][lane], idx[1][lane], idx[2][lane])) | (k == 2 ? kClearingBit : 0);
-      if (key != rk) {
-        if (count != 0) {
-          Accum a;
-          a.sum[0] = s0;
-          a.sum[1] = s1;
-          a.sum[2] = s2;
-          a.count = count;
-          flush(rk, a);
-        }
-        rk = key;
-        s0 = s1 = s2 = 0;
-        count = 0;
-      }
-      s0 += fixed[0][lane];
-      s1 += fixed[1][lane];
-      s2 += fixed[2][lane];
-      ++count;
-    }
-  }
-  *run_key = rk;
-  run->sum[0] = s0;
-  run->sum[1] = s1;
-  run->sum[2] = s2;
-  run->count = count;
-}
-#endif
 
 bool isOrthonormal(const Eigen::Matrix3d& R) {
   return (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-4 &&
@@ -246,12 +154,19 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
   const bool clearing_on = config_.clearing;
 #ifdef GS_INTEGRATOR_SSE2
   // The SSE2 pixel path needs |coordinate| · 2^20 < 2^51 for its exact int64 conversion.
+  // (and voxel indices well inside int32, so floor never overflows).
+  const double reach = o_W.cwiseAbs().maxCoeff() + k.max_range;
   const bool simd =
-      bundle && !(config_.max_ray_length > 0.0) && o_W.cwiseAbs().maxCoeff() + k.max_range < 1.0e6;
+      bundle && !(config_.max_ray_length > 0.0) && reach < 1.0e6 && reach * inv_v < 1.0e9;
+#ifdef GS_INTEGRATOR_AVX512
+  static const bool has_avx512 =
+      __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+#endif
 #endif
   const double max_ray_length = config_.max_ray_length;
   // Same expression per column as before, computed once per frame instead of per pixel.
-  std::vector<double> x_of_u(static_cast<std::size_t>(f.width) + 1, 0.0);  // +1: pair padding
+  // Padded to whole 8-pixel groups for the vector kernels.
+  std::vector<double> x_of_u(static_cast<std::size_t>(f.width) + 8, 0.0);
   for (int u = 0; u < f.width; ++u) {
     x_of_u[static_cast<std::size_t>(u)] = (static_cast<double>(u) - k.cx) / k.fx;
   }
@@ -278,8 +193,8 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
                   for (int i = 0; i < 3; ++i) a.sum[i] += done.sum[i];
                   a.count += done.count;
                 };
-                std::vector<double> row_d(static_cast<std::size_t>(f.width) + 1, 1.0);
-                std::vector<std::uint8_t> row_kind(static_cast<std::size_t>(f.width) + 1, 0);
+                std::vector<double> row_d(static_cast<std::size_t>(f.width) + 8, 1.0);
+                std::vector<std::uint8_t> row_kind(static_cast<std::size_t>(f.width) + 8, 0);
                 // Counters and input pointers in locals: through L and f (which the byte stores may
                 // alias) every pixel paid a load-add-store chain.
                 std::size_t n_surface = 0, n_clearing = 0;
@@ -311,6 +226,13 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
                       n_surface += kind == 1;
                       n_clearing += kind == 2;
                     }
+#ifdef GS_INTEGRATOR_AVX512
+                    if (has_avx512) {
+                      simdRow512(row_d.data(), row_kind.data(), x_of_u.data(), f.width, y, R, o_W,
+                                 inv_v, &run_key, &run, flush_run);
+                      continue;
+                    }
+#endif
                     simdRow(row_d.data(), row_kind.data(), x_of_u.data(), f.width, y, R, o_W, inv_v,
                             &run_key, &run, flush_run);
                     continue;

@@ -1,0 +1,197 @@
+// Pixel stage of the TSDF integrator: bundle keys, fixed-point sums and the vector row kernels
+// (SSE2, and AVX-512 where the CPU has it). Every kernel does the scalar path's operations in
+// the same order per lane, so the bundles, and the map, are bit-identical whichever runs.
+#pragma once
+
+#include "integrator_detail.h"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <cstring>
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#include <immintrin.h>
+#define GS_INTEGRATOR_AVX512 1
+#endif
+
+namespace gs::mapping::detail {
+
+// Packs a grid index into 63 bits (21 per axis, ±1M cells); bit 63 flags clearing rays.
+constexpr int kKeyBits = 21;
+constexpr std::int64_t kKeyOffset = std::int64_t{1} << (kKeyBits - 1);
+constexpr std::uint64_t kKeyMask = (std::uint64_t{1} << kKeyBits) - 1;
+constexpr std::uint64_t kClearingBit = std::uint64_t{1} << 63;
+
+std::uint64_t packKey(const Index3& i) {
+  return (static_cast<std::uint64_t>(i.x() + kKeyOffset) & kKeyMask) |
+         ((static_cast<std::uint64_t>(i.y() + kKeyOffset) & kKeyMask) << kKeyBits) |
+         ((static_cast<std::uint64_t>(i.z() + kKeyOffset) & kKeyMask) << (2 * kKeyBits));
+}
+
+Index3 unpackKey(std::uint64_t k) {
+  return {
+      static_cast<int>(static_cast<std::int64_t>(k & kKeyMask) - kKeyOffset),
+      static_cast<int>(static_cast<std::int64_t>((k >> kKeyBits) & kKeyMask) - kKeyOffset),
+      static_cast<int>(static_cast<std::int64_t>((k >> (2 * kKeyBits)) & kKeyMask) - kKeyOffset)};
+}
+
+// End points are summed in fixed point (2^-20 m) so that bundle means do not depend on the
+// order (and therefore the thread split) in which pixels are accumulated.
+constexpr double kFixedScale = 1048576.0;
+struct Accum {
+  std::int64_t sum[3] = {0, 0, 0};
+  std::uint32_t count = 0;
+};
+
+#ifdef GS_INTEGRATOR_SSE2
+// One image row of the pixel stage, two pixels per instruction. The arithmetic is the scalar
+// path's, operation for operation (Eigen's R * p_C + o_W sums rows x and y left to right and
+// row z as a0 + (a1 + a2)), so keys and fixed-point sums are bit-identical to it; the scalar
+// path's conversions were most of the stage's time.
+// The current run (same key) lives in registers during the row; `flush(key, run)` receives
+// each finished run and `run_key`/`run` carry the open one across rows.
+template <typename Flush>
+void simdRow(const double* d, const std::uint8_t* kind, const double* x_of_u, int width, double y,
+             const Eigen::Matrix3d& R, const Eigen::Vector3d& o_W, double inv_v,
+             std::uint64_t* run_key, Accum* run, Flush&& flush) {
+  std::uint64_t rk = *run_key;
+  std::int64_t s0 = run->sum[0], s1 = run->sum[1], s2 = run->sum[2];
+  std::uint32_t count = run->count;
+  const __m128d vy = _mm_set1_pd(y), vinv = _mm_set1_pd(inv_v), vfix = _mm_set1_pd(kFixedScale);
+  __m128d r[3][3], o[3];
+  for (int a = 0; a < 3; ++a) {
+    o[a] = _mm_set1_pd(o_W[a]);
+    for (int b = 0; b < 3; ++b) r[a][b] = _mm_set1_pd(R(a, b));
+  }
+  for (int u = 0; u < width; u += 2) {
+    if ((kind[u] | kind[u + 1]) == 0) continue;
+    const __m128d vd = _mm_loadu_pd(d + u);
+    const __m128d px = _mm_mul_pd(_mm_loadu_pd(x_of_u + u), vd);
+    const __m128d py = _mm_mul_pd(vy, vd);
+    __m128d w[3];
+    for (int a = 0; a < 2; ++a) {
+      w[a] = _mm_add_pd(_mm_add_pd(_mm_add_pd(_mm_mul_pd(r[a][0], px), _mm_mul_pd(r[a][1], py)),
+                                   _mm_mul_pd(r[a][2], vd)),
+                        o[a]);
+    }
+    w[2] = _mm_add_pd(_mm_add_pd(_mm_mul_pd(r[2][0], px),
+                                 _mm_add_pd(_mm_mul_pd(r[2][1], py), _mm_mul_pd(r[2][2], vd))),
+                      o[2]);
+    alignas(16) std::int32_t idx[3][4];
+    alignas(16) std::int64_t fixed[3][2];
+    for (int a = 0; a < 3; ++a) {
+      _mm_store_si128(reinterpret_cast<__m128i*>(idx[a]), floorToInt32(_mm_mul_pd(w[a], vinv)));
+      _mm_store_si128(reinterpret_cast<__m128i*>(fixed[a]), truncToInt64(_mm_mul_pd(w[a], vfix)));
+    }
+    for (int lane = 0; lane < 2; ++lane) {
+      const std::uint8_t k = kind[u + lane];
+      if (k == 0 || u + lane >= width) continue;
+      const std::uint64_t key =
+          packKey(Index3(idx[0][lane], idx[1][lane], idx[2][lane])) | (k == 2 ? kClearingBit : 0);
+      if (key != rk) {
+        if (count != 0) {
+          Accum a;
+          a.sum[0] = s0;
+          a.sum[1] = s1;
+          a.sum[2] = s2;
+          a.count = count;
+          flush(rk, a);
+        }
+        rk = key;
+        s0 = s1 = s2 = 0;
+        count = 0;
+      }
+      s0 += fixed[0][lane];
+      s1 += fixed[1][lane];
+      s2 += fixed[2][lane];
+      ++count;
+    }
+  }
+  *run_key = rk;
+  run->sum[0] = s0;
+  run->sum[1] = s1;
+  run->sum[2] = s2;
+  run->count = count;
+}
+#endif
+
+#ifdef GS_INTEGRATOR_AVX512
+// simdRow() eight pixels per instruction, for CPUs with AVX-512 F/DQ (checked at run time):
+// floor by round-down and a native double -> int64 truncation (the maskz forms only because
+// GCC 12 warns about the undefined source of the plain ones). Contraction to FMA is off, so
+// every lane does exactly the scalar path's operations.
+template <typename Flush>
+__attribute__((target("avx512f,avx512dq"), optimize("fp-contract=off"))) void simdRow512(
+    const double* d, const std::uint8_t* kind, const double* x_of_u, int width, double y,
+    const Eigen::Matrix3d& R, const Eigen::Vector3d& o_W, double inv_v, std::uint64_t* run_key,
+    Accum* run, Flush&& flush) {
+  std::uint64_t rk = *run_key;
+  std::int64_t s0 = run->sum[0], s1 = run->sum[1], s2 = run->sum[2];
+  std::uint32_t count = run->count;
+  const __m512d vy = _mm512_set1_pd(y), vinv = _mm512_set1_pd(inv_v),
+                vfix = _mm512_set1_pd(kFixedScale);
+  __m512d r[3][3], o[3];
+  for (int a = 0; a < 3; ++a) {
+    o[a] = _mm512_set1_pd(o_W[a]);
+    for (int b = 0; b < 3; ++b) r[a][b] = _mm512_set1_pd(R(a, b));
+  }
+  for (int u = 0; u < width; u += 8) {
+    std::uint64_t kinds8;
+    std::memcpy(&kinds8, kind + u, 8);
+    if (kinds8 == 0) continue;
+    const __m512d vd = _mm512_loadu_pd(d + u);
+    const __m512d px = _mm512_mul_pd(_mm512_loadu_pd(x_of_u + u), vd);
+    const __m512d py = _mm512_mul_pd(vy, vd);
+    __m512d w[3];
+    for (int a = 0; a < 2; ++a) {
+      w[a] = _mm512_add_pd(
+          _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r[a][0], px), _mm512_mul_pd(r[a][1], py)),
+                        _mm512_mul_pd(r[a][2], vd)),
+          o[a]);
+    }
+    w[2] = _mm512_add_pd(
+        _mm512_add_pd(_mm512_mul_pd(r[2][0], px),
+                      _mm512_add_pd(_mm512_mul_pd(r[2][1], py), _mm512_mul_pd(r[2][2], vd))),
+        o[2]);
+    alignas(64) std::int32_t idx[3][8];
+    alignas(64) std::int64_t fixed[3][8];
+    for (int a = 0; a < 3; ++a) {
+      const __m512d q = _mm512_maskz_roundscale_pd(0xFF, _mm512_mul_pd(w[a], vinv),
+                                                   _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+      _mm256_store_si256(reinterpret_cast<__m256i*>(idx[a]), _mm512_maskz_cvttpd_epi32(0xFF, q));
+      _mm512_store_si512(fixed[a], _mm512_maskz_cvttpd_epi64(0xFF, _mm512_mul_pd(w[a], vfix)));
+    }
+    for (int lane = 0; lane < 8; ++lane) {
+      const std::uint8_t k = kind[u + lane];
+      if (k == 0 || u + lane >= width) continue;
+      const std::uint64_t key =
+          packKey(Index3(idx[0][lane], idx[1][lane], idx[2][lane])) | (k == 2 ? kClearingBit : 0);
+      if (key != rk) {
+        if (count != 0) {
+          Accum a;
+          a.sum[0] = s0;
+          a.sum[1] = s1;
+          a.sum[2] = s2;
+          a.count = count;
+          flush(rk, a);
+        }
+        rk = key;
+        s0 = s1 = s2 = 0;
+        count = 0;
+      }
+      s0 += fixed[0][lane];
+      s1 += fixed[1][lane];
+      s2 += fixed[2][lane];
+      ++count;
+    }
+  }
+  *run_key = rk;
+  run->sum[0] = s0;
+  run->sum[1] = s1;
+  run->sum[2] = s2;
+  run->count = count;
+}
+#endif
+
+}  // namespace gs::mapping::detail
