@@ -154,19 +154,30 @@ __attribute__((target("avx512f,avx512dq"), optimize("fp-contract=off"))) void si
         _mm512_add_pd(_mm512_mul_pd(r[2][0], px),
                       _mm512_add_pd(_mm512_mul_pd(r[2][1], py), _mm512_mul_pd(r[2][2], vd))),
         o[2]);
-    alignas(64) std::int32_t idx[3][8];
+    // Keys as packKey() builds them (index + offset as int64, masked, shifted), eight at once.
+    __m512i key8 = _mm512_setzero_si512();
     alignas(64) std::int64_t fixed[3][8];
     for (int a = 0; a < 3; ++a) {
       const __m512d q = _mm512_maskz_roundscale_pd(0xFF, _mm512_mul_pd(w[a], vinv),
                                                    _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
-      _mm256_store_si256(reinterpret_cast<__m256i*>(idx[a]), _mm512_maskz_cvttpd_epi32(0xFF, q));
+      const __m512i i64 = _mm512_maskz_cvtepi32_epi64(0xFF, _mm512_maskz_cvttpd_epi32(0xFF, q));
+      const __m512i part = _mm512_and_si512(_mm512_add_epi64(i64, _mm512_set1_epi64(kKeyOffset)),
+                                            _mm512_set1_epi64(static_cast<std::int64_t>(kKeyMask)));
+      key8 = _mm512_or_si512(key8,
+                             _mm512_maskz_sll_epi64(0xFF, part, _mm_cvtsi32_si128(a * kKeyBits)));
       _mm512_store_si512(fixed[a], _mm512_maskz_cvttpd_epi64(0xFF, _mm512_mul_pd(w[a], vfix)));
     }
+    const __m512i kinds64 =
+        _mm512_maskz_cvtepu8_epi64(0xFF, _mm_cvtsi64_si128(static_cast<long long>(kinds8)));
+    const __mmask8 clearing = _mm512_cmpeq_epi64_mask(kinds64, _mm512_set1_epi64(2));
+    key8 = _mm512_mask_or_epi64(key8, clearing, key8,
+                                _mm512_set1_epi64(static_cast<std::int64_t>(kClearingBit)));
+    alignas(64) std::uint64_t keys[8];
+    _mm512_store_si512(keys, key8);
     for (int lane = 0; lane < 8; ++lane) {
       const std::uint8_t k = kind[u + lane];
       if (k == 0 || u + lane >= width) continue;
-      const std::uint64_t key =
-          packKey(Index3(idx[0][lane], idx[1][lane], idx[2][lane])) | (k == 2 ? kClearingBit : 0);
+      const std::uint64_t key = keys[lane];
       if (key != rk) {
         if (count != 0) {
           Accum a;
