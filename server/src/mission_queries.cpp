@@ -122,7 +122,7 @@ json Mission::status() const {
     blocks = mapper_->layer().numBlocks();
   }
   {
-    std::lock_guard lock(const_cast<std::mutex&>(queue_mutex_));
+    std::lock_guard lock(queue_mutex_);
     queued = queue_.size();
   }
   std::lock_guard lock(mutex_);

@@ -155,7 +155,7 @@ class Mission : public MissionService {
   mutable std::shared_mutex map_mutex_;
   std::unique_ptr<mapping::Mapper> mapper_;
 
-  std::mutex queue_mutex_;
+  mutable std::mutex queue_mutex_;
   std::condition_variable queue_cv_;
   std::deque<QueuedFrame> queue_;
   std::deque<QueuedFrame> held_frames_;
