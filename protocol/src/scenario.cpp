@@ -172,7 +172,8 @@ void parsePlanner(const YAML::Node& n, PlannerSpec& pl) {
   const std::string p = "planner";
   rejectUnknownKeys(n, p,
                     {"delta_pose", "d_v", "d_v_max", "lambda_tc", "lambda_ic", "replan_fraction",
-                     "aggregation_eps", "aggregation_angle", "algorithm", "horizon_clusters"});
+                     "aggregation_eps", "aggregation_angle", "algorithm", "horizon_clusters",
+                     "max_visits_per_ise"});
   optional(n, p, "delta_pose", pl.delta_pose, readDouble);
   optional(n, p, "d_v", pl.d_v, readDouble);
   optional(n, p, "d_v_max", pl.d_v_max, readDouble);
@@ -183,6 +184,7 @@ void parsePlanner(const YAML::Node& n, PlannerSpec& pl) {
   optional(n, p, "aggregation_angle", pl.aggregation_angle_deg, readDouble);
   optional(n, p, "algorithm", pl.algorithm, readString);
   optional(n, p, "horizon_clusters", pl.horizon_clusters, readInt);
+  optional(n, p, "max_visits_per_ise", pl.max_visits_per_ise, readInt);
 }
 
 void parseUavs(const YAML::Node& n, std::vector<UavStartSpec>& uavs) {
@@ -304,6 +306,9 @@ Status validateScenario(const Scenario& s) {
   if (p.aggregation_eps < 0) return makeError("planner.aggregation_eps", "must be >= 0");
   if (p.aggregation_angle_deg < 0 || p.aggregation_angle_deg > 90) {
     return makeError("planner.aggregation_angle", "must be in [0, 90] degrees");
+  }
+  if (p.max_visits_per_ise < 1 || p.max_visits_per_ise > 100) {
+    return makeError("planner.max_visits_per_ise", "must be in [1, 100]");
   }
   if (p.horizon_clusters < 0 || p.horizon_clusters > 10000) {
     return makeError("planner.horizon_clusters", "must be in [0, 10000]");

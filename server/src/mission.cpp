@@ -56,6 +56,7 @@ planner::MissionPlannerConfig plannerConfig(const MissionConfig& mc) {
   c.bounds.max = s.bounds.max;
   c.algorithm = mc.planner;
   c.horizon_clusters = s.planner.horizon_clusters;
+  c.max_visits_per_ise = s.planner.max_visits_per_ise;
   c.horizon_clusters = s.planner.horizon_clusters;
   c.seed = mc.seed;
   return c;
