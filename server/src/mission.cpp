@@ -200,14 +200,20 @@ void Mission::onUavGone(uint32_t uav_id) {
     r->state.status = protocol::UavStatus::kDone;
     return;
   }
+  markLostLocked(uav_id, "liveliness lease expired");
+  cv_.notify_all();
+}
+
+void Mission::markLostLocked(uint32_t uav_id, const std::string& why) {
+  auto* r = registry_.find(uav_id);
+  if (!r) return;
   registry_.markLost(uav_id);
-  spdlog::warn("UAV {} lost (liveliness); its clusters return to the pool", uav_id);
+  spdlog::warn("UAV {} lost ({}); its clusters return to the pool", uav_id, why);
   if (events_) {
     events_->publish("uav", {{"uav", uav_id}, {"event", "lost"}, {"clusters", r->clusters}});
   }
   r->clusters.clear();
   r->scheduled_ises.clear();
-  cv_.notify_all();
 }
 
 void Mission::onRejected(const std::string& topic, const protocol::Error& error) {
@@ -387,15 +393,8 @@ void Mission::waitForStep(uint64_t step) {
       if (acked && frames_in) continue;
       all = false;
       if (now - last_heard_[id] > lost_after) {
-        registry_.markLost(id);
-        auto* rr = registry_.find(id);
-        spdlog::warn("UAV {} lost: silent for {:.1f} s at step {}", id, config_.lost_timeout_s,
-                     step);
-        if (events_) {
-          events_->publish("uav", {{"uav", id}, {"event", "lost"}, {"clusters", rr->clusters}});
-        }
-        rr->clusters.clear();
-        rr->scheduled_ises.clear();
+        markLostLocked(id, "silent for " + std::to_string(config_.lost_timeout_s) + " s at step " +
+                               std::to_string(step));
       }
     }
     if (all) return;

@@ -113,6 +113,8 @@ class Mission : public MissionService {
   bool waitForFleet();
   // Ends the mission (aborted) on a stop request, a lost fleet or the sim-time limit.
   bool abortIfOverLocked();
+  // Marks a UAV lost, announces the clusters it held and returns them to the pool.
+  void markLostLocked(uint32_t uav_id, const std::string& why);
   void runLockstep();
   void runFreeRunning();
   // Waits until every active UAV acknowledged `step` and its frames are integrated; marks
