@@ -93,9 +93,9 @@ void noiseRow(float* row, int width, int v, const DepthCameraConfig& config, std
   };
   for (int u = 0; u < width; ++u) {
     const float z = row[u];
-    if (z <= 0.f) continue;
+    if (z <= kTooNearDepth) continue;  // no return, or too near: nothing was measured
     // Keep a noisy return strictly positive: 0 means "no return" on the wire.
-    row[u] = std::max(1e-3f, z + static_cast<float>(config.sigma(z)) * zig.sample(next));
+    row[u] = std::max(kTooNearDepth, z + static_cast<float>(config.sigma(z)) * zig.sample(next));
   }
 }
 
@@ -188,7 +188,8 @@ DepthImage castImpl(const DepthCameraConfig& config, const RaycastScene& scene,
     scene.intersect(rays, hits, true);
     for (std::size_t i = 0; i < rays.size(); ++i) {
       const float z = hits[i].t;  // the ray's z_C component is 1, so t is depth
-      if (hits[i].hit() && z >= min_z && z <= max_z) img.depth[pixel[i]] = z;
+      if (!hits[i].hit() || z > max_z) continue;
+      img.depth[pixel[i]] = z >= min_z ? z : kTooNearDepth;
     }
     // Noise while the band is hot in cache (rows are keyed by index, so this matches
     // addStereoNoise() on the finished image).

@@ -91,6 +91,31 @@ TEST(TsdfIntegrator, ClearingCarvesNoReturnPixelsToMaxRange) {
   }
 }
 
+// A surface nearer than min range is "too near", not "no return": with clearing on, carving
+// along those pixels would cut through the very wall the camera could not measure.
+TEST(TsdfIntegrator, TooNearReturnsChangeNothingEvenWithClearing) {
+  AnalyticScene near_wall;
+  near_wall.planes.push_back({Eigen::Vector3d(-1, 0, 0), -1.0});  // wall x = 1
+  const auto k = testing::defaultIntrinsics(80, 60, 100, 1.6, 6.0);
+  RenderedFrame f;
+  testing::render(near_wall, testing::lookAt({0, 0, 0}, {1, 0, 0}), k, 80, 60, &f);
+  TsdfLayer layer(layerConfig(0.2));
+  TsdfIntegrator::Config ic;
+  ic.clearing = true;
+  TsdfIntegrator integrator(&layer, ic);
+  const std::uint64_t before = layer.checksum();
+  ASSERT_TRUE(integrator.integrate(f.frame).ok());
+  EXPECT_EQ(layer.checksum(), before);
+  EXPECT_EQ(layer.numBlocks(), 0u);
+  EXPECT_EQ(layer.state(layer.voxelIndexOf({3.0, 0.1, 0.1})), VoxelState::kUnknown);
+  // The same pixels as millimetres below min range (1 mm, the simulator's too-near code).
+  std::vector<std::uint16_t> mm(f.depth_m.size(), 1);
+  f.frame.depth_m = {};
+  f.frame.depth_mm = mm;
+  ASSERT_TRUE(integrator.integrate(f.frame).ok());
+  EXPECT_EQ(layer.checksum(), before);
+}
+
 TEST(TsdfIntegrator, MillimetreAndMetreInputsAgreeOnStates) {
   const auto k = testing::defaultIntrinsics(80, 60, 100, 0.2, 8.0);
   RenderedFrame f;

@@ -162,19 +162,33 @@ TEST(DepthCamera, FovEdges) {
 TEST(DepthCamera, RangeLimits) {
   const DepthCamera cam(exactConfig());
   const auto T = gs::sim::T_W_C(UavPose{});
-  auto countValid = [](const gs::sim::DepthImage& img) {
+  const float min_range = static_cast<float>(cam.config().min_range);
+  auto countValid = [&](const gs::sim::DepthImage& img) {
     int n = 0;
-    for (float d : img.depth) n += d > 0;
+    for (float d : img.depth) n += d >= min_range;
     return n;
   };
-  EXPECT_EQ(countValid(cam.render(build(wall(8.3f)), T)), 0);  // beyond max range
+  auto countTooNear = [](const gs::sim::DepthImage& img) {
+    int n = 0;
+    for (float d : img.depth) n += d == gs::sim::kTooNearDepth;
+    return n;
+  };
+  const auto beyond = cam.render(build(wall(8.3f)), T);
+  EXPECT_EQ(countValid(beyond), 0);  // beyond max range: no return, 0
+  EXPECT_EQ(countTooNear(beyond), 0);
   const int total = cam.config().width * cam.config().height;
   // The centre column sees 7.9 m; off-axis pixels see the same depth (z, not range).
   EXPECT_EQ(countValid(cam.render(build(wall(7.9f)), T)), total);
-  // Something closer than min range is no return, and it hides the wall behind it.
+  // Something closer than min range is reported as too near (never as "no return", which
+  // would let the station carve through it), and it hides the wall behind it.
   gs::sim::TriangleMesh near_and_far = wall(5.f);
   near_and_far.append(wall(1.2f));
   EXPECT_EQ(countValid(cam.render(build(near_and_far), T)), 0);
+  EXPECT_EQ(countTooNear(cam.render(build(near_and_far), T)), total);
+  // With noise and smoothing on, too-near pixels stay exactly too near.
+  DepthCameraConfig noisy = exactConfig();
+  noisy.noise = noisy.smoothing = true;
+  EXPECT_EQ(countTooNear(DepthCamera(noisy).render(build(near_and_far), T, 7)), total);
 }
 
 TEST(DepthCamera, NoiseStdMatchesStereoModel) {

@@ -40,7 +40,9 @@ struct UavHello {
   friend bool operator==(const UavHello&, const UavHello&) = default;
 };
 
-// Row-major uint16 depth in millimetres; 0 = no return.
+// Row-major uint16 depth in millimetres; 0 = no return within the camera's max range (the
+// station may carve free space along the ray); a value below the camera's min range = a
+// surface too near to measure (the station uses nothing of that ray).
 struct DepthImage {
   uint32_t width = 0;
   uint32_t height = 0;

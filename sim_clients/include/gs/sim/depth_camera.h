@@ -1,8 +1,11 @@
 #pragma once
 // Simulated stereo depth camera: a pinhole ray-cast against the ground-truth scene, stereo
 // noise sigma(z) = e_d z^2 / (f B), then a 3x3 smoothing that only averages valid pixels.
-// Depth is z along the optical axis; a pixel whose true depth lies outside
-// [min_range, max_range], or that sees nothing, is 0 (no return).
+// Depth is z along the optical axis. A pixel that sees nothing within max_range is 0 (no
+// return: the station may carve free space along it to max range). A pixel whose surface is
+// nearer than min_range is kTooNearDepth, a value below min range (as ZED's TOO_CLOSE): the
+// station must use no part of that ray, since free space carved along it would cut through
+// the very surface it could not measure.
 
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -12,6 +15,9 @@
 #include "gs/sim/raycast_scene.h"
 
 namespace gs::sim {
+
+// The depth reported for a return nearer than min range (1 mm once encoded on the wire).
+inline constexpr float kTooNearDepth = 1e-3f;
 
 struct DepthCameraConfig {
   int width = 752;
@@ -36,7 +42,7 @@ DepthCameraConfig depthCameraConfig(const protocol::Scenario& scenario);
 
 struct DepthImage {
   int width = 0, height = 0;
-  std::vector<float> depth;  // m, row-major, 0 = no return
+  std::vector<float> depth;  // m, row-major, 0 = no return, kTooNearDepth = too near
   float at(int u, int v) const { return depth[static_cast<std::size_t>(v) * width + u]; }
 };
 
