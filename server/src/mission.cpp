@@ -448,6 +448,7 @@ void Mission::runLockstep() {
     const double plan_s = std::chrono::duration<double>(Clock::now() - t0).count();
     hold_ns = config_.charge_planning_time ? protocol::secondsToNs(plan_s) : 0;
     if (step_ % 25 == 0) publishMissionState();
+    maybeWriteMeshSnapshot();
     if (complete) {
       std::lock_guard lock(mutex_);
       completion_time_s_ = sim_time_s_;
@@ -486,6 +487,7 @@ void Mission::runFreeRunning() {
       return;
     }
     if (step_ % 25 == 0) publishMissionState();
+    maybeWriteMeshSnapshot();
   }
 }
 

@@ -1,4 +1,8 @@
 // Mission: the files a finished mission leaves in --out.
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iomanip>
 
@@ -6,6 +10,26 @@
 #include "gs/server/mission.h"
 
 namespace gs::server {
+
+void Mission::maybeWriteMeshSnapshot() {
+  if (!(config_.mesh_every_s > 0.0) || config_.out_dir.empty()) return;
+  double t = 0.0;
+  {
+    std::lock_guard lock(mutex_);
+    if (sim_time_s_ < next_mesh_snapshot_s_) return;
+    t = sim_time_s_;
+    while (next_mesh_snapshot_s_ <= t) next_mesh_snapshot_s_ += config_.mesh_every_s;
+  }
+  const auto dir = config_.out_dir / "meshes";
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  char name[32];
+  std::snprintf(name, sizeof name, "mesh_t%06ld.ply", std::lround(t));
+  std::shared_lock map_lock(map_mutex_);
+  if (auto s = mapping::writePly(mapper_->mesh().extract(), (dir / name).string()); !s.ok()) {
+    spdlog::warn("mesh snapshot {}: {}", name, s.message);
+  }
+}
 
 protocol::Status Mission::writeOutputs(const std::filesystem::path& dir) const {
   std::error_code ec;

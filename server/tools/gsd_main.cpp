@@ -71,6 +71,11 @@ int main(int argc, char** argv) {
                  "DDS network: loopback (default), lan, or env ($CYCLONEDDS_URI)")
       ->check(CLI::IsMember({"loopback", "lan", "env"}));
   app.add_option("--out", out_dir, "Directory for mesh.ply, metrics.json, paths.csv, map.gsmap");
+  double mesh_every = 0.0;
+  app.add_option("--mesh-every", mesh_every,
+                 "Also write the mesh so far to OUT/meshes/ every this many sim seconds (0: off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
   app.add_option("--token", token, "Bearer token for REST writes (default: random, printed once)");
   app.add_option("--token-file", token_file, "Write the bearer token to this file (mode 600)");
   app.add_option("--uavs", uavs, "Expected fleet size (default: the scenario's UAV count)");
@@ -125,6 +130,7 @@ int main(int argc, char** argv) {
   mc.integration_threads = threads;
   mc.planner_threads = threads;
   mc.out_dir = out_dir;
+  mc.mesh_every_s = mesh_every;
   if (step <= 0 || time_scale <= 0) {
     spdlog::error("--step and --time-scale must be > 0");
     return 2;

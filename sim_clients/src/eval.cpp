@@ -93,8 +93,8 @@ std::vector<SurfacePoint> sampleSurface(const TriangleMesh& mesh, double spacing
   return out;
 }
 
-protocol::Result<EvalResult> evaluate(const TriangleMesh& gt, const TriangleMesh& rec,
-                                      const EvalConfig& cfg) {
+protocol::Result<EvalReference> EvalReference::build(const TriangleMesh& gt,
+                                                     const EvalConfig& cfg) {
   const auto t_start = Clock::now();
   if (!(cfg.voxel > 0.0)) return protocol::makeError("voxel", "must be > 0");
   if (!(cfg.min_range > 0.0 && cfg.max_range > cfg.min_range)) {
@@ -105,27 +105,25 @@ protocol::Result<EvalResult> evaluate(const TriangleMesh& gt, const TriangleMesh
   auto gt_scene = RaycastScene::build(gt);
   if (!gt_scene) return gt_scene.error();
 
-  EvalResult r;
-  r.e_max = cfg.voxel * std::sqrt(3.0) / 2.0;
-  const int threads = cfg.threads > 0
-                          ? cfg.threads
-                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  const double spacing = cfg.sample_spacing > 0.0 ? cfg.sample_spacing : cfg.voxel / 3.0;
-
-  Eigen::AlignedBox3f bounds;
+  EvalReference ref(std::move(gt_scene).value());
+  ref.config_ = cfg;
+  ref.threads_ = cfg.threads > 0
+                     ? cfg.threads
+                     : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  ref.spacing_ = cfg.sample_spacing > 0.0 ? cfg.sample_spacing : cfg.voxel / 3.0;
   if (cfg.bounds) {
-    bounds = cfg.bounds->cast<float>();
+    ref.bounds_ = cfg.bounds->cast<float>();
   } else {
     const Eigen::AlignedBox3f box = gt.bounds();
     const float grow = static_cast<float>(cfg.max_range);
-    bounds = Eigen::AlignedBox3f(box.min().array() - grow, box.max().array() + grow);
-    bounds.min().z() = box.min().z();
+    ref.bounds_ = Eigen::AlignedBox3f(box.min().array() - grow, box.max().array() + grow);
+    ref.bounds_.min().z() = box.min().z();
   }
 
-  const std::vector<SurfacePoint> points = sampleSurface(gt, spacing, cfg.seed);
-  r.gt_samples = points.size();
+  const std::vector<SurfacePoint> points = sampleSurface(gt, ref.spacing_, cfg.seed);
+  ref.gt_samples_ = points.size();
   detail::VisibilityParams vp;
-  vp.bounds = bounds;
+  vp.bounds = ref.bounds_;
   vp.cell = static_cast<float>(cfg.grid_cell > 0.0 ? cfg.grid_cell
                                                    : std::min(0.25, cfg.collision_radius / 2.0));
   vp.collision_radius = static_cast<float>(cfg.collision_radius);
@@ -133,19 +131,30 @@ protocol::Result<EvalResult> evaluate(const TriangleMesh& gt, const TriangleMesh
   vp.max_range = static_cast<float>(cfg.max_range);
   vp.max_elevation_rad = static_cast<float>(cfg.max_elevation_deg * std::numbers::pi / 180.0);
   vp.directions = cfg.directions;
-  vp.threads = threads;
-  auto visible = detail::visibleSides(*gt_scene, points, vp);
+  vp.threads = ref.threads_;
+  auto visible = detail::visibleSides(ref.gt_scene_, points, vp);
   if (!visible) return visible.error();
-  std::vector<EvalSample> samples = std::move(visible).value();
-  r.visible_samples = samples.size();
-  r.visibility_s = seconds(t_start, Clock::now());
+  ref.samples_ = std::move(visible).value();
+  ref.visibility_s_ = seconds(t_start, Clock::now());
+  return ref;
+}
+
+protocol::Result<EvalResult> EvalReference::evaluate(const TriangleMesh& rec) const {
+  const auto t_start = Clock::now();
+  EvalResult r;
+  r.e_max = config_.voxel * std::sqrt(3.0) / 2.0;
+  r.gt_samples = gt_samples_;
+  r.visible_samples = samples_.size();
+  r.visibility_s = visibility_s_;
+  std::vector<EvalSample> samples = samples_;
 
   const float e_max = static_cast<float>(r.e_max);
-  const float bound = static_cast<float>(cfg.error_bound > 0.0 ? cfg.error_bound : 2.0 * r.e_max);
+  const float bound =
+      static_cast<float>(config_.error_bound > 0.0 ? config_.error_bound : 2.0 * r.e_max);
   if (!rec.empty()) {
     auto rec_scene = RaycastScene::build(rec);
     if (!rec_scene) return rec_scene.error();
-    parallelFor(samples.size(), threads, [&](std::size_t i) {
+    parallelFor(samples.size(), threads_, [&](std::size_t i) {
       EvalSample& s = samples[i];
       const ClosestPoint c = rec_scene->closestPoint(s.position, e_max);
       if (!c.found()) return;
@@ -154,11 +163,11 @@ protocol::Result<EvalResult> evaluate(const TriangleMesh& gt, const TriangleMesh
       s.error = signedError(*rec_scene, s.position, s.normal, bound, c);
     });
     // Spurious surface: reconstruction samples farther than e_max from any ground truth.
-    const std::vector<SurfacePoint> rec_points = sampleSurface(rec, spacing, cfg.seed + 1);
+    const std::vector<SurfacePoint> rec_points = sampleSurface(rec, spacing_, config_.seed + 1);
     std::vector<std::uint8_t> inside(rec_points.size()), spurious(rec_points.size());
-    parallelFor(rec_points.size(), threads, [&](std::size_t i) {
-      inside[i] = bounds.contains(rec_points[i].position);
-      if (inside[i]) spurious[i] = !gt_scene->closestPoint(rec_points[i].position, e_max).found();
+    parallelFor(rec_points.size(), threads_, [&](std::size_t i) {
+      inside[i] = bounds_.contains(rec_points[i].position);
+      if (inside[i]) spurious[i] = !gt_scene_.closestPoint(rec_points[i].position, e_max).found();
     });
     for (std::size_t i = 0; i < rec_points.size(); ++i) {
       r.rec_samples += inside[i];
@@ -184,9 +193,16 @@ protocol::Result<EvalResult> evaluate(const TriangleMesh& gt, const TriangleMesh
     r.c2m_mean_cm = 100.0 * sum_abs / n;
   }
   if (r.rec_samples > 0) r.spurious_pct = 100.0 * r.spurious_samples / r.rec_samples;
-  if (cfg.keep_samples) r.samples = std::move(samples);
-  r.wall_time_s = seconds(t_start, Clock::now());
+  if (config_.keep_samples) r.samples = std::move(samples);
+  r.wall_time_s = visibility_s_ + seconds(t_start, Clock::now());
   return r;
+}
+
+protocol::Result<EvalResult> evaluate(const TriangleMesh& gt, const TriangleMesh& rec,
+                                      const EvalConfig& cfg) {
+  auto ref = EvalReference::build(gt, cfg);
+  if (!ref) return ref.error();
+  return ref->evaluate(rec);
 }
 
 std::string evalResultJson(const EvalResult& r) {

@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -131,6 +132,35 @@ std::string fmt(double v, int prec = 1) {
   return buf;
 }
 
+// Coverage against sim time from gsd's mesh snapshots (OUT/meshes/mesh_tNNNNNN.ply), plus
+// the final mesh at the completion time: OUT/coverage.csv, and the snapshots are removed.
+void writeCoverageSeries(const gs::sim::EvalReference& ref, const fs::path& out,
+                         const json& metrics, const gs::sim::EvalResult* final_result) {
+  std::vector<std::pair<long, fs::path>> snapshots;
+  std::error_code ec;
+  const std::regex name(R"(mesh_t(\d+)\.ply)");
+  for (const auto& e : fs::directory_iterator(out / "meshes", ec)) {
+    std::smatch m;
+    const std::string file = e.path().filename().string();
+    if (std::regex_match(file, m, name)) snapshots.emplace_back(std::stol(m[1]), e.path());
+  }
+  std::sort(snapshots.begin(), snapshots.end());
+  std::ofstream csv(out / "coverage.csv");
+  csv << "t,coverage_pct\n";
+  for (const auto& [t, file] : snapshots) {
+    auto mesh = gs::sim::loadMesh(file);
+    // A snapshot with no faces (nothing meshed yet) does not load: that is 0 % covered.
+    auto r = ref.evaluate(mesh ? *mesh : gs::sim::TriangleMesh{});
+    if (r) csv << t << ',' << fmt(r->coverage_pct, 3) << '\n';
+  }
+  if (final_result != nullptr && metrics.value("state", "") == "complete" &&
+      metrics.contains("completion_time_s") && metrics["completion_time_s"].is_number()) {
+    csv << fmt(metrics["completion_time_s"].get<double>(), 1) << ','
+        << fmt(final_result->coverage_pct, 3) << '\n';
+  }
+  fs::remove_all(out / "meshes", ec);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -140,7 +170,7 @@ int main(int argc, char** argv) {
   std::string scenario_file, planner = "tsga", out_dir, scene_dir, http = "127.0.0.1:0";
   int uavs = 3;
   uint64_t seed = 1;
-  double timeout = 3600.0, linger = 0.0, step = 0.2;
+  double timeout = 3600.0, linger = 0.0, step = 0.2, coverage_every = 0.0;
   bool no_eval = false, free_running = false, charge = false;
   run->add_option("--scenario", scenario_file, "scenario YAML")
       ->required()
@@ -157,6 +187,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   run->add_option("--step", step, "sim seconds per clock tick")->capture_default_str();
   run->add_option("--linger", linger, "keep gsd serving this many seconds after the end");
+  run->add_option("--coverage-every", coverage_every,
+                  "evaluate the mesh every this many sim seconds too: OUT/coverage.csv (0: off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
   run->add_flag("--free-running", free_running, "free-running clock instead of lockstep");
   run->add_flag("--charge-planning-time", charge, "UAVs hover while the station plans");
   run->add_flag("--no-eval", no_eval, "skip the evaluation against the ground truth");
@@ -244,6 +278,7 @@ int main(int argc, char** argv) {
   if (free_running) gsd_args.push_back("--free-running");
   if (charge) gsd_args.push_back("--charge-planning-time");
   if (linger > 0) gsd_args.insert(gsd_args.end(), {"--linger", fmt(linger, 1)});
+  if (coverage_every > 0) gsd_args.insert(gsd_args.end(), {"--mesh-every", fmt(coverage_every, 1)});
   if (!spawnChild(children[0], gsd_args, logs / "gsd.log")) return 1;
   const int port = waitForPort(logs / "gsd.log", children[0], std::chrono::seconds(20));
   if (port <= 0) {
@@ -359,7 +394,9 @@ int main(int argc, char** argv) {
       cfg.collision_radius = scenario->uav.collision_radius;
       cfg.max_elevation_deg = scenario->camera.fov_v_deg / 2.0;
       cfg.seed = seed;
-      auto r = gs::sim::evaluate(*gt, *rec, cfg);
+      auto ref = gs::sim::EvalReference::build(*gt, cfg);
+      auto r = ref ? ref->evaluate(*rec) : gs::protocol::Result<gs::sim::EvalResult>(ref.error());
+      if (ref && coverage_every > 0) writeCoverageSeries(*ref, out, metrics, r ? &*r : nullptr);
       if (!r) {
         std::cerr << "mission: evaluation failed: " << r.error().message() << "\n";
       } else {

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -38,7 +39,7 @@ json runMission(const fs::path& out, uint64_t seed, int uavs = 2,
 
 TEST(MissionRun, TwoUavsCompleteASmallSceneWithEveryMetric) {
   const auto dir = tempDir("mission_two");
-  const json m = runMission(dir / "run", 3);
+  const json m = runMission(dir / "run", 3, 2, {"--coverage-every", "20"});
   ASSERT_FALSE(m.is_discarded());
   for (const char* key :
        {"completion_time_s", "path_length_m", "path_length_per_uav_m", "coverage_pct",
@@ -68,6 +69,25 @@ TEST(MissionRun, TwoUavsCompleteASmallSceneWithEveryMetric) {
   const std::string timeline = readFile(dir / "run" / "timeline.csv");
   EXPECT_EQ(timeline.rfind("t,ises,ises_unreachable,frames,replans,path_length_m\n", 0), 0u);
   EXPECT_GT(std::count(timeline.begin(), timeline.end(), '\n'), 3);
+  // Coverage against sim time: a row per 20 s mesh snapshot, then the final mesh at the
+  // completion time, which is the coverage in metrics.json; the snapshots are cleaned up.
+  std::istringstream coverage(readFile(dir / "run" / "coverage.csv"));
+  std::string line;
+  ASSERT_TRUE(std::getline(coverage, line));
+  EXPECT_EQ(line, "t,coverage_pct");
+  std::vector<std::pair<double, double>> rows;
+  while (std::getline(coverage, line)) {
+    const auto comma = line.find(',');
+    ASSERT_NE(comma, std::string::npos) << line;
+    rows.emplace_back(std::stod(line.substr(0, comma)), std::stod(line.substr(comma + 1)));
+  }
+  ASSERT_GE(rows.size(), 3u);
+  EXPECT_DOUBLE_EQ(rows.front().first, 0.0);
+  EXPECT_LT(rows.front().second, rows.back().second);
+  EXPECT_NEAR(rows.back().first, m["completion_time_s"].get<double>(), 0.1);
+  EXPECT_NEAR(rows.back().second, m["coverage_pct"].get<double>(), 1e-3);
+  for (std::size_t i = 1; i < rows.size(); ++i) EXPECT_GT(rows[i].first, rows[i - 1].first);
+  EXPECT_FALSE(fs::exists(dir / "run" / "meshes"));
   fs::remove_all(dir);
 }
 

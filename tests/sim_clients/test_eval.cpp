@@ -90,6 +90,31 @@ TEST(Eval, HalfTheSurfaceRemovedHalvesCoverage) {
   EXPECT_DOUBLE_EQ(r->spurious_pct, 0.0);
 }
 
+// The prepared reference evaluates many reconstructions exactly as evaluate() does each.
+TEST(Eval, PreparedReferenceMatchesOneShotEvaluation) {
+  const TriangleMesh gt = wall();
+  TriangleMesh half;
+  half.vertices = gt.vertices;
+  for (const auto& t : gt.faces) {
+    if (gt.vertices[t[0]].y() + gt.vertices[t[1]].y() + gt.vertices[t[2]].y() < 0.f) {
+      half.faces.push_back(t);
+    }
+  }
+  auto ref = gs::sim::EvalReference::build(gt, config());
+  ASSERT_TRUE(ref) << ref.error().message();
+  for (const TriangleMesh* rec : std::vector<const TriangleMesh*>{&half, &gt}) {
+    auto once = gs::sim::evaluate(gt, *rec, config());
+    auto again = ref->evaluate(*rec);
+    ASSERT_TRUE(once && again);
+    EXPECT_EQ(again->visible_samples, once->visible_samples);
+    EXPECT_EQ(again->covered_samples, once->covered_samples);
+    EXPECT_DOUBLE_EQ(again->rmse_cm, once->rmse_cm);
+  }
+  EXPECT_LT(ref->evaluate(half)->coverage_pct, ref->evaluate(gt)->coverage_pct);
+  EXPECT_DOUBLE_EQ(ref->evaluate(TriangleMesh{})->coverage_pct, 0.0);
+  EXPECT_FALSE(gs::sim::EvalReference::build(TriangleMesh{}, config()));
+}
+
 TEST(Eval, BoxInsideClosedBoxContributesNothing) {
   TriangleMesh gt = gs::sim::makeBox({-3, -3, 0.5f}, {3, 3, 6.5f});
   gt.append(gs::sim::makeBox({-1, -1, 2}, {1, 1, 4}));

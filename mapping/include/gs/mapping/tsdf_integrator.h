@@ -4,7 +4,8 @@
 // crosses within the truncation band gets phi = projective distance to the (mean) end point
 // clipped to ±tau; with carving, voxels from the sensor to the band are updated as free space;
 // with clearing, no-return pixels (0; and returns beyond max range) carve free space up to the
-// camera's max range. Returns below min range mean "too near to measure" and are skipped. Each update adds weight count/z², z = voxel-sensor distance (paper IV-A).
+// camera's max range. Returns below min range mean "too near to measure" and are skipped. Each
+// update adds weight count/z², z = voxel-sensor distance (paper IV-A).
 //
 // Threads split the work by block; each voxel receives its updates in a fixed order, so the
 // result is bit-identical for any num_threads.

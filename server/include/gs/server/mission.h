@@ -128,6 +128,7 @@ class Mission : public MissionService {
   void publishPlans(const planner::FleetPlan& plan);
   void recordSamples(double sim_time_s);
   void publishMissionState();
+  void maybeWriteMeshSnapshot();
   nlohmann::json metricsLocked() const;
 
   MissionConfig config_;
@@ -145,6 +146,7 @@ class Mission : public MissionService {
   bool stop_requested_ = false;
   double sim_time_s_ = 0.0;
   double completion_time_s_ = -1.0;
+  double next_mesh_snapshot_s_ = 0.0;
   uint64_t step_ = 0;
   uint64_t next_plan_id_ = 1;
   Stats stats_;

@@ -30,6 +30,9 @@ struct MissionConfig {
   int integration_threads = 2;
   int planner_threads = 2;
   std::filesystem::path out_dir;  // outputs written on completion; empty = none
+  // Every this many sim seconds, the mesh so far goes to out_dir/meshes/mesh_tNNNNNN.ply
+  // (coverage against time, evaluated after the mission); 0 = never.
+  double mesh_every_s = 0.0;
 };
 
 }  // namespace gs::server

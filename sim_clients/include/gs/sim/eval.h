@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "gs/protocol/result.h"
+#include "gs/sim/raycast_scene.h"
 #include "gs/sim/triangle_mesh.h"
 
 namespace gs::sim {
@@ -59,6 +60,27 @@ struct EvalResult {
 
 protocol::Result<EvalResult> evaluate(const TriangleMesh& gt, const TriangleMesh& rec,
                                       const EvalConfig& config);
+
+// The ground truth prepared once (its ray-cast scene and the visible samples, the costly
+// part), so that many reconstructions — a mission's mesh snapshots — are evaluated cheaply.
+// evaluate(gt, rec, config) == EvalReference::build(gt, config)->evaluate(rec).
+class EvalReference {
+ public:
+  static protocol::Result<EvalReference> build(const TriangleMesh& gt, const EvalConfig& config);
+  protocol::Result<EvalResult> evaluate(const TriangleMesh& rec) const;
+  std::size_t visibleSamples() const { return samples_.size(); }
+
+ private:
+  explicit EvalReference(RaycastScene gt_scene) : gt_scene_(std::move(gt_scene)) {}
+  RaycastScene gt_scene_;
+  EvalConfig config_;
+  int threads_ = 1;
+  double spacing_ = 0.1;
+  Eigen::AlignedBox3f bounds_;
+  std::size_t gt_samples_ = 0;
+  std::vector<EvalSample> samples_;
+  double visibility_s_ = 0.0;
+};
 
 // Area-weighted random samples, about one per spacing^2 of area.
 struct SurfacePoint {
