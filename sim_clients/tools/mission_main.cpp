@@ -207,10 +207,18 @@ int main(int argc, char** argv) {
   sweep->add_option("--jobs", sweep_opt.jobs, "runs at once")->capture_default_str();
   sweep->add_option("--out", sweep_out, "output directory")->required();
   sweep->add_option("--scene-dir", sweep_opt.scene_dir, "directory of real scene meshes");
+  sweep
+      ->add_option("--coverage-every", sweep_opt.coverage_every,
+                   "sim seconds between coverage evaluations of each run")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
+  bool no_oracle = false;
+  sweep->add_flag("--no-oracle", no_oracle, "skip gs-oracle (no \"÷ oracle\" columns)");
   CLI11_PARSE(app, argc, argv);
   if (*sweep) {
     sweep_opt.out = fs::absolute(sweep_out);
     sweep_opt.self = selfDir() / "mission";
+    sweep_opt.oracle = !no_oracle;
     std::error_code sec;
     fs::create_directories(sweep_opt.out, sec);
     return gs::sim::runSweep(sweep_opt);

@@ -110,6 +110,18 @@ void writePlots(const fs::path& out, const std::vector<Cell>& cells) {
          << "'";
     }
     gp << "\n";
+    gp << "set output '" << (out / (label + "_coverage.png")).string() << "'\n"
+       << "set title 'Surface coverage against sim time: " << label << "'\n"
+       << "set xlabel 'sim time [s]'\nset ylabel 'coverage [%]'\nset yrange [0:100]\nplot ";
+    bool first = true;
+    for (const Cell* c : runs) {
+      if (!fs::exists(c->dir / "coverage.csv")) continue;
+      gp << (first ? "" : ", ") << "'" << (c->dir / "coverage.csv").string()
+         << "' using 1:2 with linespoints lw 2 title '" << c->uavs << " UAV " << c->planner << "'";
+      first = false;
+    }
+    if (first) gp << "NaN notitle";
+    gp << "\nset autoscale y\n";
     for (const Cell* c : runs) {
       if (c->uavs < 2 || !fs::exists(c->dir / "paths.csv")) continue;
       gp << "set output '"
@@ -125,6 +137,90 @@ void writePlots(const fs::path& out, const std::vector<Cell>& cells) {
     const std::string cmd = "gnuplot '" + (out / (label + "_plots.gp")).string() + "' 2>&1";
     if (std::system(cmd.c_str()) != 0) std::cout << "sweep: gnuplot failed for " << label << "\n";
   }
+}
+
+// One child process of the sweep: stdout and stderr go to `log`; on success the log is
+// renamed to `keep_as` when that is set (the oracle's JSON), else left where it is.
+struct Job {
+  std::string name;
+  std::vector<std::string> args;
+  fs::path log;
+  fs::path keep_as;
+};
+
+fs::path oracleFile(const fs::path& out, const std::string& label) {
+  return out / (label + "-oracle.json");
+}
+
+// Runs the jobs, at most `parallel` at once; returns how many failed. `mission run` exit 3
+// (the mission ended without completing) is a result, not a failure.
+size_t runJobs(std::vector<Job>& jobs, int parallel) {
+  std::vector<std::pair<pid_t, const Job*>> running;
+  size_t next = 0, failed = 0;
+  auto reapOne = [&] {
+    int st = 0;
+    const pid_t r = waitpid(-1, &st, 0);
+    for (auto it = running.begin(); it != running.end(); ++it) {
+      if (it->first != r) continue;
+      const bool ok = WIFEXITED(st) && (WEXITSTATUS(st) == 0 || WEXITSTATUS(st) == 3);
+      if (ok && !it->second->keep_as.empty()) {
+        std::error_code ec;
+        fs::rename(it->second->log, it->second->keep_as, ec);
+      }
+      std::cout << "sweep: " << it->second->name << (ok ? " done" : " FAILED") << std::endl;
+      failed += ok ? 0 : 1;
+      running.erase(it);
+      return;
+    }
+  };
+  while (next < jobs.size() || !running.empty()) {
+    while (next < jobs.size() && static_cast<int>(running.size()) < parallel) {
+      Job& job = jobs[next++];
+      std::vector<char*> argv;
+      for (auto& a : job.args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      posix_spawn_file_actions_t fa;
+      posix_spawn_file_actions_init(&fa);
+      const std::string log = job.log.string();
+      posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (job.keep_as.empty()) posix_spawn_file_actions_adddup2(&fa, 1, 2);
+      pid_t pid = -1;
+      if (posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) == 0) {
+        running.emplace_back(pid, &job);
+        std::cout << "sweep: started " << job.name << std::endl;
+      } else {
+        std::cout << "sweep: cannot start " << argv[0] << std::endl;
+        ++failed;
+      }
+      posix_spawn_file_actions_destroy(&fa);
+    }
+    if (!running.empty()) reapOne();
+  }
+  return failed;
+}
+
+// The oracle's completion time and path length per fleet size, if its JSON is there.
+std::map<int, std::pair<double, double>> loadOracle(const fs::path& file) {
+  std::map<int, std::pair<double, double>> out;
+  std::ifstream in(file);
+  const json j = in ? json::parse(in, nullptr, false) : json();
+  if (j.is_discarded() || !j.is_object() || !j.contains("fleets")) return out;
+  for (const auto& f : j["fleets"]) {
+    if (f.contains("uavs") && f.contains("completion_time_s") && f.contains("path_length_m")) {
+      out[f["uavs"].get<int>()] = {f["completion_time_s"].get<double>(),
+                                   f["path_length_m"].get<double>()};
+    }
+  }
+  return out;
+}
+
+std::string ratio(double a, double b) {
+  if (!(b > 0.0) || !std::isfinite(a)) return "—";
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(2);
+  o << a / b;
+  return o.str();
 }
 
 }  // namespace
@@ -171,61 +267,45 @@ int runSweep(const SweepOptions& opt) {
     }
   }
 
-  // Run what is not finished, J at a time.
-  std::vector<std::pair<pid_t, const Cell*>> running;
-  size_t next = 0, skipped = 0, failed = 0;
-  auto reap = [&](bool block) {
-    for (auto it = running.begin(); it != running.end();) {
-      int st = 0;
-      const pid_t r = waitpid(it->first, &st, block ? 0 : WNOHANG);
-      if (r == it->first) {
-        const bool ok = WIFEXITED(st) && (WEXITSTATUS(st) == 0 || WEXITSTATUS(st) == 3);
-        std::cout << "sweep: " << it->second->dir.filename().string() << (ok ? " done" : " FAILED")
-                  << std::endl;
-        failed += ok ? 0 : 1;
-        it = running.erase(it);
-        if (block) return;
-      } else {
-        ++it;
-      }
-    }
-  };
-  while (next < cells.size() || !running.empty()) {
-    while (next < cells.size() && static_cast<int>(running.size()) < opt.jobs) {
-      const Cell& c = cells[next++];
-      if (finished(c.dir)) {
-        ++skipped;
-        continue;
-      }
-      std::vector<std::string> args = {opt.self.string(), "run",
-                                       "--scenario",      c.scenario,
-                                       "--uavs",          std::to_string(c.uavs),
-                                       "--planner",       c.planner,
-                                       "--seed",          std::to_string(1000 + c.trial),
-                                       "--out",           c.dir.string()};
-      if (!opt.scene_dir.empty()) args.insert(args.end(), {"--scene-dir", opt.scene_dir});
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      fs::create_directories(c.dir);
-      posix_spawn_file_actions_t fa;
-      posix_spawn_file_actions_init(&fa);
-      const std::string log = (c.dir / "mission.log").string();
-      posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      posix_spawn_file_actions_adddup2(&fa, 1, 2);
-      pid_t pid = -1;
-      if (posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) == 0) {
-        running.emplace_back(pid, &c);
-        std::cout << "sweep: started " << c.dir.filename().string() << std::endl;
-      } else {
-        ++failed;
-      }
-      posix_spawn_file_actions_destroy(&fa);
-    }
-    if (!running.empty()) reap(true);
+  // Every job not finished yet: the known-map oracle of each scenario (stdout = its JSON,
+  // kept only if it succeeds), then the missions. At most J at once.
+  std::vector<Job> jobs;
+  const fs::path oracle_bin = opt.self.parent_path() / "gs-oracle";
+  for (const auto& s : scenarios) {
+    const fs::path file = oracleFile(opt.out, fs::path(s).stem().string());
+    if (!opt.oracle || fs::exists(file)) continue;
+    std::vector<std::string> args = {
+        oracle_bin.string(), "--scenario", s, "--uavs", opt.uavs, "--json"};
+    if (!opt.scene_dir.empty()) args.insert(args.end(), {"--scene-dir", opt.scene_dir});
+    jobs.push_back({file.filename().string(), args, fs::path(file) += ".part", file});
   }
+  size_t skipped = 0;
+  for (const auto& c : cells) {
+    if (finished(c.dir)) {
+      ++skipped;
+      continue;
+    }
+    std::vector<std::string> args = {opt.self.string(),
+                                     "run",
+                                     "--scenario",
+                                     c.scenario,
+                                     "--uavs",
+                                     std::to_string(c.uavs),
+                                     "--planner",
+                                     c.planner,
+                                     "--seed",
+                                     std::to_string(1000 + c.trial),
+                                     "--out",
+                                     c.dir.string(),
+                                     "--coverage-every",
+                                     std::to_string(opt.coverage_every)};
+    if (!opt.scene_dir.empty()) args.insert(args.end(), {"--scene-dir", opt.scene_dir});
+    fs::create_directories(c.dir);
+    jobs.push_back({c.dir.filename().string(), args, c.dir / "mission.log", {}});
+  }
+  const size_t failed = runJobs(jobs, opt.jobs);
   std::cout << "sweep: " << cells.size() << " runs (" << skipped << " already done, " << failed
-            << " failed)" << std::endl;
+            << " jobs failed)" << std::endl;
 
   // Aggregate.
   std::ofstream csv(opt.out / "runs.csv");
@@ -256,8 +336,14 @@ int runSweep(const SweepOptions& opt) {
   std::ofstream t2(opt.out / "table2.md");
   t2 << "# Table II (measured): mean ± std over completed runs\n\n"
      << "| scenario | UAVs | planner | runs | path length [m] | completion time | time gain vs 1 "
-        "UAV [%] | coverage [%] | error mean [cm] | error std [cm] | RMSE [cm] |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "UAV [%] | coverage [%] | error mean [cm] | error std [cm] | RMSE [cm] | time ÷ oracle "
+        "| path ÷ oracle |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  std::map<std::string, std::map<int, std::pair<double, double>>> oracles;
+  for (const auto& s : scenarios) {
+    const std::string label = fs::path(s).stem().string();
+    oracles[label] = loadOracle(oracleFile(opt.out, label));
+  }
   for (const auto& [key, v] : values) {
     const auto& [label, n, planner] = key;
     const Stat t = stat(v.at("completion_time_s"));
@@ -275,7 +361,14 @@ int runSweep(const SweepOptions& opt) {
     t2 << "| " << label << " | " << n << " | " << (n == 1 ? "single" : planner) << " | " << t.n
        << " | " << pm(get("path_length_m")) << " | " << minutes(t) << " | " << gain << " | "
        << pm(get("coverage_pct")) << " | " << pm(get("error_mean_cm"), 2) << " | "
-       << pm(get("error_std_cm"), 2) << " | " << pm(get("rmse_cm"), 2) << " |\n";
+       << pm(get("error_std_cm"), 2) << " | " << pm(get("rmse_cm"), 2) << " | ";
+    const auto o = oracles[label].find(n);
+    if (o == oracles[label].end()) {
+      t2 << "— | — |\n";
+    } else {
+      t2 << ratio(t.mean, o->second.first) << " | "
+         << ratio(get("path_length_m").mean, o->second.second) << " |\n";
+    }
   }
   std::ofstream t3(opt.out / "table3.md");
   t3 << "# Table III (measured): TSGA vs NNB gains, (NNB − TSGA) / NNB\n\n"
@@ -296,6 +389,14 @@ int runSweep(const SweepOptions& opt) {
     };
     t3 << "| " << label << " | " << n << " | " << gain("path_length_m") << " | "
        << gain("completion_time_s") << " |\n";
+  }
+  t2 << "\nOracle (known map: greedy viewpoint set cover, LK tour split over the fleet):\n\n"
+     << "| scenario | UAVs | completion time [s] | path length [m] |\n|---|---|---|---|\n";
+  for (const auto& [label, fleets] : oracles) {
+    for (const auto& [n, tp] : fleets) {
+      t2 << "| " << label << " | " << n << " | " << std::lround(tp.first) << " | "
+         << std::lround(tp.second) << " |\n";
+    }
   }
   writePlots(opt.out, cells);
   std::cout << "sweep: tables in " << (opt.out / "table2.md").string() << ", "

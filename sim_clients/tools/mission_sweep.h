@@ -14,6 +14,8 @@ struct SweepOptions {
   int jobs = 1;
   std::filesystem::path out;
   std::string scene_dir;
+  int coverage_every = 60;     // sim seconds between coverage evaluations of each run
+  bool oracle = true;          // run gs-oracle per scenario for the "÷ oracle" columns
   std::filesystem::path self;  // this executable, to start `mission run` children
 };
 

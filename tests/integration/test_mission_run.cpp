@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <regex>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -135,6 +136,8 @@ TEST(MissionSweep, RunsTheGridResumesAndWritesTheTables) {
                                          "1",
                                          "--jobs",
                                          "2",
+                                         "--coverage-every",
+                                         "20",
                                          "--out",
                                          (dir / "sweep").string()};
   Process first;
@@ -145,11 +148,26 @@ TEST(MissionSweep, RunsTheGridResumesAndWritesTheTables) {
   EXPECT_NE(table2.find("| box_small | 2 | tsga | 1 |"), std::string::npos) << table2;
   EXPECT_NE(table2.find("| box_small | 2 | nnb | 1 |"), std::string::npos) << table2;
   EXPECT_NE(readFile(dir / "sweep" / "table3.md").find("| box_small | 2 |"), std::string::npos);
+  // The oracle ran once for the scenario; every row has a finite mission ÷ oracle ratio > 0.
+  ASSERT_TRUE(fs::exists(dir / "sweep" / "box_small-oracle.json"));
+  EXPECT_NE(table2.find("time ÷ oracle"), std::string::npos);
+  const std::regex row(R"(\| box_small \| \d \| \w+ \| 1 \|.*\| (\d+\.\d\d) \| (\d+\.\d\d) \|)");
+  int ratio_rows = 0;
+  for (auto it = std::sregex_iterator(table2.begin(), table2.end(), row);
+       it != std::sregex_iterator(); ++it) {
+    EXPECT_GT(std::stod((*it)[1]), 0.0);
+    EXPECT_GT(std::stod((*it)[2]), 0.0);
+    ++ratio_rows;
+  }
+  EXPECT_EQ(ratio_rows, 3) << table2;
+  EXPECT_NE(table2.find("| box_small | 2 |"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "sweep" / "box_small-n2-tsga-t0" / "coverage.csv"));
   const std::string csv = readFile(dir / "sweep" / "runs.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);  // header + 3 runs (one single-UAV)
   if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
     EXPECT_TRUE(fs::exists(dir / "sweep" / "box_small_ises.png"));
     EXPECT_TRUE(fs::exists(dir / "sweep" / "box_small_paths_n2_tsga.png"));
+    EXPECT_TRUE(fs::exists(dir / "sweep" / "box_small_coverage.png"));
   }
   // A second sweep finds every run done and only aggregates.
   Process second;
