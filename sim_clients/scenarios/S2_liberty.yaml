@@ -10,10 +10,13 @@ camera: {width: 752, height: 434, fx: 376, fy: 376, range: [1.0, 5.0], fov: [90,
 uav: {speed: 0.5, collision_radius: 1.0, sensing_time: 1.0, yaw_rate: 45}
 planner: {delta_pose: 3.6, d_v: 2.5, d_v_max: 5.0, lambda_tc: 0.17, lambda_ic: 0.15,
           replan_fraction: 0.5}
+# The statue has no pedestal and no ground in this mesh: its front reaches y = -9.9 near the
+# ground, so the UAVs start 2.6-4.1 m in front of it (camera range 1-5 m) and the start-up
+# sweep already sees surface; from farther away it sees nothing and the mission ends at once.
 uavs:
-  - {start: [0, -15, 2, 90]}
-  - {start: [2, -15, 2, 90]}
-  - {start: [-2, -15, 2, 90]}
-  - {start: [1, -16.5, 2, 90]}
-  - {start: [-1, -16.5, 2, 90]}
-timeout: 7200
+  - {start: [0, -12.5, 2, 90]}
+  - {start: [2, -12.5, 2, 90]}
+  - {start: [-2, -12.5, 2, 90]}
+  - {start: [1, -14, 2, 90]}
+  - {start: [-1, -14, 2, 90]}
+timeout: 14400

@@ -73,7 +73,7 @@ struct PlannerSpec {
   double aggregation_eps = 0.5;         // m: poses closer than this may merge
   double aggregation_angle_deg = 20.0;  // and whose directions differ by less than this
   std::string algorithm = "tsga";       // tsga | nnb
-  int horizon_clusters = 3;             // clusters of its tour sent to a UAV; 0 = the whole tour
+  int horizon_clusters = 1;             // clusters of its tour sent to a UAV; 0 = the whole tour
   int max_visits_per_ise = 1;           // finished visits after which a still-open ISE is given up
 };
 
