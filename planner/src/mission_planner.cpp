@@ -131,6 +131,7 @@ struct MissionPlanner::State {
   std::vector<mapping::BlockIndex> pending_changes;
   std::unordered_map<mapping::GlobalVoxelIndex, int, mapping::Index3Hash> visits;
   std::unordered_set<mapping::Index3, mapping::Index3Hash> swept;  // recovery sweeps done
+  std::unordered_map<uint32_t, int> relocations;  // per UAV, since it last had a cluster
   uint64_t rounds = 0;
 };
 
@@ -219,8 +220,9 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
     out.ms_total = msSince(t_start);
     return out;
   }
-  out.ises_unreachable =
-      round.unreachable_ises.size() + round.unreached_ises.size() + out.ises_given_up;
+  out.ises_no_pose = round.unreachable_ises.size();
+  out.ises_unreached = round.unreached_ises.size();
+  out.ises_unreachable = out.ises_no_pose + out.ises_unreached + out.ises_given_up;
   out.ms_by_stage = {{"viewpoints", round.ms.viewpoints},
                      {"aggregation", round.ms.aggregation},
                      {"gain", round.ms.gain},
@@ -253,13 +255,47 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
   for (int k : planned) out.paths.push_back(UavPath{uavs[k].id, {}, {}, {}, 0.0, 0.0});
   // Nothing reachable from here: look around once at this spot (new frames reveal the free
   // space the roadmap needs) instead of idling.
+  // Already swept here (valid poses exist, but the free space known around the UAV reaches
+  // none of them): move a few metres through known free space — up first, since a horizontal
+  // camera maps little above and below itself — and look around there. A bounded number of
+  // such moves per UAV between plans with clusters, so a mission whose poses are truly
+  // unreachable still ends.
+  auto spotOf = [](const Eigen::Vector3d& p) {
+    return mapping::Index3(static_cast<int>(std::floor(p.x())), static_cast<int>(std::floor(p.y())),
+                           static_cast<int>(std::floor(p.z())));
+  };
   auto sweepIfStuck = [&](int k, UavPath& path) {
+    if (!path.clusters.empty()) st.relocations[uavs[k].id] = 0;
     if (!path.waypoints.empty() || out.nothing_left) return;
-    const Eigen::Vector3d& p = uavs[k].pose.position_W;
-    const mapping::Index3 spot(static_cast<int>(std::floor(p.x())),
-                               static_cast<int>(std::floor(p.y())),
-                               static_cast<int>(std::floor(p.z())));
-    if (!st.swept.insert(spot).second) return;
+    Eigen::Vector3d p = uavs[k].pose.position_W;
+    if (!st.swept.insert(spotOf(p)).second) {
+      int& moves = st.relocations[uavs[k].id];
+      if (moves >= config_.max_relocations) return;
+      // The blind ball around the UAV (never in front of its camera) is exempt from the check,
+      // as it is for the roadmap's UAV queries.
+      const double blind = config_.collision_radius + config_.min_range;
+      bool moved = false;
+      for (double frac : {1.0, 0.5, 0.25}) {
+        const double step = blind + frac * config_.relocation_step;
+        for (int d = 0; d < 10 && !moved; ++d) {
+          const double a = (d - 1) * 0.7853981633974483;  // 0: up; 1..8: compass; 9: down
+          const Eigen::Vector3d dir = d == 0   ? Eigen::Vector3d::UnitZ()
+                                      : d == 9 ? -Eigen::Vector3d::UnitZ()
+                                               : Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);
+          const Eigen::Vector3d to = p + step * dir;
+          const Eigen::Vector3d from = p + std::min(step, blind + 0.5) * dir;
+          if (st.swept.count(spotOf(to)) || !isSegmentFree(*st.view, from, to)) continue;
+          path.waypoints.push_back({to, uavs[k].pose.yaw, false});
+          path.length_m += step;
+          st.swept.insert(spotOf(to));
+          p = to;
+          moved = true;
+        }
+        if (moved) break;
+      }
+      if (!moved) return;
+      ++moves;
+    }
     for (int i = 1; i <= 4; ++i) {
       path.waypoints.push_back({p, wrapAngle(uavs[k].pose.yaw + i * 1.5707963267948966), true});
     }

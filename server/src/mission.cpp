@@ -57,7 +57,6 @@ planner::MissionPlannerConfig plannerConfig(const MissionConfig& mc) {
   c.algorithm = mc.planner;
   c.horizon_clusters = s.planner.horizon_clusters;
   c.max_visits_per_ise = s.planner.max_visits_per_ise;
-  c.horizon_clusters = s.planner.horizon_clusters;
   c.seed = mc.seed;
   return c;
 }
@@ -565,10 +564,11 @@ bool Mission::planStep(double sim_time_s) {
   const bool complete = all_idle && plan.nothing_left && !any_work;
   if (!complete) publishPlans(plan);
   spdlog::info(
-      "t={:.1f}s plan #{}: {} ISEs ({} unreachable, {} held), {} viewpoints, {} clusters, {:.0f} "
-      "ms;{}",
-      sim_time_s, stats_.replans, plan.ises, plan.ises_unreachable, plan.ises_held,
-      plan.viewpoints.size(), plan.clusters.size(), plan.ms_total, per_uav);
+      "t={:.1f}s plan #{}: {} ISEs ({} unreachable: {} no pose, {} no path, {} given up; {} "
+      "held), {} viewpoints, {} clusters, {:.0f} ms;{}",
+      sim_time_s, stats_.replans, plan.ises, plan.ises_unreachable, plan.ises_no_pose,
+      plan.ises_unreached, plan.ises_given_up, plan.ises_held, plan.viewpoints.size(),
+      plan.clusters.size(), plan.ms_total, per_uav);
   return complete;
 }
 

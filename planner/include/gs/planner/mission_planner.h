@@ -47,6 +47,11 @@ struct MissionPlannerConfig {
   // still weighs every cluster; sending only the head of each tour keeps a UAV that replans
   // alone from holding every free cluster, and plans fresh as the map grows.
   int horizon_clusters = 0;
+  // A UAV that has looked around where it is and still reaches no valid pose moves this far
+  // beyond its blind ball (collision radius + min range) through known free space and looks
+  // around again, at most max_relocations times between plans that give it a cluster.
+  double relocation_step = 2.0;  // [m]
+  int max_relocations = 6;
 };
 
 struct PlannedWaypoint {
@@ -94,7 +99,9 @@ struct FleetPlan {
   std::vector<ViewpointInfo> viewpoints;
   std::vector<ClusterInfo> clusters;
   std::size_t ises = 0;
-  std::size_t ises_unreachable = 0;  // C_rem: no valid viewpoint
+  std::size_t ises_unreachable = 0;  // C_rem: the sum of the three below
+  std::size_t ises_no_pose = 0;      // no valid viewpoint pose in free known space
+  std::size_t ises_unreached = 0;    // valid poses, but no roadmap path from any UAV
   std::size_t ises_held = 0;         // scheduled by UAVs that kept their plans
   std::size_t ises_given_up = 0;     // visited max_visits_per_ise times, still incomplete
   bool nothing_left = false;         // no reachable ISE outside the held ones
