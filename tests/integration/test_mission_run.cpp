@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
+#include <fstream>
 #include <regex>
 #include <sstream>
 
@@ -196,6 +198,37 @@ TEST(Oracle, CoversTheSceneAndMoreUavsFinishSooner) {
     EXPECT_LT(f["completion_time_s"].get<double>(), previous);
     previous = f["completion_time_s"].get<double>();
   }
+  fs::remove_all(dir);
+}
+
+// A single UAV in front of the statue (no ground in the mesh): its look-around maps only a
+// thin disc of free space, from which no valid pose is reachable. It must move and look
+// again rather than end the mission at the start (it used to "complete" at 25 s).
+TEST(MissionRun, SingleUavOnTheStatueExploresBeyondItsStart) {
+  const char* env = std::getenv("GS_SCENE_DIR");
+  const fs::path scenes = env != nullptr ? fs::path(env) : fs::path();
+  if (scenes.empty() || !fs::exists(scenes / "liberty_60m.ply")) {
+    GTEST_SKIP() << "GS_SCENE_DIR lacks liberty_60m.ply (../shared/scenes); skipping";
+  }
+  const auto dir = tempDir("mission_statue");
+  std::string yaml = readFile(sourceDir() / "sim_clients/scenarios/S2_liberty.yaml");
+  yaml = std::regex_replace(yaml, std::regex("timeout: [0-9]+"), "timeout: 240");
+  std::ofstream(dir / "statue.yaml") << yaml;
+  Process p;
+  ASSERT_TRUE(p.start({(binDir() / "mission").string(), "run", "--scenario",
+                       (dir / "statue.yaml").string(), "--scene-dir", scenes.string(), "--uavs",
+                       "1", "--seed", "1001", "--out", (dir / "o").string(), "--timeout", "300"},
+                      dir / "log"));
+  const int rc = p.wait(std::chrono::seconds(360));
+  EXPECT_TRUE(rc == 0 || rc == 3) << p.log();
+  const json m = json::parse(readFile(dir / "o" / "metrics.json"), nullptr, false);
+  ASSERT_FALSE(m.is_discarded()) << p.log();
+  // Either still exploring at the 240 s limit, or done much later than the start-up sweep.
+  if (m["state"] == "complete") {
+    EXPECT_GT(m["completion_time_s"].get<double>(), 200.0);
+  }
+  EXPECT_GT(m["frames"].get<int>(), 60);
+  EXPECT_GT(m["path_length_m"].get<double>(), 20.0);
   fs::remove_all(dir);
 }
 
