@@ -39,13 +39,5 @@ TEST(ReplanPolicy, RejectsBadInput) {
   EXPECT_THROW(p.decide({-1, 0, false, true}), std::invalid_argument);
 }
 
-TEST(ReplanPolicy, IdleUavOnlyReceivesClustersNoOtherUavHolds) {
-  const std::vector<std::vector<int>> holdings{{4, 1}, {}, {1, 7, 2}};
-  EXPECT_EQ(ReplanPolicy::heldByOthers(holdings, 1), (std::vector<int>{1, 2, 4, 7}));
-  EXPECT_EQ(ReplanPolicy::heldByOthers(holdings, 0), (std::vector<int>{1, 2, 7}));
-  EXPECT_TRUE(ReplanPolicy::missionComplete(0));
-  EXPECT_FALSE(ReplanPolicy::missionComplete(3));
-}
-
 }  // namespace
 }  // namespace gs::planner::allocation

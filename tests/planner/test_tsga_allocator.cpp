@@ -6,7 +6,6 @@
 #include <numeric>
 
 #include "allocation_test_graphs.h"
-#include "gs/planner/allocation/replan_policy.h"
 #include "gs/planner/tsp/atsp.h"
 
 namespace gs::planner::allocation {
@@ -113,10 +112,12 @@ TEST(TsgaAllocator, IdleUavGetsOnlyClustersNoOtherUavHolds) {
   const ClusterGraph g = test::randomGraph(30, 3, rng);
   const Allocation first = TsgaAllocator().allocate(g, std::vector<int>{0, 1, 2});
   // UAV 2 finished its path; the others still hold theirs.
-  std::vector<std::vector<int>> holdings;
-  for (const auto& as : first.assignments) holdings.push_back(as.clusters);
-  holdings[2].clear();
-  const std::vector<int> held = ReplanPolicy::heldByOthers(holdings, 2);
+  std::vector<int> held;
+  for (std::size_t k = 0; k < 2; ++k) {
+    held.insert(held.end(), first.assignments[k].clusters.begin(),
+                first.assignments[k].clusters.end());
+  }
+  std::sort(held.begin(), held.end());
   const Allocation idle = TsgaAllocator().allocate(g, std::vector<int>{2}, held);
   ASSERT_EQ(idle.assignments.size(), 1u);
   for (int v : idle.assignments[0].clusters)

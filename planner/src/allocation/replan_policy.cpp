@@ -22,13 +22,4 @@ ReplanAction ReplanPolicy::decide(const PlanProgress& p) const {
   return p.completed_ises + tolerance >= needed ? ReplanAction::kReplan : ReplanAction::kKeep;
 }
 
-std::vector<int> ReplanPolicy::heldByOthers(std::span<const std::vector<int>> holdings, int uav) {
-  std::vector<int> held;
-  for (std::size_t k = 0; k < holdings.size(); ++k)
-    if (static_cast<int>(k) != uav) held.insert(held.end(), holdings[k].begin(), holdings[k].end());
-  std::sort(held.begin(), held.end());
-  held.erase(std::unique(held.begin(), held.end()), held.end());
-  return held;
-}
-
 }  // namespace gs::planner::allocation

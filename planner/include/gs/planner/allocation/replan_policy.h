@@ -1,11 +1,9 @@
 #pragma once
 // When to replan (paper, end of IV-C): a UAV's plan is redone once at least `replan_fraction`
 // of the ISEs it was scheduled to see are done (scanned, or no longer ISEs); a UAV that has
-// finished its path is idle and gets new clusters from those no other UAV holds, while the
-// others keep flying. The mission is complete when no reachable ISE is left.
-
-#include <span>
-#include <vector>
+// finished its path is idle and gets new work while the others keep flying (MissionPlanner
+// leaves the ISEs they hold out of its round: clusters are recomputed every round, so holding
+// is by ISE, not by cluster id). The mission is complete when no reachable ISE is left.
 
 namespace gs::planner::allocation {
 
@@ -33,12 +31,6 @@ class ReplanPolicy {
 
   // Throws std::invalid_argument on negative counts or completed > scheduled.
   ReplanAction decide(const PlanProgress& progress) const;
-
-  // Clusters an idle UAV `uav` must not take: every cluster held by another UAV.
-  // `holdings[k]` lists the clusters UAV k's current plan still has to visit.
-  static std::vector<int> heldByOthers(std::span<const std::vector<int>> holdings, int uav);
-
-  static bool missionComplete(int reachable_ises) { return reachable_ises <= 0; }
 
   const ReplanConfig& config() const { return config_; }
 
