@@ -117,6 +117,38 @@ TEST(Viewpoints, FloorIsesGetFlattenedPosesAHorizontalCameraSees) {
   }
 }
 
+TEST(Viewpoints, UpperFrontierIsesAreSeenFromBelow) {
+  // The fleet has scanned a wall (x >= 10) only up to 4 m: above that, and in front of it
+  // above 4 m, nothing is known. The ISEs along the top of the known face point up and away,
+  // where space is unknown; only a pose below them, looking up at the top of the vertical
+  // FOV, lies in known free space (the statue's upper frontier ended missions early).
+  const Aabb bounds = test::box({0, 0, 0}, {12, 8, 12});
+  auto scanned = [](const Eigen::Vector3d& c) {
+    if (c.z() > 4.0) return VoxelState::kUnknown;
+    if (c.x() >= 10.0) return c.x() < 10.6 ? VoxelState::kOccupied : VoxelState::kUnknown;
+    return c.z() < 0.0 ? VoxelState::kOccupied : VoxelState::kEmpty;
+  };
+  const test::TestWorld w = makeWorld(kVoxel, bounds, {-4, -4, -3}, {44, 30, 44}, scanned);
+  std::vector<IseInput> upper;
+  for (const IseInput& i : w.ises) {
+    if (i.position_W.x() > 9.0 && i.position_W.z() > 3.0 && i.position_W.y() > 2.0 &&
+        i.position_W.y() < 6.0) {
+      upper.push_back(i);
+    }
+  }
+  ASSERT_GT(upper.size(), 5u);
+  ViewpointConfig config;
+  const ViewpointResult r = generateViewpoints(*w.view, upper, config);
+  ASSERT_TRUE(r.status.ok());
+  EXPECT_EQ(r.viewpoints.size(), upper.size());
+  for (const Viewpoint& v : r.viewpoints) {
+    const IseInput& ise = upper[v.source_ises[0]];
+    EXPECT_TRUE(config.camera.sees(v.pose, ise.position_W, config.fov_margin_deg));
+    EXPECT_LT(v.pose.position_W.z() + 1.0, 4.0);  // its sphere stays in the scanned space
+    EXPECT_TRUE(w.sphereEmpty(v.pose.position_W, 1.0));
+  }
+}
+
 TEST(Viewpoints, IsesWithoutAnyValidPoseAreReported) {
   // A closed, known pocket: free voxels inside an occupied shell with an unknown core face.
   const Aabb bounds = test::box({0, 0, 0}, {6, 6, 6});

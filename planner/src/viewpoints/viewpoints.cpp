@@ -41,6 +41,14 @@ std::vector<Eigen::Vector3d> candidateDirections(const Eigen::Vector3d& n,
   // along it. Flatten the direction to the steepest elevation the vertical FOV allows, first
   // keeping n_v's own azimuth, then around the circle.
   const double e_max = (0.5 * c.camera.vertical_fov_deg - c.fov_margin_deg - 1.0) * kDegToRad;
+  // Walls whose known free space ends just above the ISE (the upper frontier of what the
+  // fleet has seen: a horizontal camera maps free space only within its vertical FOV): look up
+  // at the ISE from below, at the steepest elevation the FOV allows, where space is known.
+  const Eigen::Vector3d n_flat(n.x(), n.y(), 0.0);
+  if (e_max > 0.0 && n_flat.norm() > std::cos(e_max)) {
+    const Eigen::Vector3d h = n_flat.normalized();
+    dirs.push_back(std::cos(e_max) * h - std::sin(e_max) * Eigen::Vector3d::UnitZ());
+  }
   if (e_max > 0.0 && std::abs(n.z()) > std::sin(e_max)) {
     const double sz = n.z() > 0.0 ? 1.0 : -1.0;
     const double a0 = std::hypot(n.x(), n.y()) > 1e-6 ? std::atan2(n.y(), n.x()) : 0.0;
