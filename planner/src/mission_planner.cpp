@@ -254,12 +254,11 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
   }
   for (int k : planned) out.paths.push_back(UavPath{uavs[k].id, {}, {}, {}, 0.0, 0.0});
   // Nothing reachable from here: look around once at this spot (new frames reveal the free
-  // space the roadmap needs) instead of idling.
-  // Already swept here (valid poses exist, but the free space known around the UAV reaches
-  // none of them): move a few metres through known free space — up first, since a horizontal
-  // camera maps little above and below itself — and look around there. A bounded number of
-  // such moves per UAV between plans with clusters, so a mission whose poses are truly
-  // unreachable still ends.
+  // space the roadmap needs) instead of idling. Already looked around here (valid poses exist,
+  // but the free space known around the UAV reaches none of them): move a few metres through
+  // known free space — up first, since a horizontal camera maps little above and below itself
+  // — and look around there. A bounded number of such moves per UAV between plans with
+  // clusters, so a mission whose poses are truly unreachable still ends.
   auto spotOf = [](const Eigen::Vector3d& p) {
     return mapping::Index3(static_cast<int>(std::floor(p.x())), static_cast<int>(std::floor(p.y())),
                            static_cast<int>(std::floor(p.z())));
