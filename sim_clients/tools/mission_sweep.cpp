@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -160,6 +161,11 @@ size_t runJobs(std::vector<Job>& jobs, int parallel) {
   auto reapOne = [&] {
     int st = 0;
     const pid_t r = waitpid(-1, &st, 0);
+    if (r == -1 && errno == ECHILD) {  // our children are gone without a status: failed
+      failed += running.size();
+      running.clear();
+      return;
+    }
     for (auto it = running.begin(); it != running.end(); ++it) {
       if (it->first != r) continue;
       const bool ok = WIFEXITED(st) && (WEXITSTATUS(st) == 0 || WEXITSTATUS(st) == 3);
