@@ -18,6 +18,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+// Dead ends after which an ISE is given up: more than one, since a map update can open a path.
+constexpr int kMaxDeadEnds = 3;
 
 double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -132,6 +134,8 @@ struct MissionPlanner::State {
   std::unordered_map<mapping::GlobalVoxelIndex, int, mapping::Index3Hash> visits;
   std::unordered_set<mapping::Index3, mapping::Index3Hash> swept;  // recovery sweeps done
   std::unordered_map<uint32_t, int> relocations;  // per UAV, since it last had a cluster
+  // Per ISE: plans in which a pose seeing it was skipped for having no path from the pose before.
+  std::unordered_map<mapping::GlobalVoxelIndex, int, mapping::Index3Hash> dead_ends;
   uint64_t rounds = 0;
 };
 
@@ -200,7 +204,9 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
   for (const auto& v : map.ises().ises()) {
     if (held.count(v)) continue;
     const auto it = st.visits.find(v);
-    if (it != st.visits.end() && it->second >= config_.max_visits_per_ise) {
+    const auto dead = st.dead_ends.find(v);
+    if ((it != st.visits.end() && it->second >= config_.max_visits_per_ise) ||
+        (dead != st.dead_ends.end() && dead->second >= kMaxDeadEnds)) {
       ++out.ises_given_up;
       continue;
     }
@@ -376,7 +382,8 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
       }
       const ClusterLink& link = entryOf(prev_node, c);
       const auto& order = intra[c].order[memberIndex(c, link.entry_viewpoint)];
-      bool reached = true;
+      int members_reached = 0;
+      bool blocked_by_uav = false;
       for (int member : order) {
         const uint32_t vp = round.clusters[c].viewpoints[member];
         RoadmapPath leg;
@@ -396,10 +403,18 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
         if (!st.round->roadmap()
                  .findPath(at, round.viewpoint_query[vp], leg_obstacles, &leg)
                  .ok()) {
-          reached = false;  // blocked by another UAV now: leave the rest for a later round
-          path.blocked = true;
-          break;
+          if (!leg_obstacles.empty()) {
+            blocked_by_uav = true;  // another UAV in the way now: leave it for a later round
+            break;
+          }
+          // Members are chained by Euclidean hops, and their distances are searched only up to
+          // the chain's length, so one may have no path from here. Skip it; a later round can
+          // enter the cluster there. Its ISEs count a dead end, so a pose that no path ever
+          // reaches is given up rather than allocated (and skipped) forever.
+          for (uint32_t i : round.visible[vp]) ++st.dead_ends[ise_inputs[i].voxel];
+          continue;
         }
+        ++members_reached;
         const Pose4& pose = round.viewpoints[vp].pose;
         for (size_t w = 1; w + 1 < leg.waypoints_W.size(); ++w) {
           path.waypoints.push_back({leg.waypoints_W[w], pose.yaw, false});
@@ -409,7 +424,10 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
         at = round.viewpoint_query[vp];
         for (uint32_t i : round.visible[vp]) seen_ises.insert(i);
       }
-      if (!reached) break;
+      if (blocked_by_uav || members_reached == 0) {
+        path.blocked = true;
+        break;
+      }
       path.clusters.push_back(c);
       out.clusters[c].uav = static_cast<int>(uavs[k].id);
       prev_node = c;

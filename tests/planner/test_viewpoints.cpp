@@ -149,6 +149,39 @@ TEST(Viewpoints, UpperFrontierIsesAreSeenFromBelow) {
   }
 }
 
+TEST(Viewpoints, UpwardPointingFrontierIsesAreSeenFromBelowAround) {
+  // The same half-scanned wall, but the top row's n_v points up into the unknown (as for a lone
+  // UAV on the statue, whose camera mapped little above itself), tilted sideways along the
+  // wall. No pose along or above n_v is known; one below, from some azimuth, is.
+  const Aabb bounds = test::box({0, 0, 0}, {12, 8, 12});
+  auto scanned = [](const Eigen::Vector3d& c) {
+    if (c.z() > 4.0) return VoxelState::kUnknown;
+    if (c.x() >= 10.0) return c.x() < 10.6 ? VoxelState::kOccupied : VoxelState::kUnknown;
+    return c.z() < 0.0 ? VoxelState::kOccupied : VoxelState::kEmpty;
+  };
+  const test::TestWorld w = makeWorld(kVoxel, bounds, {-4, -4, -3}, {44, 30, 44}, scanned);
+  std::vector<IseInput> upper;
+  for (IseInput i : w.ises) {
+    if (i.position_W.x() > 9.0 && i.position_W.z() > 3.0 && i.position_W.y() > 2.0 &&
+        i.position_W.y() < 6.0) {
+      i.n_v = Eigen::Vector3d(0.0, 0.35, 1.0).normalized();
+      upper.push_back(i);
+    }
+  }
+  ASSERT_GT(upper.size(), 5u);
+  ViewpointConfig config;
+  const ViewpointResult r = generateViewpoints(*w.view, upper, config);
+  ASSERT_TRUE(r.status.ok());
+  EXPECT_EQ(r.viewpoints.size(), upper.size());
+  for (const Viewpoint& v : r.viewpoints) {
+    const IseInput& ise = upper[v.source_ises[0]];
+    EXPECT_TRUE(config.camera.sees(v.pose, ise.position_W, config.fov_margin_deg));
+    EXPECT_LT(v.pose.position_W.z(), ise.position_W.z());
+    EXPECT_LT(v.pose.position_W.x() + 1.0, 10.0);  // in front of the wall, clear of it
+    EXPECT_TRUE(w.sphereEmpty(v.pose.position_W, 1.0));
+  }
+}
+
 TEST(Viewpoints, IsesWithoutAnyValidPoseAreReported) {
   // A closed, known pocket: free voxels inside an occupied shell with an unknown core face.
   const Aabb bounds = test::box({0, 0, 0}, {6, 6, 6});

@@ -49,15 +49,25 @@ std::vector<Eigen::Vector3d> candidateDirections(const Eigen::Vector3d& n,
     const Eigen::Vector3d h = n_flat.normalized();
     dirs.push_back(std::cos(e_max) * h - std::sin(e_max) * Eigen::Vector3d::UnitZ());
   }
-  if (e_max > 0.0 && std::abs(n.z()) > std::sin(e_max)) {
-    const double sz = n.z() > 0.0 ? 1.0 : -1.0;
-    const double a0 = std::hypot(n.x(), n.y()) > 1e-6 ? std::atan2(n.y(), n.x()) : 0.0;
-    for (int k = 0; k < c.tilt_azimuths; ++k) {
-      const double b = a0 + 2.0 * 3.14159265358979323846 * ((k + 1) / 2) / c.tilt_azimuths *
-                                (k % 2 == 0 ? 1.0 : -1.0);
-      dirs.emplace_back(std::cos(e_max) * std::cos(b), std::cos(e_max) * std::sin(b),
-                        sz * std::sin(e_max));
+  // Ring at elevation `elevation` around the vertical, starting at n_v's azimuth and
+  // alternating to either side of it.
+  const double a0 = std::hypot(n.x(), n.y()) > 1e-6 ? std::atan2(n.y(), n.x()) : 0.0;
+  auto ring = [&](double elevation, int azimuths, int first) {
+    for (int k = first; k < azimuths; ++k) {
+      const double b =
+          a0 + 2.0 * 3.14159265358979323846 * ((k + 1) / 2) / azimuths * (k % 2 == 0 ? 1.0 : -1.0);
+      dirs.emplace_back(std::cos(elevation) * std::cos(b), std::cos(elevation) * std::sin(b),
+                        std::sin(elevation));
     }
+  };
+  if (e_max > 0.0 && std::abs(n.z()) > std::sin(e_max))
+    ring(n.z() > 0.0 ? e_max : -e_max, c.tilt_azimuths, 0);
+  // Last resort for an ISE on the upper frontier of what is known, whatever its n_v (a lone
+  // UAV maps little above itself, so n_v of the top row often points up into unknown space):
+  // look up at it from anywhere around and below, at the steepest elevation the FOV allows.
+  if (e_max > 0.0 && n.z() > -std::sin(e_max)) {
+    const bool looked_along_n = n_flat.norm() > std::cos(e_max);  // the first one is above
+    ring(-e_max, 2 * c.tilt_azimuths, looked_along_n ? 1 : 0);
   }
   return dirs;
 }

@@ -103,7 +103,8 @@ struct FleetPlan {
   std::size_t ises_no_pose = 0;      // no valid viewpoint pose in free known space
   std::size_t ises_unreached = 0;    // valid poses, but no roadmap path from any UAV
   std::size_t ises_held = 0;         // scheduled by UAVs that kept their plans
-  std::size_t ises_given_up = 0;     // visited max_visits_per_ise times, still incomplete
+  std::size_t ises_given_up = 0;     // visited max_visits_per_ise times, or a pose seeing it
+                                     // had no path from its cluster's previous pose 3 times
   bool nothing_left = false;         // no reachable ISE outside the held ones
   double ms_total = 0.0;
   std::vector<std::pair<std::string, double>> ms_by_stage;
