@@ -3,6 +3,7 @@
 #include "gs/mapping/ray_cast.h"
 #include "integrator_pixels.h"
 #include "parallel.h"
+#include "projective_carving.h"
 
 #include <algorithm>
 #include <atomic>
@@ -19,6 +20,7 @@ namespace {
 using detail::Accum;
 using detail::FlatMap;
 using detail::kClearingBit;
+using detail::kFalloffScale;
 using detail::kFixedScale;
 using detail::packKey;
 using detail::traverseVoxels;
@@ -29,9 +31,6 @@ using detail::simdRow;
 #ifdef GS_INTEGRATOR_AVX512
 using detail::simdRow512;
 #endif
-
-// Rays farther than 0.6 half-diagonals from a voxel centre do not update it (see below).
-constexpr double kFalloffScale = 0.6;
 
 // floor() and llround() are library calls without SSE4.1; these compile to a conversion.
 inline int fastFloor(double x) {
@@ -320,13 +319,18 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
   }
   result.stats.rays = rays.size();
 
+  const bool projective = config_.projective_carving && config_.carving;
   // Segment of ray r (parameter t in metres from the sensor) that updates voxels.
   auto segment = [&](const Ray& r, Eigen::Vector3d* dir, double* t0, double* t1) {
     const Eigen::Vector3d d = r.end_W - o_W;
     const double len = d.norm();
     if (!(len > 1e-9)) return false;
     *dir = d / len;
-    if (r.clearing) {
+    if (projective && r.clearing) return false;  // all free space: carved by projection
+    if (projective) {
+      *t0 = std::max(0.0, len - tau);
+      *t1 = len + tau;
+    } else if (r.clearing) {
       *t0 = 0.0;
       *t1 = len;
     } else {
@@ -366,14 +370,55 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
     BlockIndex index;
     TsdfBlock* block;
     const std::vector<std::uint32_t>* rays;
+    const float* free_weights;  // projective carving: per voxel, 0 = not free
   };
   std::vector<Work> work;
   work.reserve(all.size());
   all.forEach([&](std::uint64_t key, const std::vector<std::uint32_t>& ids) {
-    work.push_back({unpackKey(key), nullptr, &ids});
+    work.push_back({unpackKey(key), nullptr, &ids, nullptr});
   });
   std::sort(work.begin(), work.end(),
             [](const Work& a, const Work& b) { return Index3Less()(a.index, b.index); });
+
+  // --- 2b. Projective carving: free-space weights of the frustum's blocks, merged into the
+  // (sorted) work list; a block with no free voxel and no band ray is not allocated. ---------
+  const std::vector<std::uint32_t> no_rays;
+  std::vector<float> free_weights;
+  if (projective) {
+    detail::CarvingParams cp;
+    cp.tau = tau;
+    cp.max_z = max_z;
+    cp.clearing = clearing_on;
+    cp.max_ray_length = max_ray_length;
+    cp.threads = threads;
+    const detail::FreeSpaceImage image = detail::freeSpaceLimits(f, cp);
+    const std::vector<BlockIndex> candidates = detail::frustumBlocks(f, image, block_size);
+    free_weights.resize(candidates.size() * kVoxelsPerBlock);
+    std::vector<std::uint8_t> has_free(candidates.size(), 0);
+    std::atomic<std::size_t> next{0};
+    parallelFor(static_cast<std::size_t>(threads), threads, [&](int, std::size_t, std::size_t) {
+      for (std::size_t i; (i = next.fetch_add(1, std::memory_order_relaxed)) < candidates.size();)
+        has_free[i] = detail::freeSpaceWeights(candidates[i], f, image, v,
+                                               &free_weights[i * kVoxelsPerBlock]);
+    });
+    std::vector<Work> merged;
+    merged.reserve(work.size() + candidates.size());
+    std::size_t a = 0;
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      if (!has_free[c]) continue;
+      while (a < work.size() && Index3Less()(work[a].index, candidates[c]))
+        merged.push_back(work[a++]);
+      const float* weights = &free_weights[c * kVoxelsPerBlock];
+      if (a < work.size() && work[a].index == candidates[c]) {
+        merged.push_back(work[a++]);
+        merged.back().free_weights = weights;
+      } else {
+        merged.push_back({candidates[c], nullptr, &no_rays, weights});
+      }
+    }
+    while (a < work.size()) merged.push_back(work[a++]);
+    work.swap(merged);
+  }
   for (Work& w : work) w.block = &layer_->allocateBlock(w.index);
 
   // --- 3. Per-block voxel updates: one thread owns a block, rays applied in id order. ------
@@ -396,6 +441,17 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
       const Eigen::Vector3i base = w.index * kBlockSide;
       const Eigen::Vector3d lo = base.cast<double>() * v;
       const Eigen::Vector3d hi = lo + Eigen::Vector3d::Constant(block_size);
+      if (w.free_weights != nullptr) {  // free space first, then the band rays in id order
+        const float tau_f = static_cast<float>(tau);
+        for (int i = 0; i < kVoxelsPerBlock; ++i) {
+          const float w_inc = w.free_weights[i];
+          if (!(w_inc > 0.0f)) continue;
+          TsdfVoxel& vox = w.block->voxels[i];
+          const float new_w = vox.weight + w_inc;
+          vox.distance = (vox.distance * vox.weight + tau_f * w_inc) / new_w;
+          vox.weight = std::min(new_w, max_weight);
+        }
+      }
       for (const std::uint32_t ri : *w.rays) {
         const Ray& r = rays[ri];
         const Segment& sg = segments[ri];

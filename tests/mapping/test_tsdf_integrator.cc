@@ -4,8 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 namespace gs::mapping {
 namespace {
@@ -25,9 +27,25 @@ AnalyticScene wallScene() {
   return s;
 }
 
-TEST(TsdfIntegrator, FrontalWallDistancesMatchAnalyticWithinBand) {
+// Every behaviour below holds for both ways of carving free space: along the rays (the
+// default) and by projecting the frustum's voxels into the image.
+class IntegratorModes : public ::testing::TestWithParam<bool> {
+ protected:
+  static TsdfIntegrator::Config modeConfig() {
+    TsdfIntegrator::Config c;
+    c.projective_carving = GetParam();
+    return c;
+  }
+};
+
+INSTANTIATE_TEST_SUITE_P(Carving, IntegratorModes, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& i) {
+                           return i.param ? std::string("Projective") : std::string("RayCast");
+                         });
+
+TEST_P(IntegratorModes, FrontalWallDistancesMatchAnalyticWithinBand) {
   TsdfLayer layer(layerConfig(0.1));
-  TsdfIntegrator integrator(&layer);
+  TsdfIntegrator integrator(&layer, modeConfig());
   const AnalyticScene scene = wallScene();
   const auto k = testing::defaultIntrinsics(160, 120, 200, 0.2, 8.0);
   RenderedFrame f;
@@ -57,12 +75,15 @@ TEST(TsdfIntegrator, FrontalWallDistancesMatchAnalyticWithinBand) {
   EXPECT_LT(std::sqrt(sum_sq / n), 0.2 * layer.voxelSize());
 }
 
-TEST(TsdfIntegrator, FreeSpaceBeforeSurfaceUnknownBehindAndBeyond) {
+TEST_P(IntegratorModes, FreeSpaceBeforeSurfaceUnknownBehindAndBeyond) {
   TsdfLayer layer(layerConfig(0.1));
-  TsdfIntegrator integrator(&layer);
+  TsdfIntegrator integrator(&layer, modeConfig());
   const auto k = testing::defaultIntrinsics(160, 120, 200, 0.2, 8.0);
   RenderedFrame f;
   testing::render(wallScene(), testing::lookAt({0, 0, 0}, {1, 0, 0}), k, 160, 120, &f);
+  // Twice: free space gains weight as ~1/r^4, and one frame leaves the voxels just before the
+  // band near W_th here (ray carving's sum over a few bundled rays lands on either side).
+  ASSERT_TRUE(integrator.integrate(f.frame).ok());
   ASSERT_TRUE(integrator.integrate(f.frame).ok());
   for (double x = 0.5; x < 5.0 - layer.truncation() - 0.1; x += 0.1) {
     EXPECT_EQ(layer.state(layer.voxelIndexOf({x, 0.05, 0.05})), VoxelState::kEmpty) << x;
@@ -75,13 +96,13 @@ TEST(TsdfIntegrator, FreeSpaceBeforeSurfaceUnknownBehindAndBeyond) {
   EXPECT_EQ(layer.state(layer.voxelIndexOf({2.0, 0.0, 3.0})), VoxelState::kUnknown);  // outside FOV
 }
 
-TEST(TsdfIntegrator, ClearingCarvesNoReturnPixelsToMaxRange) {
+TEST_P(IntegratorModes, ClearingCarvesNoReturnPixelsToMaxRange) {
   const auto k = testing::defaultIntrinsics(80, 60, 100, 0.2, 6.0);
   RenderedFrame f;
   testing::render(AnalyticScene(), testing::lookAt({0, 0, 0}, {1, 0, 0}), k, 80, 60, &f);
   for (bool clearing : {true, false}) {
     TsdfLayer layer(layerConfig(0.2));
-    TsdfIntegrator::Config ic;
+    TsdfIntegrator::Config ic = modeConfig();
     ic.clearing = clearing;
     TsdfIntegrator integrator(&layer, ic);
     ASSERT_TRUE(integrator.integrate(f.frame).ok());
@@ -93,14 +114,14 @@ TEST(TsdfIntegrator, ClearingCarvesNoReturnPixelsToMaxRange) {
 
 // A surface nearer than min range is "too near", not "no return": with clearing on, carving
 // along those pixels would cut through the very wall the camera could not measure.
-TEST(TsdfIntegrator, TooNearReturnsChangeNothingEvenWithClearing) {
+TEST_P(IntegratorModes, TooNearReturnsChangeNothingEvenWithClearing) {
   AnalyticScene near_wall;
   near_wall.planes.push_back({Eigen::Vector3d(-1, 0, 0), -1.0});  // wall x = 1
   const auto k = testing::defaultIntrinsics(80, 60, 100, 1.6, 6.0);
   RenderedFrame f;
   testing::render(near_wall, testing::lookAt({0, 0, 0}, {1, 0, 0}), k, 80, 60, &f);
   TsdfLayer layer(layerConfig(0.2));
-  TsdfIntegrator::Config ic;
+  TsdfIntegrator::Config ic = modeConfig();
   ic.clearing = true;
   TsdfIntegrator integrator(&layer, ic);
   const std::uint64_t before = layer.checksum();
@@ -116,7 +137,7 @@ TEST(TsdfIntegrator, TooNearReturnsChangeNothingEvenWithClearing) {
   EXPECT_EQ(layer.checksum(), before);
 }
 
-TEST(TsdfIntegrator, MillimetreAndMetreInputsAgreeOnStates) {
+TEST_P(IntegratorModes, MillimetreAndMetreInputsAgreeOnStates) {
   const auto k = testing::defaultIntrinsics(80, 60, 100, 0.2, 8.0);
   RenderedFrame f;
   testing::render(wallScene(), testing::lookAt({0, 0, 0}, {1, 0, 0}), k, 80, 60, &f);
@@ -128,8 +149,8 @@ TEST(TsdfIntegrator, MillimetreAndMetreInputsAgreeOnStates) {
   fm.depth_m = {};
   fm.depth_mm = mm;
   TsdfLayer a(layerConfig(0.2)), b(layerConfig(0.2));
-  ASSERT_TRUE(TsdfIntegrator(&a).integrate(f.frame).ok());
-  ASSERT_TRUE(TsdfIntegrator(&b).integrate(fm).ok());
+  ASSERT_TRUE(TsdfIntegrator(&a, modeConfig()).integrate(f.frame).ok());
+  ASSERT_TRUE(TsdfIntegrator(&b, modeConfig()).integrate(fm).ok());
   EXPECT_EQ(a.blockIndices(), b.blockIndices());
   for (double x = 0.5; x < 6.0; x += 0.2) {
     const auto v = a.voxelIndexOf({x, 0.1, 0.1});
@@ -145,7 +166,7 @@ AnalyticScene mixedScene() {
   return s;
 }
 
-TEST(TsdfIntegrator, BitIdenticalForOneTwoFourThreads) {
+TEST_P(IntegratorModes, BitIdenticalForOneTwoFourThreads) {
   const auto k = testing::defaultIntrinsics(200, 120, 120, 0.3, 8.0);
   std::vector<Eigen::Isometry3d> poses = {testing::lookAt({0, 0, 1.5}, {5, 0, 1}),
                                           testing::lookAt({1, 3, 2}, {5, -1, 1}),
@@ -154,7 +175,7 @@ TEST(TsdfIntegrator, BitIdenticalForOneTwoFourThreads) {
     std::uint64_t reference = 0;
     for (int threads : {1, 2, 4}) {
       TsdfLayer layer(layerConfig(0.15));
-      TsdfIntegrator::Config ic;
+      TsdfIntegrator::Config ic = modeConfig();
       ic.num_threads = threads;
       ic.bundle_rays = bundle;
       TsdfIntegrator integrator(&layer, ic);
@@ -171,6 +192,63 @@ TEST(TsdfIntegrator, BitIdenticalForOneTwoFourThreads) {
       }
     }
   }
+}
+
+TEST(TsdfIntegrator, ProjectiveAndRayCarvingAgreeOnVoxelStates) {
+  const auto k = testing::defaultIntrinsics(200, 120, 120, 0.3, 8.0);
+  std::vector<Eigen::Isometry3d> poses = {testing::lookAt({0, 0, 1.5}, {5, 0, 1}),
+                                          testing::lookAt({1, 3, 2}, {5, -1, 1}),
+                                          testing::lookAt({0, -5, 1}, {5, 0, 1})};
+  TsdfLayer ray(layerConfig(0.15)), proj(layerConfig(0.15));
+  TsdfIntegrator::Config pc;
+  pc.projective_carving = true;
+  TsdfIntegrator ray_integrator(&ray), proj_integrator(&proj, pc);
+  for (const auto& T : poses) {
+    RenderedFrame f;
+    testing::render(mixedScene(), T, k, 200, 120, &f);
+    ASSERT_TRUE(ray_integrator.integrate(f.frame).ok());
+    ASSERT_TRUE(proj_integrator.integrate(f.frame).ok());
+  }
+  // Voxels known to both maps have the same state (they may differ at silhouettes, where a
+  // voxel's centre and the rays through its corners disagree); about as many voxels are known
+  // (far free space is near W_th in one frame, so single voxels flip either way); free-space
+  // weights are the rays' sums on average; and neither carves into the objects.
+  std::size_t known_ray = 0, known_proj = 0, both = 0, same = 0, carved_solid = 0;
+  std::vector<double> ratios;
+  proj.forEachBlock([&](const BlockIndex& bi, const TsdfBlock& block) {
+    for (int i = 0; i < kVoxelsPerBlock; ++i) {
+      const GlobalVoxelIndex g = TsdfLayer::globalOf(
+          bi, i % kBlockSide, (i / kBlockSide) % kBlockSide, i / (kBlockSide * kBlockSide));
+      const VoxelState sp = proj.state(g), sr = ray.state(g);
+      known_proj += sp != VoxelState::kUnknown;
+      if (sp != VoxelState::kUnknown && sr != VoxelState::kUnknown) {
+        ++both;
+        same += sp == sr;
+      }
+      const TsdfVoxel* r = ray.voxel(g);
+      const float tau = static_cast<float>(proj.truncation());
+      if (r != nullptr && r->weight > 0.0f && r->distance >= tau && block.voxels[i].distance >= tau)
+        ratios.push_back(block.voxels[i].weight / r->weight);
+    }
+  });
+  for (const TsdfLayer* layer : {&ray, &proj}) {
+    layer->forEachBlock([&](const BlockIndex& bi, const TsdfBlock&) {
+      for (int i = 0; i < kVoxelsPerBlock; ++i) {
+        const GlobalVoxelIndex g = TsdfLayer::globalOf(
+            bi, i % kBlockSide, (i / kBlockSide) % kBlockSide, i / (kBlockSide * kBlockSide));
+        if (layer == &ray) known_ray += layer->state(g) != VoxelState::kUnknown;
+        carved_solid += layer->state(g) == VoxelState::kEmpty &&
+                        mixedScene().signedDistance(layer->voxelCenter(g)) < -layer->truncation();
+      }
+    });
+  }
+  ASSERT_GT(both, 10000u);
+  EXPECT_GT(static_cast<double>(same) / both, 0.99) << same << " of " << both;
+  EXPECT_NEAR(static_cast<double>(known_proj) / known_ray, 1.0, 0.1);
+  ASSERT_FALSE(ratios.empty());
+  std::sort(ratios.begin(), ratios.end());
+  EXPECT_NEAR(ratios[ratios.size() / 2], 1.0, 0.1);  // median free-space weight, proj / ray
+  EXPECT_EQ(carved_solid, 0u);
 }
 
 class BadInput : public ::testing::Test {

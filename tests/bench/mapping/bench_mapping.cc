@@ -75,14 +75,15 @@ double threadCpuMs() {
 }
 
 double benchOurs(const std::vector<testing::RenderedFrame>& frames, double voxel, int threads,
-                 std::size_t* blocks, std::uint64_t* checksum, double* cpu_ms,
-                 bool clearing = true) {
+                 std::size_t* blocks, std::uint64_t* checksum, double* cpu_ms, bool clearing = true,
+                 bool projective = false) {
   TsdfLayer::Config lc;
   lc.voxel_size = voxel;
   TsdfLayer layer(lc);
   TsdfIntegrator::Config ic;
   ic.num_threads = threads;
   ic.clearing = clearing;
+  ic.projective_carving = projective;
   TsdfIntegrator integrator(&layer, ic);
   std::vector<double> t, cpu;
   for (const auto& f : frames) {
@@ -173,9 +174,11 @@ int main(int argc, char** argv) {
   const testing::AnalyticScene scene = buildingScene();
   std::printf("frames %dx%d fx=fy=376, %d frames per config (OctoMap: %d)\n", kW, kH, n_frames,
               octo_frames);
-  std::printf("%-6s %-5s %-3s | %10s %10s %10s | %9s %9s | %-6s %-16s | %8s | %10s %9s\n", "voxel",
-              "range", "thr", "ours ms", "open3d ms", "octomap ms", "ours/o3d", "octo/ours",
-              "blocks", "layer checksum", "ours cpu", "no-clear ms", "octo/nc");
+  std::printf(
+      "%-6s %-5s %-3s | %10s %10s %10s | %9s %9s | %-6s %-16s | %8s | %10s %9s | %8s %8s %9s\n",
+      "voxel", "range", "thr", "ours ms", "open3d ms", "octomap ms", "ours/o3d", "octo/ours",
+      "blocks", "layer checksum", "ours cpu", "no-clear ms", "octo/nc", "proj ms", "proj/o3d",
+      "octo/proj");
   for (double voxel : {0.15, 0.3})
     for (double range : {5.0, 8.0}) {
       const auto frames = renderFrames(scene, range, n_frames);
@@ -191,6 +194,12 @@ int main(int argc, char** argv) {
         double cpu_nc = 0.0;
         const double ours_nc =
             benchOurs(frames, voxel, threads, &blocks_nc, &checksum_nc, &cpu_nc, false);
+        // Projective carving (free space by projecting the frustum's voxels, band along rays).
+        std::size_t blocks_pc = 0;
+        std::uint64_t checksum_pc = 0;
+        double cpu_pc = 0.0;
+        const double ours_pc =
+            benchOurs(frames, voxel, threads, &blocks_pc, &checksum_pc, &cpu_pc, true, true);
         double o3d = 0.0, octo = 0.0;
 #ifdef GS_HAVE_OPEN3D
         if (!ours_only) o3d = benchOpen3d(frames, voxel, range, threads);
@@ -198,9 +207,10 @@ int main(int argc, char** argv) {
         if (!ours_only) octo = benchOctomap(frames, voxel, range, threads, octo_frames);
         std::printf(
             "%-6.2f %-5.1f %-3d | %10.2f %10.2f %10.2f | %9.2f %9.1f | %-6zu %016llx | %8.2f | "
-            "%10.2f %9.1f\n",
+            "%10.2f %9.1f | %8.2f %8.2f %9.1f\n",
             voxel, range, threads, ours, o3d, octo, o3d > 0 ? ours / o3d : 0.0, octo / ours, blocks,
-            static_cast<unsigned long long>(checksum), cpu, ours_nc, octo / ours_nc);
+            static_cast<unsigned long long>(checksum), cpu, ours_nc, octo / ours_nc, ours_pc,
+            o3d > 0 ? ours_pc / o3d : 0.0, octo / ours_pc);
         std::fflush(stdout);
       }
     }

@@ -35,9 +35,13 @@ struct IntegrationResult {
 };
 
 struct TsdfIntegratorConfig {
-  bool carving = true;           // update free space from the sensor to the band
-  bool clearing = true;          // no-return pixels carve free space to max range
-  bool bundle_rays = true;       // merge pixels ending in the same voxel
+  bool carving = true;      // update free space from the sensor to the band
+  bool clearing = true;     // no-return pixels carve free space to max range
+  bool bundle_rays = true;  // merge pixels ending in the same voxel
+  // Carve free space by projecting each frustum voxel into the image once, instead of along
+  // every ray (the band is still ray-cast). Several times faster; not bit-identical to ray
+  // carving, but as deterministic. See src/projective_carving.h.
+  bool projective_carving = false;
   double max_ray_length = 0.0;   // extra cap on ray length [m]; 0 = camera max_range
   double max_sane_depth = 50.0;  // any depth above this (or negative/Inf) refuses the frame
   int num_threads = 1;
