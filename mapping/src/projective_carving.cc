@@ -6,66 +6,87 @@
 #include <cmath>
 
 namespace gs::mapping::detail {
+
 namespace {
 
-// Nearest pixel of a camera-frame point in front of the camera; false outside the image.
-inline bool pixelOf(double x_c, double y_c, double z_c, const CameraIntrinsics& k, int width,
-                    int height, int* u, int* v) {
-  const double inv_z = 1.0 / z_c;
-  const double fu = k.fx * x_c * inv_z + k.cx + 0.5;
-  const double fv = k.fy * y_c * inv_z + k.cy + 0.5;
-  if (!(fu >= 0.0 && fv >= 0.0 && fu < width && fv < height)) return false;
-  *u = static_cast<int>(fu);
-  *v = static_cast<int>(fv);
-  return true;
+struct RowParams {
+  float tau = 0.0f, max_z = 0.0f, min_range = 0.0f, max_len = 0.0f, clear_on = 0.0f;
+  bool capped = false;
+};
+
+// One row of limits. Selects, not branches, and one depth type per instantiation, so the
+// compiler vectorises it.
+template <typename Depth>
+void limitRow(const Depth* depth, float to_metres, const float* inv_s, int width,
+              const RowParams& p, float* limit) {
+  for (int u = 0; u < width; ++u) {
+    const float d = static_cast<float>(depth[u]) * to_metres;
+    const float cap = p.capped ? p.max_len * inv_s[u] : p.max_z;  // depth of the length cap
+    const float clear = p.clear_on * std::min(p.max_z, cap);
+    const bool no_return = !(d > 0.0f) || d > p.max_z;
+    const float surface = d > cap ? clear : std::max(0.0f, d - p.tau * inv_s[u]);
+    limit[u] = no_return ? clear : (d < p.min_range ? 0.0f : surface);
+  }
 }
 
 }  // namespace
 
-FreeSpaceImage freeSpaceLimits(const DepthFrame& f, const CarvingParams& p) {
-  FreeSpaceImage img;
-  img.width = f.width;
-  img.height = f.height;
-  img.limit_z.assign(static_cast<std::size_t>(f.width) * f.height, 0.0f);
-  img.tiles_x = (f.width + FreeSpaceImage::kTile - 1) / FreeSpaceImage::kTile;
-  img.tiles_y = (f.height + FreeSpaceImage::kTile - 1) / FreeSpaceImage::kTile;
-  img.tile_max.assign(static_cast<std::size_t>(img.tiles_x) * img.tiles_y, 0.0f);
+void freeSpaceLimits(const DepthFrame& f, const CarvingParams& p, FreeSpaceImage* img) {
   const CameraIntrinsics& k = f.intrinsics;
+  const std::size_t n = static_cast<std::size_t>(f.width) * f.height;
+  if (img->width != f.width || img->height != f.height || img->scale_k.fx != k.fx ||
+      img->scale_k.fy != k.fy || img->scale_k.cx != k.cx || img->scale_k.cy != k.cy) {
+    img->width = f.width;
+    img->height = f.height;
+    img->scale_k = k;
+    img->inv_ray_scale.resize(n);
+    for (int v = 0; v < f.height; ++v) {
+      const double y = (v - k.cy) / k.fy;
+      for (int u = 0; u < f.width; ++u) {
+        const double x = (u - k.cx) / k.fx;
+        img->inv_ray_scale[static_cast<std::size_t>(v) * f.width + u] =
+            static_cast<float>(1.0 / std::sqrt(x * x + y * y + 1.0));
+      }
+    }
+    img->limit_z.resize(n);
+    img->tiles_x = (f.width + FreeSpaceImage::kTile - 1) / FreeSpaceImage::kTile;
+    img->tiles_y = (f.height + FreeSpaceImage::kTile - 1) / FreeSpaceImage::kTile;
+    img->tile_max.resize(static_cast<std::size_t>(img->tiles_x) * img->tiles_y);
+  }
+  std::fill(img->tile_max.begin(), img->tile_max.end(), 0.0f);
+  RowParams rp;
+  rp.tau = static_cast<float>(p.tau);
+  rp.max_z = static_cast<float>(p.max_z);
+  rp.min_range = static_cast<float>(k.min_range);
+  rp.capped = p.max_ray_length > 0.0;
+  rp.max_len = rp.capped ? static_cast<float>(p.max_ray_length) : 0.0f;
+  rp.clear_on = p.clearing ? 1.0f : 0.0f;
   // Tile rows are split over threads, so each tile maximum is written by one thread.
-  parallelFor(
-      static_cast<std::size_t>(img.tiles_y), p.threads,
-      [&](int, std::size_t ty_begin, std::size_t ty_end) {
-        const int v_begin = static_cast<int>(ty_begin) * FreeSpaceImage::kTile;
-        const int v_end = std::min(f.height, static_cast<int>(ty_end) * FreeSpaceImage::kTile);
-        for (int v = v_begin; v < v_end; ++v) {
-          const double y = (v - k.cy) / k.fy;
-          float* tile_row =
-              &img.tile_max[static_cast<std::size_t>(v / FreeSpaceImage::kTile * img.tiles_x)];
-          for (int u = 0; u < f.width; ++u) {
-            const std::size_t i = static_cast<std::size_t>(v) * f.width + u;
-            double d =
-                f.depth_mm.empty() ? static_cast<double>(f.depth_m[i]) : f.depth_mm[i] * 1e-3;
-            const double x = (u - k.cx) / k.fx;
-            const double s = std::sqrt(x * x + y * y + 1.0);  // ray length per depth
-            double limit = 0.0;
-            if (!(d > 0.0) || d > p.max_z) {  // no return: clear to max range
-              limit = p.clearing ? p.max_z : 0.0;
-              if (p.clearing && p.max_ray_length > 0.0)
-                limit = std::min(limit, p.max_ray_length / s);
-            } else if (d >= k.min_range) {
-              if (p.max_ray_length > 0.0 && d * s > p.max_ray_length) {
-                limit = p.clearing ? p.max_ray_length / s : 0.0;
-              } else {
-                limit = std::max(0.0, d - p.tau / s);
-              }
-            }
-            img.limit_z[i] = static_cast<float>(limit);
-            float& t = tile_row[u / FreeSpaceImage::kTile];
-            t = std::max(t, static_cast<float>(limit));
-          }
-        }
-      });
-  return img;
+  parallelFor(static_cast<std::size_t>(img->tiles_y), p.threads,
+              [&](int, std::size_t ty_begin, std::size_t ty_end) {
+                const int v_begin = static_cast<int>(ty_begin) * FreeSpaceImage::kTile;
+                const int v_end =
+                    std::min(f.height, static_cast<int>(ty_end) * FreeSpaceImage::kTile);
+                for (int v = v_begin; v < v_end; ++v) {
+                  const std::size_t row = static_cast<std::size_t>(v) * f.width;
+                  const float* inv_s = img->inv_ray_scale.data() + row;
+                  float* limit = img->limit_z.data() + row;
+                  if (f.depth_mm.empty()) {
+                    limitRow(f.depth_m.data() + row, 1.0f, inv_s, f.width, rp, limit);
+                  } else {
+                    limitRow(f.depth_mm.data() + row, 1e-3f, inv_s, f.width, rp, limit);
+                  }
+                  float* tiles = img->tile_max.data() +
+                                 static_cast<std::size_t>(v / FreeSpaceImage::kTile) * img->tiles_x;
+                  for (int t = 0; t < img->tiles_x; ++t) {
+                    const int u_end = std::min(f.width, (t + 1) * FreeSpaceImage::kTile);
+                    float m = tiles[t];
+                    for (int u = t * FreeSpaceImage::kTile; u < u_end; ++u)
+                      m = std::max(m, limit[u]);
+                    tiles[t] = m;
+                  }
+                }
+              });
 }
 
 std::vector<BlockIndex> frustumBlocks(const DepthFrame& f, const FreeSpaceImage& img,
@@ -132,28 +153,40 @@ bool freeSpaceWeights(const BlockIndex& b, const DepthFrame& f, const FreeSpaceI
   const Eigen::Vector3d o_W = f.T_W_C.translation();
   // Falloff-weighted cross-section of a voxel, (pi/3)·R², times the pixel density fx·fy.
   const double radius = kFalloffScale * 0.5 * std::sqrt(3.0) * voxel;
-  const double cross_pixels = (3.14159265358979323846 / 3.0) * radius * radius * k.fx * k.fy;
+  const float cross_pixels =
+      static_cast<float>((3.14159265358979323846 / 3.0) * radius * radius * k.fx * k.fy);
   const Eigen::Vector3d first_W =
       (b.cast<double>() * kBlockSide).array() * voxel + 0.5 * voxel;  // voxel (0,0,0) centre
-  const Eigen::Vector3d step_x = R_C_W.col(0) * voxel, step_y = R_C_W.col(1) * voxel,
-                        step_z = R_C_W.col(2) * voxel;
-  const Eigen::Vector3d first_C = R_C_W * (first_W - o_W);
+  const Eigen::Vector3f step_x = (R_C_W.col(0) * voxel).cast<float>();
+  const Eigen::Vector3f step_y = (R_C_W.col(1) * voxel).cast<float>();
+  const Eigen::Vector3f step_z = (R_C_W.col(2) * voxel).cast<float>();
+  const Eigen::Vector3f first_C = (R_C_W * (first_W - o_W)).cast<float>();
+  const float fx = static_cast<float>(k.fx), fy = static_cast<float>(k.fy);
+  const float cu = static_cast<float>(k.cx) + 0.5f, cv = static_cast<float>(k.cy) + 0.5f;
+  const float w = static_cast<float>(img.width), h = static_cast<float>(img.height);
+  const float vox = static_cast<float>(voxel);
   bool any = false;
   int i = 0;
   for (int z = 0; z < kBlockSide; ++z)
     for (int y = 0; y < kBlockSide; ++y) {
-      Eigen::Vector3d p = first_C + step_y * y + step_z * z;
-      for (int x = 0; x < kBlockSide; ++x, ++i, p += step_x) {
+      const Eigen::Vector3f row =
+          first_C + step_y * static_cast<float>(y) + step_z * static_cast<float>(z);
+      for (int x = 0; x < kBlockSide; ++x, ++i) {
+        const float px = row.x() + step_x.x() * x, py = row.y() + step_x.y() * x,
+                    pz = row.z() + step_x.z() * x;
         weights[i] = 0.0f;
-        int u, v;
-        if (!(p.z() > 0.0) || !pixelOf(p.x(), p.y(), p.z(), k, img.width, img.height, &u, &v))
-          continue;
-        if (!(p.z() < img.limit_z[static_cast<std::size_t>(v) * img.width + u])) continue;
+        if (!(pz > 0.0f)) continue;
+        const float inv_z = 1.0f / pz;
+        const float fu = fx * px * inv_z + cu, fv = fy * py * inv_z + cv;
+        if (!(fu >= 0.0f && fv >= 0.0f && fu < w && fv < h)) continue;
+        const std::size_t pixel =
+            static_cast<std::size_t>(static_cast<int>(fv)) * img.width + static_cast<int>(fu);
+        if (!(pz < img.limit_z[pixel])) continue;
         // Pixels crossing the voxel grow as 1/(r²·cos³θ) = r/z³ per r², times the 1/r² of
         // the paper's weight: 1/(r·z³), with both clamped to a voxel as the ray stage does.
-        const double r = std::max(p.norm(), voxel);
-        const double zc = std::max(p.z(), voxel);
-        weights[i] = static_cast<float>(cross_pixels / (r * zc * zc * zc));
+        const float r = std::max(std::sqrt(px * px + py * py + pz * pz), vox);
+        const float zc = std::max(pz, vox);
+        weights[i] = cross_pixels / (r * zc * zc * zc);
         any = true;
       }
     }

@@ -24,7 +24,8 @@ inline constexpr double kFalloffScale = 0.6;
 // Per pixel, the camera depth below which a voxel projecting there is free (0: none). Pixels
 // are classified as the ray stage classifies them: a return in [min_range, max_range] frees up
 // to tau in front of its end point (along the ray), a no-return pixel frees up to max range
-// when clearing is on, a too-near return frees nothing.
+// when clearing is on, a too-near return frees nothing. Kept between frames (the integrator
+// owns one): fresh megabyte buffers per frame cost more in page faults than the pass itself.
 struct FreeSpaceImage {
   int width = 0, height = 0;
   std::vector<float> limit_z;
@@ -32,6 +33,9 @@ struct FreeSpaceImage {
   static constexpr int kTile = 16;
   int tiles_x = 0, tiles_y = 0;
   std::vector<float> tile_max;
+  // 1 / |(x, y, 1)| per pixel (ray length per unit depth, inverted) for `scale_k`.
+  std::vector<float> inv_ray_scale;
+  CameraIntrinsics scale_k{};
 };
 
 struct CarvingParams {
@@ -42,7 +46,7 @@ struct CarvingParams {
   int threads = 1;
 };
 
-FreeSpaceImage freeSpaceLimits(const DepthFrame& frame, const CarvingParams& params);
+void freeSpaceLimits(const DepthFrame& frame, const CarvingParams& params, FreeSpaceImage* image);
 
 // Blocks whose bounding sphere meets the frustum in front of some pixel's limit, sorted by
 // Index3Less. Conservative: a listed block may still have no free voxel.

@@ -63,10 +63,20 @@ bool isOrthonormal(const Eigen::Matrix3d& R) {
 
 }  // namespace
 
+// Buffers kept between frames (see FreeSpaceImage).
+struct TsdfIntegrator::Scratch {
+  detail::FreeSpaceImage image;
+  std::vector<float> free_weights;
+};
+
 TsdfIntegrator::TsdfIntegrator(TsdfLayer* layer, const Config& config)
-    : layer_(layer), config_(config) {
+    : layer_(layer), config_(config), scratch_(std::make_unique<Scratch>()) {
   if (config_.num_threads < 1) config_.num_threads = 1;
 }
+
+TsdfIntegrator::~TsdfIntegrator() = default;
+TsdfIntegrator::TsdfIntegrator(TsdfIntegrator&&) noexcept = default;
+TsdfIntegrator& TsdfIntegrator::operator=(TsdfIntegrator&&) noexcept = default;
 
 Status TsdfIntegrator::validate(const DepthFrame& f, const Config& config) {
   if (!f.T_W_C.matrix().allFinite()) {
@@ -151,6 +161,9 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
 
   // --- 1. Pixels to (bundled) rays. Rows are split over threads. ---------------------------
   const bool clearing_on = config_.clearing;
+  const bool projective = config_.projective_carving && config_.carving;
+  // Projective carving clears by projection: clearing pixels need no rays.
+  const bool clearing_rays = clearing_on && !projective;
 #ifdef GS_INTEGRATOR_SSE2
   // The SSE2 pixel path needs |coordinate| · 2^20 < 2^51 for its exact int64 conversion.
   // (and voxel indices well inside int32, so floor never overflows).
@@ -214,8 +227,10 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
                       double d = depth_mm == nullptr ? static_cast<double>(depth_m[i])
                                                      : depth_mm[i] * 1e-3;
                       std::uint8_t kind = 1;
+                      bool clear = false;
                       if (!(d > 0.0) || d > max_z) {
-                        kind = clearing_on ? 2 : 0;
+                        clear = clearing_on;
+                        kind = clearing_rays ? 2 : 0;
                         d = max_z;
                       } else if (d < min_range) {
                         kind = 0;
@@ -223,7 +238,7 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
                       ds[u] = d;
                       kinds[u] = kind;
                       n_surface += kind == 1;
-                      n_clearing += kind == 2;
+                      n_clearing += clear;
                     }
 #ifdef GS_INTEGRATOR_AVX512
                     if (has_avx512) {
@@ -263,6 +278,7 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
                     const Eigen::Vector3d p_W = R * p_C + o_W;
                     if (clearing) {
                       ++n_clearing;
+                      if (projective) continue;
                     } else {
                       ++n_surface;
                     }
@@ -319,7 +335,6 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
   }
   result.stats.rays = rays.size();
 
-  const bool projective = config_.projective_carving && config_.carving;
   // Segment of ray r (parameter t in metres from the sensor) that updates voxels.
   auto segment = [&](const Ray& r, Eigen::Vector3d* dir, double* t0, double* t1) {
     const Eigen::Vector3d d = r.end_W - o_W;
@@ -383,7 +398,6 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
   // --- 2b. Projective carving: free-space weights of the frustum's blocks, merged into the
   // (sorted) work list; a block with no free voxel and no band ray is not allocated. ---------
   const std::vector<std::uint32_t> no_rays;
-  std::vector<float> free_weights;
   if (projective) {
     detail::CarvingParams cp;
     cp.tau = tau;
@@ -391,9 +405,12 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
     cp.clearing = clearing_on;
     cp.max_ray_length = max_ray_length;
     cp.threads = threads;
-    const detail::FreeSpaceImage image = detail::freeSpaceLimits(f, cp);
+    detail::FreeSpaceImage& image = scratch_->image;
+    detail::freeSpaceLimits(f, cp, &image);
     const std::vector<BlockIndex> candidates = detail::frustumBlocks(f, image, block_size);
-    free_weights.resize(candidates.size() * kVoxelsPerBlock);
+    std::vector<float>& free_weights = scratch_->free_weights;
+    if (free_weights.size() < candidates.size() * kVoxelsPerBlock)
+      free_weights.resize(candidates.size() * kVoxelsPerBlock);
     std::vector<std::uint8_t> has_free(candidates.size(), 0);
     std::atomic<std::size_t> next{0};
     parallelFor(static_cast<std::size_t>(threads), threads, [&](int, std::size_t, std::size_t) {

@@ -74,9 +74,20 @@ double threadCpuMs() {
   return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
-double benchOurs(const std::vector<testing::RenderedFrame>& frames, double voxel, int threads,
-                 std::size_t* blocks, std::uint64_t* checksum, double* cpu_ms, bool clearing = true,
-                 bool projective = false) {
+// Medians per frame: wall time, and the calling thread's CPU time (the cost without waiting
+// for a core; with one thread on a shared machine the robust figure).
+struct Timing {
+  double wall = 0.0, cpu = 0.0;
+};
+
+struct Run {
+  Timing t;
+  std::size_t blocks = 0;
+  std::uint64_t checksum = 0;
+};
+
+Run benchOurs(const std::vector<testing::RenderedFrame>& frames, double voxel, int threads,
+              bool clearing, bool projective) {
   TsdfLayer::Config lc;
   lc.voxel_size = voxel;
   TsdfLayer layer(lc);
@@ -94,14 +105,11 @@ double benchOurs(const std::vector<testing::RenderedFrame>& frames, double voxel
     t.push_back(ms(a, Clock::now()));
     if (!r.ok()) std::fprintf(stderr, "integration refused: %s\n", r.status.message.c_str());
   }
-  *blocks = layer.numBlocks();
-  *checksum = layer.checksum();
-  *cpu_ms = median(cpu);
-  return median(t);
+  return {{median(t), median(cpu)}, layer.numBlocks(), layer.checksum()};
 }
 
 #ifdef GS_HAVE_OPEN3D
-double benchOpen3d(const std::vector<testing::RenderedFrame>& frames, double voxel, double range,
+Timing benchOpen3d(const std::vector<testing::RenderedFrame>& frames, double voxel, double range,
                    int threads) {
 #ifdef GS_HAVE_OPENMP
   omp_set_num_threads(threads);
@@ -112,7 +120,7 @@ double benchOpen3d(const std::vector<testing::RenderedFrame>& frames, double vox
   pipelines::integration::ScalableTSDFVolume volume(
       voxel, 4 * voxel, pipelines::integration::TSDFVolumeColorType::NoColor);
   const camera::PinholeCameraIntrinsic intr(kW, kH, 376, 376, kW / 2.0, kH / 2.0);
-  std::vector<double> t;
+  std::vector<double> t, cpu;
   for (const auto& f : frames) {
     geometry::Image depth, color;
     depth.Prepare(kW, kH, 1, 4);
@@ -121,14 +129,16 @@ double benchOpen3d(const std::vector<testing::RenderedFrame>& frames, double vox
     auto rgbd = geometry::RGBDImage::CreateFromColorAndDepth(color, depth, 1.0, range, false);
     const Eigen::Matrix4d extrinsic = f.frame.T_W_C.inverse().matrix();  // camera <- world
     const auto a = Clock::now();
+    const double c0 = threadCpuMs();
     volume.Integrate(*rgbd, intr, extrinsic);
+    cpu.push_back(threadCpuMs() - c0);
     t.push_back(ms(a, Clock::now()));
   }
-  return median(t);
+  return {median(t), median(cpu)};
 }
 #endif
 
-double benchOctomap(const std::vector<testing::RenderedFrame>& frames, double voxel, double range,
+Timing benchOctomap(const std::vector<testing::RenderedFrame>& frames, double voxel, double range,
                     int threads, int max_frames) {
 #ifdef GS_HAVE_OPENMP
   omp_set_num_threads(threads);
@@ -136,7 +146,7 @@ double benchOctomap(const std::vector<testing::RenderedFrame>& frames, double vo
   (void)threads;
 #endif
   octomap::OcTree tree(voxel);
-  std::vector<double> t;
+  std::vector<double> t, cpu;
   for (int i = 0; i < max_frames && i < static_cast<int>(frames.size()); ++i) {
     const auto& f = frames[static_cast<std::size_t>(i)];
     octomap::Pointcloud cloud;
@@ -152,65 +162,59 @@ double benchOctomap(const std::vector<testing::RenderedFrame>& frames, double vo
       }
     const Eigen::Vector3d o = f.frame.T_W_C.translation();
     const auto a = Clock::now();
+    const double c0 = threadCpuMs();
     tree.insertPointCloud(cloud,
                           octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()),
                                            static_cast<float>(o.z())),
                           range, false, true);
+    cpu.push_back(threadCpuMs() - c0);
     t.push_back(ms(a, Clock::now()));
   }
-  return median(t);
+  return {median(t), median(cpu)};
 }
 
 }  // namespace
 
 // Usage: bench_mapping [frames=8] [octomap_frames=2] [--ours-only]. --ours-only skips the
-// peers (for profiling); the layer checksum printed per configuration shows that a speed-up
-// left the map bit-identical. "ours cpu" is the main thread's CPU ms (robust to other load
-// for one thread); "no-clear" is ours with clearing off, the work OctoMap is given.
+// peers (for profiling). "ray" is the default integration (free space carved along the rays),
+// "proj" the projective carving option, "ray nc" ray carving with clearing off (only the
+// returns, the work OctoMap is given). The layer checksums show that a speed-up left a map
+// bit-identical. Ratios > 1 mean we are faster.
 int main(int argc, char** argv) {
   const int n_frames = argc > 1 ? std::atoi(argv[1]) : 8;
   const int octo_frames = argc > 2 ? std::atoi(argv[2]) : 2;
   const bool ours_only = argc > 3 && std::string(argv[3]) == "--ours-only";
   const testing::AnalyticScene scene = buildingScene();
-  std::printf("frames %dx%d fx=fy=376, %d frames per config (OctoMap: %d)\n", kW, kH, n_frames,
-              octo_frames);
-  std::printf(
-      "%-6s %-5s %-3s | %10s %10s %10s | %9s %9s | %-6s %-16s | %8s | %10s %9s | %8s %8s %9s\n",
-      "voxel", "range", "thr", "ours ms", "open3d ms", "octomap ms", "ours/o3d", "octo/ours",
-      "blocks", "layer checksum", "ours cpu", "no-clear ms", "octo/nc", "proj ms", "proj/o3d",
-      "octo/proj");
+  std::printf("frames %dx%d fx=fy=376, %d frames per config (OctoMap: %d); ms/frame medians\n", kW,
+              kH, n_frames, octo_frames);
+  std::printf("%-5s %-4s %-3s | %6s %6s %6s %6s %6s | %7s %7s %8s %8s | %-28s | %s\n", "voxel",
+              "range", "thr", "ray", "proj", "ray nc", "open3d", "octo", "o3d/ray", "o3d/prj",
+              "octo/ray", "octo/prj", "thread CPU: ray proj o3d octo",
+              "blocks, checksums ray proj");
   for (double voxel : {0.15, 0.3})
     for (double range : {5.0, 8.0}) {
       const auto frames = renderFrames(scene, range, n_frames);
       for (int threads : {1, 2}) {
-        std::size_t blocks = 0;
-        std::uint64_t checksum = 0;
-        double cpu = 0.0;
-        const double ours = benchOurs(frames, voxel, threads, &blocks, &checksum, &cpu);
-        // OctoMap is given only the returns; ours also clears no-return pixels to max range.
-        // The same work as OctoMap's is our integration with clearing off (carving kept).
-        std::size_t blocks_nc = 0;
-        std::uint64_t checksum_nc = 0;
-        double cpu_nc = 0.0;
-        const double ours_nc =
-            benchOurs(frames, voxel, threads, &blocks_nc, &checksum_nc, &cpu_nc, false);
-        // Projective carving (free space by projecting the frustum's voxels, band along rays).
-        std::size_t blocks_pc = 0;
-        std::uint64_t checksum_pc = 0;
-        double cpu_pc = 0.0;
-        const double ours_pc =
-            benchOurs(frames, voxel, threads, &blocks_pc, &checksum_pc, &cpu_pc, true, true);
-        double o3d = 0.0, octo = 0.0;
+        const Run ray = benchOurs(frames, voxel, threads, true, false);
+        const Run ray_nc = benchOurs(frames, voxel, threads, false, false);
+        const Run proj = benchOurs(frames, voxel, threads, true, true);
+        Timing o3d, octo;
 #ifdef GS_HAVE_OPEN3D
         if (!ours_only) o3d = benchOpen3d(frames, voxel, range, threads);
 #endif
         if (!ours_only) octo = benchOctomap(frames, voxel, range, threads, octo_frames);
+        char cpu[64] = "";
+        if (threads == 1)
+          std::snprintf(cpu, sizeof(cpu), "%5.2f %5.2f %5.2f %5.2f", ray.t.cpu, proj.t.cpu, o3d.cpu,
+                        octo.cpu);
         std::printf(
-            "%-6.2f %-5.1f %-3d | %10.2f %10.2f %10.2f | %9.2f %9.1f | %-6zu %016llx | %8.2f | "
-            "%10.2f %9.1f | %8.2f %8.2f %9.1f\n",
-            voxel, range, threads, ours, o3d, octo, o3d > 0 ? ours / o3d : 0.0, octo / ours, blocks,
-            static_cast<unsigned long long>(checksum), cpu, ours_nc, octo / ours_nc, ours_pc,
-            o3d > 0 ? ours_pc / o3d : 0.0, octo / ours_pc);
+            "%-5.2f %-4.1f %-3d | %6.2f %6.2f %6.2f %6.2f %6.2f | %7.2f %7.2f %8.2f %8.2f | %-28s "
+            "| "
+            "%zu %016llx %016llx\n",
+            voxel, range, threads, ray.t.wall, proj.t.wall, ray_nc.t.wall, o3d.wall, octo.wall,
+            o3d.wall / ray.t.wall, o3d.wall / proj.t.wall, octo.wall / ray.t.wall,
+            octo.wall / proj.t.wall, cpu, ray.blocks, static_cast<unsigned long long>(ray.checksum),
+            static_cast<unsigned long long>(proj.checksum));
         std::fflush(stdout);
       }
     }

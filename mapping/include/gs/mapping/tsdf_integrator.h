@@ -15,6 +15,7 @@
 #include "gs/mapping/types.h"
 
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 namespace gs::mapping {
@@ -53,6 +54,9 @@ class TsdfIntegrator {
 
   // The layer is not owned and must outlive the integrator.
   TsdfIntegrator(TsdfLayer* layer, const Config& config = Config());
+  ~TsdfIntegrator();
+  TsdfIntegrator(TsdfIntegrator&&) noexcept;
+  TsdfIntegrator& operator=(TsdfIntegrator&&) noexcept;
 
   const Config& config() const { return config_; }
   void setNumThreads(int n) { config_.num_threads = n < 1 ? 1 : n; }
@@ -65,8 +69,10 @@ class TsdfIntegrator {
   static Status validate(const DepthFrame& frame, const Config& config);
 
  private:
+  struct Scratch;
   TsdfLayer* layer_;
   Config config_;
+  std::unique_ptr<Scratch> scratch_;
 };
 
 }  // namespace gs::mapping
