@@ -6,7 +6,7 @@ gs_add_library(gs_mapping
     src/mapper.cc
     src/marching_cubes_table.cc
     src/mesh_layer.cc
-    src/projective_carving.cc
+    src/projective_integration.cc
     src/ray_cast.cc
     src/serialization.cc
     src/tsdf_integrator.cc

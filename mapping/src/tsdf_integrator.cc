@@ -3,7 +3,7 @@
 #include "gs/mapping/ray_cast.h"
 #include "integrator_pixels.h"
 #include "parallel.h"
-#include "projective_carving.h"
+#include "projective_integration.h"
 
 #include <algorithm>
 #include <atomic>
@@ -20,7 +20,7 @@ namespace {
 using detail::Accum;
 using detail::FlatMap;
 using detail::kClearingBit;
-using detail::kFalloffScale;
+using detail::kFalloffScale;  // rays this many half-diagonals off a voxel centre skip it
 using detail::kFixedScale;
 using detail::packKey;
 using detail::traverseVoxels;
@@ -63,10 +63,10 @@ bool isOrthonormal(const Eigen::Matrix3d& R) {
 
 }  // namespace
 
-// Buffers kept between frames (see FreeSpaceImage).
+// Buffers kept between frames (see ProjectiveImage).
 struct TsdfIntegrator::Scratch {
-  detail::FreeSpaceImage image;
-  std::vector<float> free_weights;
+  detail::ProjectiveImage image;
+  std::vector<float> weights, distances;
 };
 
 TsdfIntegrator::TsdfIntegrator(TsdfLayer* layer, const Config& config)
@@ -77,6 +77,60 @@ TsdfIntegrator::TsdfIntegrator(TsdfLayer* layer, const Config& config)
 TsdfIntegrator::~TsdfIntegrator() = default;
 TsdfIntegrator::TsdfIntegrator(TsdfIntegrator&&) noexcept = default;
 TsdfIntegrator& TsdfIntegrator::operator=(TsdfIntegrator&&) noexcept = default;
+
+void TsdfIntegrator::integrateProjective(const DepthFrame& f, IntegrationResult* result) {
+  const double v = layer_->voxelSize();
+  const double tau = layer_->truncation();
+  const float max_weight = layer_->config().max_weight;
+  const int threads = config_.num_threads;
+  detail::ProjectiveParams params;
+  params.tau = tau;
+  params.max_z = f.intrinsics.max_range;
+  params.clearing = config_.clearing;
+  params.max_ray_length = config_.max_ray_length;
+  params.threads = threads;
+  detail::ProjectiveImage& image = scratch_->image;
+  detail::classifyPixels(f, params, &image);
+  result->stats.surface_pixels = image.surface_pixels;
+  result->stats.clearing_pixels = image.clearing_pixels;
+
+  // Updates per candidate block (independent, so any schedule gives the same numbers), then
+  // the blocks that got any, allocated in index order and written one block per thread.
+  const std::vector<BlockIndex> candidates = detail::frustumBlocks(f, image, layer_->blockSize());
+  const std::size_t cells = candidates.size() * kVoxelsPerBlock;
+  if (scratch_->weights.size() < cells) {
+    scratch_->weights.resize(cells);
+    scratch_->distances.resize(cells);
+  }
+  std::vector<std::uint8_t> updated(candidates.size(), 0);
+  std::atomic<std::size_t> next{0};
+  parallelFor(static_cast<std::size_t>(threads), threads, [&](int, std::size_t, std::size_t) {
+    for (std::size_t i; (i = next.fetch_add(1, std::memory_order_relaxed)) < candidates.size();)
+      updated[i] = detail::blockUpdates(candidates[i], f, image, v, tau, config_.carving,
+                                        &scratch_->weights[i * kVoxelsPerBlock],
+                                        &scratch_->distances[i * kVoxelsPerBlock]);
+  });
+  std::vector<std::pair<std::size_t, TsdfBlock*>> work;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (!updated[i]) continue;
+    work.emplace_back(i, &layer_->allocateBlock(candidates[i]));
+    result->changed_blocks.push_back(candidates[i]);
+  }
+  parallelFor(work.size(), threads, [&](int, std::size_t begin, std::size_t end) {
+    for (std::size_t j = begin; j < end; ++j) {
+      const float* w = &scratch_->weights[work[j].first * kVoxelsPerBlock];
+      const float* d = &scratch_->distances[work[j].first * kVoxelsPerBlock];
+      for (int i = 0; i < kVoxelsPerBlock; ++i) {
+        if (!(w[i] > 0.0f)) continue;
+        TsdfVoxel& vox = work[j].second->voxels[i];
+        const float new_w = vox.weight + w[i];
+        vox.distance = (vox.distance * vox.weight + d[i] * w[i]) / new_w;
+        vox.weight = std::min(new_w, max_weight);
+      }
+    }
+  });
+  result->stats.blocks_touched = work.size();
+}
 
 Status TsdfIntegrator::validate(const DepthFrame& f, const Config& config) {
   if (!f.T_W_C.matrix().allFinite()) {
@@ -156,14 +210,18 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
   double max_z = k.max_range;
   const Eigen::Matrix3d R = f.T_W_C.linear();
   const Eigen::Vector3d o_W = f.T_W_C.translation();
+  if (config_.projective) {
+    integrateProjective(f, &result);
+    result.stats.milliseconds =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start)
+            .count();
+    return result;
+  }
   const int threads = config_.num_threads;
   const bool bundle = config_.bundle_rays;
 
   // --- 1. Pixels to (bundled) rays. Rows are split over threads. ---------------------------
   const bool clearing_on = config_.clearing;
-  const bool projective = config_.projective_carving && config_.carving;
-  // Projective carving clears by projection: clearing pixels need no rays.
-  const bool clearing_rays = clearing_on && !projective;
 #ifdef GS_INTEGRATOR_SSE2
   // The SSE2 pixel path needs |coordinate| · 2^20 < 2^51 for its exact int64 conversion.
   // (and voxel indices well inside int32, so floor never overflows).
@@ -227,10 +285,8 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
                       double d = depth_mm == nullptr ? static_cast<double>(depth_m[i])
                                                      : depth_mm[i] * 1e-3;
                       std::uint8_t kind = 1;
-                      bool clear = false;
                       if (!(d > 0.0) || d > max_z) {
-                        clear = clearing_on;
-                        kind = clearing_rays ? 2 : 0;
+                        kind = clearing_on ? 2 : 0;
                         d = max_z;
                       } else if (d < min_range) {
                         kind = 0;
@@ -238,7 +294,7 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
                       ds[u] = d;
                       kinds[u] = kind;
                       n_surface += kind == 1;
-                      n_clearing += clear;
+                      n_clearing += kind == 2;
                     }
 #ifdef GS_INTEGRATOR_AVX512
                     if (has_avx512) {
@@ -278,7 +334,6 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
                     const Eigen::Vector3d p_W = R * p_C + o_W;
                     if (clearing) {
                       ++n_clearing;
-                      if (projective) continue;
                     } else {
                       ++n_surface;
                     }
@@ -341,11 +396,7 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
     const double len = d.norm();
     if (!(len > 1e-9)) return false;
     *dir = d / len;
-    if (projective && r.clearing) return false;  // all free space: carved by projection
-    if (projective) {
-      *t0 = std::max(0.0, len - tau);
-      *t1 = len + tau;
-    } else if (r.clearing) {
+    if (r.clearing) {
       *t0 = 0.0;
       *t1 = len;
     } else {
@@ -385,57 +436,14 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
     BlockIndex index;
     TsdfBlock* block;
     const std::vector<std::uint32_t>* rays;
-    const float* free_weights;  // projective carving: per voxel, 0 = not free
   };
   std::vector<Work> work;
   work.reserve(all.size());
   all.forEach([&](std::uint64_t key, const std::vector<std::uint32_t>& ids) {
-    work.push_back({unpackKey(key), nullptr, &ids, nullptr});
+    work.push_back({unpackKey(key), nullptr, &ids});
   });
   std::sort(work.begin(), work.end(),
             [](const Work& a, const Work& b) { return Index3Less()(a.index, b.index); });
-
-  // --- 2b. Projective carving: free-space weights of the frustum's blocks, merged into the
-  // (sorted) work list; a block with no free voxel and no band ray is not allocated. ---------
-  const std::vector<std::uint32_t> no_rays;
-  if (projective) {
-    detail::CarvingParams cp;
-    cp.tau = tau;
-    cp.max_z = max_z;
-    cp.clearing = clearing_on;
-    cp.max_ray_length = max_ray_length;
-    cp.threads = threads;
-    detail::FreeSpaceImage& image = scratch_->image;
-    detail::freeSpaceLimits(f, cp, &image);
-    const std::vector<BlockIndex> candidates = detail::frustumBlocks(f, image, block_size);
-    std::vector<float>& free_weights = scratch_->free_weights;
-    if (free_weights.size() < candidates.size() * kVoxelsPerBlock)
-      free_weights.resize(candidates.size() * kVoxelsPerBlock);
-    std::vector<std::uint8_t> has_free(candidates.size(), 0);
-    std::atomic<std::size_t> next{0};
-    parallelFor(static_cast<std::size_t>(threads), threads, [&](int, std::size_t, std::size_t) {
-      for (std::size_t i; (i = next.fetch_add(1, std::memory_order_relaxed)) < candidates.size();)
-        has_free[i] = detail::freeSpaceWeights(candidates[i], f, image, v,
-                                               &free_weights[i * kVoxelsPerBlock]);
-    });
-    std::vector<Work> merged;
-    merged.reserve(work.size() + candidates.size());
-    std::size_t a = 0;
-    for (std::size_t c = 0; c < candidates.size(); ++c) {
-      if (!has_free[c]) continue;
-      while (a < work.size() && Index3Less()(work[a].index, candidates[c]))
-        merged.push_back(work[a++]);
-      const float* weights = &free_weights[c * kVoxelsPerBlock];
-      if (a < work.size() && work[a].index == candidates[c]) {
-        merged.push_back(work[a++]);
-        merged.back().free_weights = weights;
-      } else {
-        merged.push_back({candidates[c], nullptr, &no_rays, weights});
-      }
-    }
-    while (a < work.size()) merged.push_back(work[a++]);
-    work.swap(merged);
-  }
   for (Work& w : work) w.block = &layer_->allocateBlock(w.index);
 
   // --- 3. Per-block voxel updates: one thread owns a block, rays applied in id order. ------
@@ -458,17 +466,6 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
       const Eigen::Vector3i base = w.index * kBlockSide;
       const Eigen::Vector3d lo = base.cast<double>() * v;
       const Eigen::Vector3d hi = lo + Eigen::Vector3d::Constant(block_size);
-      if (w.free_weights != nullptr) {  // free space first, then the band rays in id order
-        const float tau_f = static_cast<float>(tau);
-        for (int i = 0; i < kVoxelsPerBlock; ++i) {
-          const float w_inc = w.free_weights[i];
-          if (!(w_inc > 0.0f)) continue;
-          TsdfVoxel& vox = w.block->voxels[i];
-          const float new_w = vox.weight + w_inc;
-          vox.distance = (vox.distance * vox.weight + tau_f * w_inc) / new_w;
-          vox.weight = std::min(new_w, max_weight);
-        }
-      }
       for (const std::uint32_t ri : *w.rays) {
         const Ray& r = rays[ri];
         const Segment& sg = segments[ri];

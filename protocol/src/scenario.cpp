@@ -121,12 +121,12 @@ void parseBounds(const YAML::Node& n, BoundsSpec& b) {
 
 void parseMap(const YAML::Node& n, MapSpec& m) {
   const std::string p = "map";
-  rejectUnknownKeys(n, p, {"voxel", "w_th", "truncation_voxels", "max_weight", "carving"});
+  rejectUnknownKeys(n, p, {"voxel", "w_th", "truncation_voxels", "max_weight", "integration"});
   optional(n, p, "voxel", m.voxel, readDouble);
   optional(n, p, "w_th", m.w_th, readDouble);
   optional(n, p, "truncation_voxels", m.truncation_voxels, readInt);
   optional(n, p, "max_weight", m.max_weight, readDouble);
-  optional(n, p, "carving", m.carving, readString);
+  optional(n, p, "integration", m.integration, readString);
 }
 
 void parseCamera(const YAML::Node& n, CameraSpec& c) {
@@ -278,8 +278,8 @@ Status validateScenario(const Scenario& s) {
     return makeError("map.truncation_voxels", "must be in [1, 32]");
   }
   if (!(s.map.max_weight > s.map.w_th)) return makeError("map.max_weight", "must exceed w_th");
-  if (s.map.carving != "ray" && s.map.carving != "projective")
-    return makeError("map.carving", "expected ray or projective");
+  if (s.map.integration != "ray" && s.map.integration != "projective")
+    return makeError("map.integration", "expected ray or projective");
   const auto& c = s.camera;
   if (c.width <= 0 || c.width > 4096) return makeError("camera.width", "must be in [1, 4096]");
   if (c.height <= 0 || c.height > 4096) return makeError("camera.height", "must be in [1, 4096]");

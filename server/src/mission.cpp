@@ -27,7 +27,7 @@ mapping::Mapper::Config mapperConfig(const MissionConfig& mc) {
   c.layer.bounds.max = s.bounds.max;
   c.integrator.num_threads = std::max(1, mc.integration_threads);
   c.integrator.max_ray_length = s.camera.max_range;
-  c.integrator.projective_carving = s.map.carving == "projective";
+  c.integrator.projective = s.map.integration == "projective";
   // Clearance queries must answer for the collision radius plus a voxel diagonal.
   c.collision.max_distance = s.uav.collision_radius + 2.0 * s.map.voxel + 0.5;
   c.mesh.min_corner_weight = static_cast<float>(s.map.w_th);

@@ -12,12 +12,14 @@
 #include <filesystem>
 #include <map>
 #include <set>
+#include <string>
 
 namespace gs::mapping {
 namespace {
 
-// A sphere of radius 1 seen from a ring of eight poses; meshes rebuilt incrementally.
-class SphereMesh : public ::testing::Test {
+// A sphere of radius 1 seen from a ring of eight poses; meshes rebuilt incrementally. Every test
+// runs on a map from ray casting and on one from projective integration.
+class SphereMesh : public ::testing::TestWithParam<bool> {
  protected:
   void SetUp() override {
     scene_.spheres.push_back({Eigen::Vector3d(0, 0, 0), 1.0});
@@ -32,6 +34,11 @@ class SphereMesh : public ::testing::Test {
       mesh_.update(r.changed_blocks);
     }
   }
+  static TsdfIntegrator::Config integratorConfig() {
+    TsdfIntegrator::Config c;
+    c.projective = GetParam();
+    return c;
+  }
   static TsdfLayer::Config config() {
     TsdfLayer::Config c;
     c.voxel_size = 0.1;
@@ -39,11 +46,16 @@ class SphereMesh : public ::testing::Test {
   }
   testing::AnalyticScene scene_;
   TsdfLayer layer_{config()};
-  TsdfIntegrator integrator_{&layer_};
+  TsdfIntegrator integrator_{&layer_, integratorConfig()};
   MeshLayer mesh_{&layer_};
 };
 
-TEST_F(SphereMesh, VerticesLieOnAnalyticSurface) {
+INSTANTIATE_TEST_SUITE_P(Integration, SphereMesh, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& i) {
+                           return i.param ? std::string("Projective") : std::string("RayCast");
+                         });
+
+TEST_P(SphereMesh, VerticesLieOnAnalyticSurface) {
   const Mesh m = mesh_.extract();
   ASSERT_GT(m.triangles.size(), 500u);
   double sum = 0.0, worst = 0.0, signed_sum = 0.0;
@@ -60,7 +72,7 @@ TEST_F(SphereMesh, VerticesLieOnAnalyticSurface) {
   EXPECT_LT(worst, 0.5 * v);
 }
 
-TEST_F(SphereMesh, NormalsAndWindingPointOutwards) {
+TEST_P(SphereMesh, NormalsAndWindingPointOutwards) {
   const Mesh m = mesh_.extract();
   std::size_t good_normals = 0, good_faces = 0;
   for (std::size_t i = 0; i < m.vertices.size(); ++i) {
@@ -76,7 +88,7 @@ TEST_F(SphereMesh, NormalsAndWindingPointOutwards) {
   EXPECT_GT(good_faces, 0.98 * m.triangles.size());
 }
 
-TEST_F(SphereMesh, WeldedAcrossBlocksAndManifoldEdges) {
+TEST_P(SphereMesh, WeldedAcrossBlocksAndManifoldEdges) {
   const Mesh m = mesh_.extract();
   std::set<std::tuple<float, float, float>> unique;
   for (const auto& p : m.vertices) unique.insert({p.x(), p.y(), p.z()});
@@ -95,7 +107,7 @@ TEST_F(SphereMesh, WeldedAcrossBlocksAndManifoldEdges) {
   EXPECT_GT(interior, 0.95 * edges.size());  // nearly closed: the sphere was seen all round
 }
 
-TEST_F(SphereMesh, IncrementalEqualsRecompute) {
+TEST_P(SphereMesh, IncrementalEqualsRecompute) {
   MeshLayer full(&layer_);
   full.recomputeAll();
   const Mesh a = mesh_.extract(), b = full.extract();
@@ -105,7 +117,7 @@ TEST_F(SphereMesh, IncrementalEqualsRecompute) {
   EXPECT_EQ(a.triangles, b.triangles);
 }
 
-TEST_F(SphereMesh, PlyOpensInAssimpWithSameCounts) {
+TEST_P(SphereMesh, PlyOpensInAssimpWithSameCounts) {
   const Mesh m = mesh_.extract();
   const std::string path = (std::filesystem::temp_directory_path() /
                             ("gs_mesh_test_" + std::to_string(getpid()) + ".ply"))

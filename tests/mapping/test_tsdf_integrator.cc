@@ -27,18 +27,18 @@ AnalyticScene wallScene() {
   return s;
 }
 
-// Every behaviour below holds for both ways of carving free space: along the rays (the
-// default) and by projecting the frustum's voxels into the image.
+// Every behaviour below holds for both ways of integrating: casting rays (the default) and
+// projecting the frustum's voxels into the image.
 class IntegratorModes : public ::testing::TestWithParam<bool> {
  protected:
   static TsdfIntegrator::Config modeConfig() {
     TsdfIntegrator::Config c;
-    c.projective_carving = GetParam();
+    c.projective = GetParam();
     return c;
   }
 };
 
-INSTANTIATE_TEST_SUITE_P(Carving, IntegratorModes, ::testing::Values(false, true),
+INSTANTIATE_TEST_SUITE_P(Integration, IntegratorModes, ::testing::Values(false, true),
                          [](const ::testing::TestParamInfo<bool>& i) {
                            return i.param ? std::string("Projective") : std::string("RayCast");
                          });
@@ -53,8 +53,15 @@ TEST_P(IntegratorModes, FrontalWallDistancesMatchAnalyticWithinBand) {
   const IntegrationResult r = integrator.integrate(f.frame);
   ASSERT_TRUE(r.ok()) << r.status.message;
   EXPECT_GT(r.changed_blocks.size(), 10u);
-  EXPECT_GT(r.stats.rays, 0u);
-  EXPECT_LT(r.stats.rays, r.stats.surface_pixels);  // bundling merged pixels
+  EXPECT_EQ(r.stats.surface_pixels, 160u * 120u);
+  if (!GetParam()) {
+    EXPECT_GT(r.stats.rays, 0u);
+    EXPECT_LT(r.stats.rays, r.stats.surface_pixels);  // bundling merged pixels
+  }
+  // A second frame: at 5 m with f = 200 px and 0.1 m voxels one frame's weight is ~W_th (0.29
+  // expected); ray casting scatters it around that (a ray near a voxel's centre gives it
+  // more), projection gives every voxel the expectation, just below W_th.
+  ASSERT_TRUE(integrator.integrate(f.frame).ok());
 
   double sum_sq = 0.0;
   int n = 0;
@@ -194,14 +201,14 @@ TEST_P(IntegratorModes, BitIdenticalForOneTwoFourThreads) {
   }
 }
 
-TEST(TsdfIntegrator, ProjectiveAndRayCarvingAgreeOnVoxelStates) {
+TEST(TsdfIntegrator, ProjectiveAndRayCastingAgreeOnVoxelStates) {
   const auto k = testing::defaultIntrinsics(200, 120, 120, 0.3, 8.0);
   std::vector<Eigen::Isometry3d> poses = {testing::lookAt({0, 0, 1.5}, {5, 0, 1}),
                                           testing::lookAt({1, 3, 2}, {5, -1, 1}),
                                           testing::lookAt({0, -5, 1}, {5, 0, 1})};
   TsdfLayer ray(layerConfig(0.15)), proj(layerConfig(0.15));
   TsdfIntegrator::Config pc;
-  pc.projective_carving = true;
+  pc.projective = true;
   TsdfIntegrator ray_integrator(&ray), proj_integrator(&proj, pc);
   for (const auto& T : poses) {
     RenderedFrame f;

@@ -13,7 +13,7 @@ const char* kFull = R"(
 name: demo
 scene: {mesh: plant.ply, scale: 2.0, up: y, translation: [1, 2, 3]}
 bounds: {min: [-40, -30, 0], max: [40, 30, 20]}
-map: {voxel: 0.15, w_th: 0.3, truncation_voxels: 5, carving: projective}
+map: {voxel: 0.15, w_th: 0.3, truncation_voxels: 5, integration: projective}
 camera: {width: 640, height: 480, fx: 300, fy: 310, range: [1.0, 5.0], fov: [90, 60],
          e_d: 0.2, baseline: 0.12, noise: false, smoothing: false}
 uav: {speed: 0.7, collision_radius: 0.8, sensing_time: 2.0, yaw_rate: 30}
@@ -36,7 +36,7 @@ TEST(Scenario, ParsesEveryKey) {
   EXPECT_EQ(s.bounds.max, Eigen::Vector3d(40, 30, 20));
   EXPECT_DOUBLE_EQ(s.map.voxel, 0.15);
   EXPECT_EQ(s.map.truncation_voxels, 5);
-  EXPECT_EQ(s.map.carving, "projective");
+  EXPECT_EQ(s.map.integration, "projective");
   EXPECT_EQ(s.camera.width, 640);
   EXPECT_DOUBLE_EQ(s.camera.fy, 310);
   EXPECT_DOUBLE_EQ(s.camera.min_range, 1.0);
@@ -61,7 +61,7 @@ TEST(Scenario, DefaultsAreTableOneScenarioOne) {
   ASSERT_TRUE(r.ok()) << r.error().message();
   EXPECT_DOUBLE_EQ(r->map.voxel, 0.3);
   EXPECT_DOUBLE_EQ(r->map.w_th, 0.3);
-  EXPECT_EQ(r->map.carving, "ray");
+  EXPECT_EQ(r->map.integration, "ray");
   EXPECT_DOUBLE_EQ(r->camera.fx, 376);
   EXPECT_EQ(r->camera.width, 752);
   EXPECT_DOUBLE_EQ(r->camera.max_range, 8.0);
@@ -93,7 +93,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{BASE "map: {voxel: abc}\n", "map.voxel"},
         BadCase{BASE "map: {voxel: .nan}\n", "map.voxel"},
         BadCase{BASE "map: {truncation_voxels: 2.5}\n", "map.truncation_voxels"},
-        BadCase{BASE "map: {carving: octree}\n", "map.carving"},
+        BadCase{BASE "map: {integration: octree}\n", "map.integration"},
         BadCase{BASE "camera: {range: [5, 1]}\n", "camera.range"},
         BadCase{BASE "camera: {range: [1, 200]}\n", "camera.range"},
         BadCase{BASE "camera: {range: [1]}\n", "camera.range"},

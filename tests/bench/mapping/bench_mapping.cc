@@ -94,7 +94,7 @@ Run benchOurs(const std::vector<testing::RenderedFrame>& frames, double voxel, i
   TsdfIntegrator::Config ic;
   ic.num_threads = threads;
   ic.clearing = clearing;
-  ic.projective_carving = projective;
+  ic.projective = projective;
   TsdfIntegrator integrator(&layer, ic);
   std::vector<double> t, cpu;
   for (const auto& f : frames) {

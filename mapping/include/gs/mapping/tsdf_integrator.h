@@ -39,10 +39,12 @@ struct TsdfIntegratorConfig {
   bool carving = true;      // update free space from the sensor to the band
   bool clearing = true;     // no-return pixels carve free space to max range
   bool bundle_rays = true;  // merge pixels ending in the same voxel
-  // Carve free space by projecting each frustum voxel into the image once, instead of along
-  // every ray (the band is still ray-cast). Several times faster; not bit-identical to ray
-  // carving, but as deterministic. See src/projective_carving.h.
-  bool projective_carving = false;
+  // Integrate by projecting each voxel of the view frustum into the image once (as Open3D and
+  // nvblox do) instead of casting rays: several times faster, the same updates per pixel, not
+  // bit-identical to ray casting but as deterministic. carving, clearing and max_ray_length
+  // mean what they mean for rays; bundle_rays does not apply. See
+  // src/projective_integration.h.
+  bool projective = false;
   double max_ray_length = 0.0;   // extra cap on ray length [m]; 0 = camera max_range
   double max_sane_depth = 50.0;  // any depth above this (or negative/Inf) refuses the frame
   int num_threads = 1;
@@ -70,6 +72,7 @@ class TsdfIntegrator {
 
  private:
   struct Scratch;
+  void integrateProjective(const DepthFrame& frame, IntegrationResult* result);
   TsdfLayer* layer_;
   Config config_;
   std::unique_ptr<Scratch> scratch_;

@@ -31,11 +31,11 @@ struct BoundsSpec {
 };
 
 struct MapSpec {
-  double voxel = 0.3;           // r_v (m)
-  double w_th = 0.3;            // W_th: weight above which a voxel is known
-  int truncation_voxels = 4;    // truncation distance in voxels
-  double max_weight = 1e4;      // weights saturate here
-  std::string carving = "ray";  // free space: "ray" (along every ray) or "projective"
+  double voxel = 0.3;               // r_v (m)
+  double w_th = 0.3;                // W_th: weight above which a voxel is known
+  int truncation_voxels = 4;        // truncation distance in voxels
+  double max_weight = 1e4;          // weights saturate here
+  std::string integration = "ray";  // "ray" (ray casting) or "projective"
 };
 
 struct CameraSpec {

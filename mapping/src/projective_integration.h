@@ -1,0 +1,67 @@
+// Projective integration, the integrator's alternative to ray casting (TsdfIntegratorConfig::
+// projective).
+//
+// Ray casting steps each (bundled) ray through every voxel from the sensor to the end of its
+// truncation band, so a voxel near the sensor is crossed by thousands of rays in one frame, and
+// every pixel must first be turned into an end-point key and bundled. Here each voxel of the
+// blocks in the view frustum is instead projected once into the depth image, as Open3D and
+// nvblox do. Against its pixel it gets the ray-cast update it would get from that pixel's ray:
+// the distance along the ray from the voxel to the return, clipped to ±tau (dropped below
+// -tau); free space (+tau) up to max range for a no-return pixel with clearing on; nothing for a
+// too-near return. Its weight is what the rays crossing it would have summed: the voxel's
+// falloff-weighted cross-section in pixels, (pi/3)·R²·fx·fy / (r²·cos³θ), times the paper's
+// 1/r², i.e. (pi/3)·R²·fx·fy / (r·z³), with R the falloff radius, r the voxel-sensor distance
+// and z its depth.
+#pragma once
+
+#include "gs/mapping/tsdf_layer.h"
+#include "gs/mapping/types.h"
+
+#include <cstddef>
+#include <vector>
+
+namespace gs::mapping::detail {
+
+// A ray updates a voxel with weight falling linearly to zero at this many half-diagonals from
+// the voxel centre (rays grazing silhouettes eroded surfaces otherwise).
+inline constexpr double kFalloffScale = 0.6;
+
+struct ProjectiveParams {
+  double tau = 0.0;             // truncation distance [m]
+  double max_z = 0.0;           // camera max range [m]
+  bool clearing = true;         // no-return pixels carve to max range
+  double max_ray_length = 0.0;  // 0 = none
+  int threads = 1;
+};
+
+// The frame's pixels, classified as the ray stage classifies them. Kept between frames (the
+// integrator owns one): fresh megabyte buffers per frame cost more in page faults than the
+// pass that fills them.
+struct ProjectiveImage {
+  int width = 0, height = 0;
+  std::vector<float> return_length;  // per pixel: ray length to a return in range, else 0
+  std::vector<float> free_depth;     // per pixel: clearing frees depths below this, else 0
+  // Tiles of kTile² pixels: the largest depth any update reaches in each, to skip blocks.
+  static constexpr int kTile = 16;
+  int tiles_x = 0, tiles_y = 0;
+  std::vector<float> tile_reach;
+  std::vector<float> inv_ray_scale;  // 1 / |(x, y, 1)| per pixel, for `scale_k`
+  CameraIntrinsics scale_k{};
+  std::size_t surface_pixels = 0, clearing_pixels = 0;
+};
+
+void classifyPixels(const DepthFrame& frame, const ProjectiveParams& params,
+                    ProjectiveImage* image);
+
+// Blocks whose bounding sphere meets the frustum in front of the depth some pixel's update
+// reaches, sorted by Index3Less. Conservative: a listed block may get no update.
+std::vector<BlockIndex> frustumBlocks(const DepthFrame& frame, const ProjectiveImage& image,
+                                      double block_size);
+
+// Updates of block `b`'s voxels (kVoxelsPerBlock each, linear index): weight increment (0 = no
+// update) and signed distance. Without carving, voxels more than tau in front of a return are
+// left alone (no-return pixels still clear). Returns whether any voxel is updated.
+bool blockUpdates(const BlockIndex& b, const DepthFrame& frame, const ProjectiveImage& image,
+                  double voxel_size, double tau, bool carving, float* weights, float* distances);
+
+}  // namespace gs::mapping::detail
