@@ -8,7 +8,8 @@
 // update adds weight count/z², z = voxel-sensor distance (paper IV-A).
 //
 // Threads split the work by block; each voxel receives its updates in a fixed order, so the
-// result is bit-identical for any num_threads.
+// result is bit-identical for any num_threads. Config::projective switches to projective
+// integration (each frustum voxel projected into the image once), with the same guarantees.
 #pragma once
 
 #include "gs/mapping/tsdf_layer.h"
