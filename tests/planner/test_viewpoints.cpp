@@ -117,24 +117,32 @@ TEST(Viewpoints, FloorIsesGetFlattenedPosesAHorizontalCameraSees) {
   }
 }
 
-TEST(Viewpoints, UpperFrontierIsesAreSeenFromBelow) {
-  // The fleet has scanned a wall (x >= 10) only up to 4 m: above that, and in front of it
-  // above 4 m, nothing is known. The ISEs along the top of the known face point up and away,
-  // where space is unknown; only a pose below them, looking up at the top of the vertical
-  // FOV, lies in known free space (the statue's upper frontier ended missions early).
+// A wall (x >= 10) the fleet has scanned only up to 4 m: above that, and in front of it above
+// 4 m, nothing is known.
+test::TestWorld halfScannedWall() {
   const Aabb bounds = test::box({0, 0, 0}, {12, 8, 12});
   auto scanned = [](const Eigen::Vector3d& c) {
     if (c.z() > 4.0) return VoxelState::kUnknown;
     if (c.x() >= 10.0) return c.x() < 10.6 ? VoxelState::kOccupied : VoxelState::kUnknown;
     return c.z() < 0.0 ? VoxelState::kOccupied : VoxelState::kEmpty;
   };
-  const test::TestWorld w = makeWorld(kVoxel, bounds, {-4, -4, -3}, {44, 30, 44}, scanned);
+  return makeWorld(kVoxel, bounds, {-4, -4, -3}, {44, 30, 44}, scanned);
+}
+
+// Its ISEs along the top of the known face, away from the wall's ends.
+bool onUpperFrontier(const IseInput& i) {
+  return i.position_W.x() > 9.0 && i.position_W.z() > 3.0 && i.position_W.y() > 2.0 &&
+         i.position_W.y() < 6.0;
+}
+
+TEST(Viewpoints, UpperFrontierIsesAreSeenFromBelow) {
+  // The ISEs along the top of the known face point up and away, where space is unknown; only a
+  // pose below them, looking up at the top of the vertical FOV, lies in known free space (the
+  // statue's upper frontier ended missions early).
+  const test::TestWorld w = halfScannedWall();
   std::vector<IseInput> upper;
   for (const IseInput& i : w.ises) {
-    if (i.position_W.x() > 9.0 && i.position_W.z() > 3.0 && i.position_W.y() > 2.0 &&
-        i.position_W.y() < 6.0) {
-      upper.push_back(i);
-    }
+    if (onUpperFrontier(i)) upper.push_back(i);
   }
   ASSERT_GT(upper.size(), 5u);
   ViewpointConfig config;
@@ -153,20 +161,12 @@ TEST(Viewpoints, UpwardPointingFrontierIsesAreSeenFromBelowAround) {
   // The same half-scanned wall, but the top row's n_v points up into the unknown (as for a lone
   // UAV on the statue, whose camera mapped little above itself), tilted sideways along the
   // wall. No pose along or above n_v is known; one below, from some azimuth, is.
-  const Aabb bounds = test::box({0, 0, 0}, {12, 8, 12});
-  auto scanned = [](const Eigen::Vector3d& c) {
-    if (c.z() > 4.0) return VoxelState::kUnknown;
-    if (c.x() >= 10.0) return c.x() < 10.6 ? VoxelState::kOccupied : VoxelState::kUnknown;
-    return c.z() < 0.0 ? VoxelState::kOccupied : VoxelState::kEmpty;
-  };
-  const test::TestWorld w = makeWorld(kVoxel, bounds, {-4, -4, -3}, {44, 30, 44}, scanned);
+  const test::TestWorld w = halfScannedWall();
   std::vector<IseInput> upper;
   for (IseInput i : w.ises) {
-    if (i.position_W.x() > 9.0 && i.position_W.z() > 3.0 && i.position_W.y() > 2.0 &&
-        i.position_W.y() < 6.0) {
-      i.n_v = Eigen::Vector3d(0.0, 0.35, 1.0).normalized();
-      upper.push_back(i);
-    }
+    if (!onUpperFrontier(i)) continue;
+    i.n_v = Eigen::Vector3d(0.0, 0.35, 1.0).normalized();
+    upper.push_back(i);
   }
   ASSERT_GT(upper.size(), 5u);
   ViewpointConfig config;
