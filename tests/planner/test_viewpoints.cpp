@@ -135,6 +135,19 @@ bool onUpperFrontier(const IseInput& i) {
          i.position_W.y() < 6.0;
 }
 
+// Viewpoints for `ises` with the default config: every ISE gets one, and it sees its ISE.
+ViewpointResult posesSeeingEach(const test::TestWorld& w, const std::vector<IseInput>& ises) {
+  const ViewpointConfig config;
+  ViewpointResult r = generateViewpoints(*w.view, ises, config);
+  EXPECT_TRUE(r.status.ok());
+  EXPECT_EQ(r.viewpoints.size(), ises.size());
+  for (const Viewpoint& v : r.viewpoints) {
+    EXPECT_TRUE(
+        config.camera.sees(v.pose, ises[v.source_ises[0]].position_W, config.fov_margin_deg));
+  }
+  return r;
+}
+
 TEST(Viewpoints, UpperFrontierIsesAreSeenFromBelow) {
   // The ISEs along the top of the known face point up and away, where space is unknown; only a
   // pose below them, looking up at the top of the vertical FOV, lies in known free space (the
@@ -145,13 +158,8 @@ TEST(Viewpoints, UpperFrontierIsesAreSeenFromBelow) {
     if (onUpperFrontier(i)) upper.push_back(i);
   }
   ASSERT_GT(upper.size(), 5u);
-  ViewpointConfig config;
-  const ViewpointResult r = generateViewpoints(*w.view, upper, config);
-  ASSERT_TRUE(r.status.ok());
-  EXPECT_EQ(r.viewpoints.size(), upper.size());
+  const ViewpointResult r = posesSeeingEach(w, upper);
   for (const Viewpoint& v : r.viewpoints) {
-    const IseInput& ise = upper[v.source_ises[0]];
-    EXPECT_TRUE(config.camera.sees(v.pose, ise.position_W, config.fov_margin_deg));
     EXPECT_LT(v.pose.position_W.z() + 1.0, 4.0);  // its sphere stays in the scanned space
     EXPECT_TRUE(w.sphereEmpty(v.pose.position_W, 1.0));
   }
@@ -169,13 +177,9 @@ TEST(Viewpoints, UpwardPointingFrontierIsesAreSeenFromBelowAround) {
     upper.push_back(i);
   }
   ASSERT_GT(upper.size(), 5u);
-  ViewpointConfig config;
-  const ViewpointResult r = generateViewpoints(*w.view, upper, config);
-  ASSERT_TRUE(r.status.ok());
-  EXPECT_EQ(r.viewpoints.size(), upper.size());
+  const ViewpointResult r = posesSeeingEach(w, upper);
   for (const Viewpoint& v : r.viewpoints) {
     const IseInput& ise = upper[v.source_ises[0]];
-    EXPECT_TRUE(config.camera.sees(v.pose, ise.position_W, config.fov_margin_deg));
     EXPECT_LT(v.pose.position_W.z(), ise.position_W.z());
     EXPECT_LT(v.pose.position_W.x() + 1.0, 10.0);  // in front of the wall, clear of it
     EXPECT_TRUE(w.sphereEmpty(v.pose.position_W, 1.0));
