@@ -408,9 +408,9 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
             break;
           }
           // Members are chained by hops of at most d_v_max, and their distances are searched
-          // only up to the chain's length, so one may have no path from here. Skip it; a later round can
-          // enter the cluster there. Its ISEs count a dead end, so a pose that no path ever
-          // reaches is given up rather than allocated (and skipped) forever.
+          // only up to the chain's length, so one may have no path from here. Skip it; a later
+          // round can enter the cluster there. Its ISEs count a dead end, so a pose that no path
+          // ever reaches is given up rather than allocated (and skipped) forever.
           for (uint32_t i : round.visible[vp]) ++st.dead_ends[ise_inputs[i].voxel];
           continue;
         }
