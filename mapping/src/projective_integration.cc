@@ -4,34 +4,44 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+// The pixel scan is compute-bound at SSE2 width; built also for AVX2 and AVX-512, picked by
+// the CPU at load time. Same operations per lane, so the same result whichever runs.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define GS_PIXEL_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define GS_PIXEL_CLONES
+#endif
 
 namespace gs::mapping::detail {
 namespace {
 
 struct RowParams {
-  float tau = 0.0f, max_z = 0.0f, min_range = 0.0f, max_len = 0.0f, clear_on = 0.0f;
-  bool capped = false;
+  float tau = 0.0f, max_z = 0.0f, min_range = 0.0f, free_reach = 0.0f;
+  float max_len2 = 0.0f;  // squared length cap; +inf for none
+  bool clear_on = false;
 };
 
-// One row of the classification. Selects, not branches, and one depth type per instantiation,
-// so the compiler vectorises it. Returns the row's surface and clearing pixel counts.
+// One row of the pixel scan: raises col_reach[u] to the depth pixel u's update reaches and adds
+// the row's surface and clearing counts. Bitwise logic and selects, not branches, one depth type
+// per instantiation and no FP traps (CMakeLists), so the compiler vectorises it.
 template <typename Depth>
-void classifyRow(const Depth* depth, float to_metres, const float* inv_s, int width,
-                 const RowParams& p, float* return_length, float* free_depth, float* reach,
-                 std::size_t* n_surface, std::size_t* n_clearing) {
-  std::size_t surface = 0, clearing = 0;
+GS_PIXEL_CLONES void scanRow(const Depth* depth, float to_metres, const float* x2, float y2,
+                             int width, const RowParams& p, float* col_reach,
+                             std::size_t* n_surface, std::size_t* n_clearing) {
+  unsigned surface = 0, clearing = 0;
+  const unsigned clear_on = p.clear_on ? 1u : 0u;
   for (int u = 0; u < width; ++u) {
     const float d = static_cast<float>(depth[u]) * to_metres;
-    const float cap = p.capped ? p.max_len * inv_s[u] : p.max_z;  // depth of the length cap
-    const bool no_return = !(d > 0.0f) || d > p.max_z;
-    const bool too_near = !no_return && d < p.min_range;
-    const bool capped = !no_return && !too_near && d > cap;  // a return beyond the length cap
-    const bool is_surface = !no_return && !too_near && !capped;
-    const bool is_clearing = (no_return || capped) && p.clear_on > 0.0f;
-    const float len = d / inv_s[u];
-    return_length[u] = is_surface ? len : 0.0f;
-    free_depth[u] = is_clearing ? std::min(p.max_z, cap) : 0.0f;
-    reach[u] = is_surface ? d + p.tau * inv_s[u] : free_depth[u];
+    const unsigned in_range = (d > 0.0f) & (d <= p.max_z);  // NaN: no return
+    const unsigned near = d < p.min_range;
+    // A return beyond the length cap: d·|(x, y, 1)| > max_ray_length.
+    const unsigned capped = in_range & !near & (d * d * (x2[u] + y2 + 1.0f) > p.max_len2);
+    const unsigned is_surface = in_range & !near & !capped;
+    const unsigned is_clearing = ((in_range ^ 1u) | capped) & clear_on;
+    const float reach = is_surface ? d + p.tau : (is_clearing ? p.free_reach : 0.0f);
+    col_reach[u] = std::max(col_reach[u], reach);
     surface += is_surface;
     clearing += is_clearing;
   }
@@ -39,74 +49,150 @@ void classifyRow(const Depth* depth, float to_metres, const float* inv_s, int wi
   *n_clearing += clearing;
 }
 
+// The per-voxel update of blockUpdates for one depth type.
+template <typename Depth>
+GS_PIXEL_CLONES bool blockUpdatesT(const BlockIndex& b, const Depth* depth, float to_metres,
+                                   const DepthFrame& f, const ProjectiveParams& params,
+                                   double voxel, float* weights, float* distances) {
+  const CameraIntrinsics& k = f.intrinsics;
+  const Eigen::Matrix3d R_C_W = f.T_W_C.linear().transpose();
+  const Eigen::Vector3d o_W = f.T_W_C.translation();
+  // Falloff-weighted cross-section of a voxel, (pi/3)·R², times the pixel density fx·fy.
+  const double radius = kFalloffScale * 0.5 * std::sqrt(3.0) * voxel;
+  const float cross_pixels =
+      static_cast<float>((3.14159265358979323846 / 3.0) * radius * radius * k.fx * k.fy);
+  const Eigen::Vector3d first_W =
+      (b.cast<double>() * kBlockSide).array() * voxel + 0.5 * voxel;  // voxel (0,0,0) centre
+  const Eigen::Vector3f step_x = (R_C_W.col(0) * voxel).cast<float>();
+  const Eigen::Vector3f step_y = (R_C_W.col(1) * voxel).cast<float>();
+  const Eigen::Vector3f step_z = (R_C_W.col(2) * voxel).cast<float>();
+  const Eigen::Vector3f first_C = (R_C_W * (first_W - o_W)).cast<float>();
+  const float fx = static_cast<float>(k.fx), fy = static_cast<float>(k.fy);
+  const float cu = static_cast<float>(k.cx) + 0.5f, cv = static_cast<float>(k.cy) + 0.5f;
+  const float w = static_cast<float>(f.width), h = static_cast<float>(f.height);
+  const float vox = static_cast<float>(voxel), tau = static_cast<float>(params.tau);
+  const float max_z = static_cast<float>(params.max_z);
+  const float min_range = static_cast<float>(k.min_range);
+  const float max_len = params.max_ray_length > 0.0 ? static_cast<float>(params.max_ray_length)
+                                                    : std::numeric_limits<float>::infinity();
+  const unsigned clearing = params.clearing, carving = params.carving;
+  const int width = f.width;
+  unsigned any = 0;
+  const float ox = first_C.x(), oy = first_C.y(), oz = first_C.z();
+  const float xx = step_x.x(), xy = step_x.y(), xz = step_x.z();
+  const float yx = step_y.x(), yy = step_y.y(), yz = step_y.z();
+  const float zx = step_z.x(), zy = step_z.y(), zz = step_z.z();
+  // Flat, branch-free loops (selects), so that they vectorise: project the voxels, gather
+  // their pixels' depths (scalar: no gather instruction for 16-bit depths), update.
+  alignas(64) float cam[3][kVoxelsPerBlock];
+  alignas(64) int pixel[kVoxelsPerBlock];
+  alignas(64) float depth_of[kVoxelsPerBlock];
+  for (int i = 0; i < kVoxelsPerBlock; ++i) {
+    const float x = static_cast<float>(i % kBlockSide);
+    const float y = static_cast<float>((i / kBlockSide) % kBlockSide);
+    const float z = static_cast<float>(i / (kBlockSide * kBlockSide));
+    const float px = ox + yx * y + zx * z + xx * x;
+    const float py = oy + yy * y + zy * z + xy * x;
+    const float pz = oz + yz * y + zz * z + xz * x;
+    const unsigned in_front = pz > 0.0f;
+    const float inv_z = 1.0f / (in_front ? pz : 1.0f);
+    const float fu = fx * px * inv_z + cu, fv = fy * py * inv_z + cv;
+    const unsigned in_image = in_front & (fu >= 0.0f) & (fv >= 0.0f) & (fu < w) & (fv < h);
+    const int iu = static_cast<int>(in_image ? fu : 0.0f);
+    const int iv = static_cast<int>(in_image ? fv : 0.0f);
+    pixel[i] = in_image ? iv * width + iu : -1;
+    cam[0][i] = px;
+    cam[1][i] = py;
+    cam[2][i] = pz;
+  }
+  for (int i = 0; i < kVoxelsPerBlock; ++i)
+    depth_of[i] = pixel[i] < 0 ? -1.0f : static_cast<float>(depth[pixel[i]]) * to_metres;
+  for (int i = 0; i < kVoxelsPerBlock; ++i) {
+    const float px = cam[0][i], py = cam[1][i], pz = cam[2][i], d = depth_of[i];
+    const unsigned in_image = pixel[i] >= 0;
+    const float r_true = std::sqrt(px * px + py * py + pz * pz);
+    // The return seen along this voxel's ray lies at depth d, i.e. at length d·r/z.
+    const float len = d * (r_true / (in_image ? pz : 1.0f));
+    const unsigned no_return = !(d > 0.0f) | (d > max_z);
+    const unsigned too_near = !no_return & (d < min_range);            // the ray stage drops it
+    const unsigned capped = !no_return & !too_near & (len > max_len);  // clears up to the cap
+    // Free up to max range and the length cap, along this voxel's ray.
+    const unsigned frees = (no_return | capped) & clearing & (pz < max_z) & (r_true < max_len);
+    const float band = len - r_true;
+    const unsigned surface =
+        !no_return & !too_near & !capped & (band >= -tau) & (carving | (band <= tau));
+    const unsigned update = in_image & (frees | surface);
+    // Clamped to a voxel as the ray stage clamps its distances.
+    const float r = std::max(r_true, vox);
+    const float zc = std::max(pz, vox);
+    weights[i] = update ? cross_pixels / (r * zc * zc * zc) : 0.0f;
+    distances[i] = surface ? std::min(band, tau) : tau;
+    any |= update;
+  }
+  return any != 0;
+}
+
 }  // namespace
 
-void classifyPixels(const DepthFrame& f, const ProjectiveParams& p, ProjectiveImage* img) {
+void scanPixels(const DepthFrame& f, const ProjectiveParams& p, ProjectiveImage* img) {
   const CameraIntrinsics& k = f.intrinsics;
-  const std::size_t n = static_cast<std::size_t>(f.width) * f.height;
-  if (img->width != f.width || img->height != f.height || img->scale_k.fx != k.fx ||
-      img->scale_k.fy != k.fy || img->scale_k.cx != k.cx || img->scale_k.cy != k.cy) {
+  if (img->width != f.width || img->height != f.height || img->k.fx != k.fx || img->k.fy != k.fy ||
+      img->k.cx != k.cx || img->k.cy != k.cy) {
     img->width = f.width;
     img->height = f.height;
-    img->scale_k = k;
-    img->inv_ray_scale.resize(n);
-    for (int v = 0; v < f.height; ++v) {
-      const double y = (v - k.cy) / k.fy;
-      for (int u = 0; u < f.width; ++u) {
-        const double x = (u - k.cx) / k.fx;
-        img->inv_ray_scale[static_cast<std::size_t>(v) * f.width + u] =
-            static_cast<float>(1.0 / std::sqrt(x * x + y * y + 1.0));
-      }
+    img->k = k;
+    img->x2_of_u.resize(static_cast<std::size_t>(f.width));
+    for (int u = 0; u < f.width; ++u) {
+      const double x = (u - k.cx) / k.fx;
+      img->x2_of_u[static_cast<std::size_t>(u)] = static_cast<float>(x * x);
     }
-    img->return_length.resize(n);
-    img->free_depth.resize(n);
     img->tiles_x = (f.width + ProjectiveImage::kTile - 1) / ProjectiveImage::kTile;
     img->tiles_y = (f.height + ProjectiveImage::kTile - 1) / ProjectiveImage::kTile;
     img->tile_reach.resize(static_cast<std::size_t>(img->tiles_x) * img->tiles_y);
   }
-  std::fill(img->tile_reach.begin(), img->tile_reach.end(), 0.0f);
   RowParams rp;
   rp.tau = static_cast<float>(p.tau);
   rp.max_z = static_cast<float>(p.max_z);
   rp.min_range = static_cast<float>(k.min_range);
-  rp.capped = p.max_ray_length > 0.0;
-  rp.max_len = rp.capped ? static_cast<float>(p.max_ray_length) : 0.0f;
-  rp.clear_on = p.clearing ? 1.0f : 0.0f;
+  const bool capped = p.max_ray_length > 0.0;
+  rp.max_len2 = capped ? static_cast<float>(p.max_ray_length * p.max_ray_length)
+                       : std::numeric_limits<float>::infinity();
+  rp.clear_on = p.clearing;
+  rp.free_reach = static_cast<float>(capped ? std::min(p.max_z, p.max_ray_length) : p.max_z);
   const int threads = std::max(1, p.threads);
   std::vector<std::size_t> surface(static_cast<std::size_t>(threads), 0);
   std::vector<std::size_t> clearing(static_cast<std::size_t>(threads), 0);
   // Tile rows are split over threads, so each tile is written by one thread.
-  parallelFor(
-      static_cast<std::size_t>(img->tiles_y), threads,
-      [&](int t, std::size_t ty_begin, std::size_t ty_end) {
-        std::vector<float> reach(static_cast<std::size_t>(f.width));
-        const int v_begin = static_cast<int>(ty_begin) * ProjectiveImage::kTile;
-        const int v_end = std::min(f.height, static_cast<int>(ty_end) * ProjectiveImage::kTile);
-        for (int v = v_begin; v < v_end; ++v) {
-          const std::size_t row = static_cast<std::size_t>(v) * f.width;
-          const float* inv_s = img->inv_ray_scale.data() + row;
-          float* len = img->return_length.data() + row;
-          float* free_d = img->free_depth.data() + row;
-          std::size_t* ns = &surface[static_cast<std::size_t>(t)];
-          std::size_t* nc = &clearing[static_cast<std::size_t>(t)];
-          if (f.depth_mm.empty()) {
-            classifyRow(f.depth_m.data() + row, 1.0f, inv_s, f.width, rp, len, free_d, reach.data(),
-                        ns, nc);
-          } else {
-            classifyRow(f.depth_mm.data() + row, 1e-3f, inv_s, f.width, rp, len, free_d,
-                        reach.data(), ns, nc);
-          }
-          float* tiles = img->tile_reach.data() +
-                         static_cast<std::size_t>(v / ProjectiveImage::kTile) * img->tiles_x;
-          for (int tx = 0; tx < img->tiles_x; ++tx) {
-            const int u_end = std::min(f.width, (tx + 1) * ProjectiveImage::kTile);
-            float m = tiles[tx];
-            for (int u = tx * ProjectiveImage::kTile; u < u_end; ++u)
-              m = std::max(m, reach[static_cast<std::size_t>(u)]);
-            tiles[tx] = m;
-          }
-        }
-      });
+  parallelFor(static_cast<std::size_t>(img->tiles_y), threads,
+              [&](int t, std::size_t ty_begin, std::size_t ty_end) {
+                std::vector<float> col_reach(static_cast<std::size_t>(f.width));
+                std::size_t* ns = &surface[static_cast<std::size_t>(t)];
+                std::size_t* nc = &clearing[static_cast<std::size_t>(t)];
+                for (std::size_t ty = ty_begin; ty < ty_end; ++ty) {
+                  std::fill(col_reach.begin(), col_reach.end(), 0.0f);
+                  const int v_begin = static_cast<int>(ty) * ProjectiveImage::kTile;
+                  const int v_end = std::min(f.height, v_begin + ProjectiveImage::kTile);
+                  for (int v = v_begin; v < v_end; ++v) {
+                    const std::size_t row = static_cast<std::size_t>(v) * f.width;
+                    const float y = static_cast<float>((v - k.cy) / k.fy);
+                    if (f.depth_mm.empty()) {
+                      scanRow(f.depth_m.data() + row, 1.0f, img->x2_of_u.data(), y * y, f.width, rp,
+                              col_reach.data(), ns, nc);
+                    } else {
+                      scanRow(f.depth_mm.data() + row, 1e-3f, img->x2_of_u.data(), y * y, f.width,
+                              rp, col_reach.data(), ns, nc);
+                    }
+                  }
+                  float* tiles = img->tile_reach.data() + ty * img->tiles_x;
+                  for (int tx = 0; tx < img->tiles_x; ++tx) {
+                    const int u_end = std::min(f.width, (tx + 1) * ProjectiveImage::kTile);
+                    float m = 0.0f;
+                    for (int u = tx * ProjectiveImage::kTile; u < u_end; ++u)
+                      m = std::max(m, col_reach[static_cast<std::size_t>(u)]);
+                    tiles[tx] = m;
+                  }
+                }
+              });
   img->surface_pixels = img->clearing_pixels = 0;
   for (int t = 0; t < threads; ++t) {
     img->surface_pixels += surface[static_cast<std::size_t>(t)];
@@ -171,61 +257,11 @@ std::vector<BlockIndex> frustumBlocks(const DepthFrame& f, const ProjectiveImage
   return out;  // scanned z, y, x ascending: Index3Less order
 }
 
-bool blockUpdates(const BlockIndex& b, const DepthFrame& f, const ProjectiveImage& img,
-                  double voxel, double tau, bool carving, float* weights, float* distances) {
-  const CameraIntrinsics& k = f.intrinsics;
-  const Eigen::Matrix3d R_C_W = f.T_W_C.linear().transpose();
-  const Eigen::Vector3d o_W = f.T_W_C.translation();
-  // Falloff-weighted cross-section of a voxel, (pi/3)·R², times the pixel density fx·fy.
-  const double radius = kFalloffScale * 0.5 * std::sqrt(3.0) * voxel;
-  const float cross_pixels =
-      static_cast<float>((3.14159265358979323846 / 3.0) * radius * radius * k.fx * k.fy);
-  const Eigen::Vector3d first_W =
-      (b.cast<double>() * kBlockSide).array() * voxel + 0.5 * voxel;  // voxel (0,0,0) centre
-  const Eigen::Vector3f step_x = (R_C_W.col(0) * voxel).cast<float>();
-  const Eigen::Vector3f step_y = (R_C_W.col(1) * voxel).cast<float>();
-  const Eigen::Vector3f step_z = (R_C_W.col(2) * voxel).cast<float>();
-  const Eigen::Vector3f first_C = (R_C_W * (first_W - o_W)).cast<float>();
-  const float fx = static_cast<float>(k.fx), fy = static_cast<float>(k.fy);
-  const float cu = static_cast<float>(k.cx) + 0.5f, cv = static_cast<float>(k.cy) + 0.5f;
-  const float w = static_cast<float>(img.width), h = static_cast<float>(img.height);
-  const float vox = static_cast<float>(voxel), tau_f = static_cast<float>(tau);
-  bool any = false;
-  int i = 0;
-  for (int z = 0; z < kBlockSide; ++z)
-    for (int y = 0; y < kBlockSide; ++y) {
-      const Eigen::Vector3f row =
-          first_C + step_y * static_cast<float>(y) + step_z * static_cast<float>(z);
-      for (int x = 0; x < kBlockSide; ++x, ++i) {
-        const float px = row.x() + step_x.x() * x, py = row.y() + step_x.y() * x,
-                    pz = row.z() + step_x.z() * x;
-        weights[i] = 0.0f;
-        if (!(pz > 0.0f)) continue;
-        const float inv_z = 1.0f / pz;
-        const float fu = fx * px * inv_z + cu, fv = fy * py * inv_z + cv;
-        if (!(fu >= 0.0f && fv >= 0.0f && fu < w && fv < h)) continue;
-        const std::size_t pixel =
-            static_cast<std::size_t>(static_cast<int>(fv)) * img.width + static_cast<int>(fu);
-        const float r_true = std::sqrt(px * px + py * py + pz * pz);
-        float sdf;
-        if (img.return_length[pixel] > 0.0f) {
-          sdf = img.return_length[pixel] - r_true;
-          if (sdf < -tau_f || (!carving && sdf > tau_f)) continue;
-          sdf = std::min(sdf, tau_f);
-        } else if (pz < img.free_depth[pixel]) {
-          sdf = tau_f;
-        } else {
-          continue;
-        }
-        // Clamped to a voxel as the ray stage clamps its distances.
-        const float r = std::max(r_true, vox);
-        const float zc = std::max(pz, vox);
-        weights[i] = cross_pixels / (r * zc * zc * zc);
-        distances[i] = sdf;
-        any = true;
-      }
-    }
-  return any;
+bool blockUpdates(const BlockIndex& b, const DepthFrame& f, const ProjectiveParams& params,
+                  double voxel, float* weights, float* distances) {
+  if (f.depth_mm.empty())
+    return blockUpdatesT(b, f.depth_m.data(), 1.0f, f, params, voxel, weights, distances);
+  return blockUpdatesT(b, f.depth_mm.data(), 1e-3f, f, params, voxel, weights, distances);
 }
 
 }  // namespace gs::mapping::detail

@@ -5,8 +5,8 @@
 // truncation band, so a voxel near the sensor is crossed by thousands of rays in one frame, and
 // every pixel must first be turned into an end-point key and bundled. Here each voxel of the
 // blocks in the view frustum is instead projected once into the depth image, as Open3D and
-// nvblox do. Against its pixel it gets the ray-cast update it would get from that pixel's ray:
-// the distance along the ray from the voxel to the return, clipped to ±tau (dropped below
+// nvblox do, and gets the ray-cast update its pixel's return would give it, taken along the
+// voxel's own ray: the distance from the voxel to the return, clipped to ±tau (dropped below
 // -tau); free space (+tau) up to max range for a no-return pixel with clearing on; nothing for a
 // too-near return. Its weight is what the rays crossing it would have summed: the voxel's
 // falloff-weighted cross-section in pixels, (pi/3)·R²·fx·fy / (r²·cos³θ), times the paper's
@@ -30,28 +30,29 @@ struct ProjectiveParams {
   double tau = 0.0;             // truncation distance [m]
   double max_z = 0.0;           // camera max range [m]
   bool clearing = true;         // no-return pixels carve to max range
+  bool carving = true;          // free space in front of returns is updated
   double max_ray_length = 0.0;  // 0 = none
   int threads = 1;
 };
 
-// The frame's pixels, classified as the ray stage classifies them. Kept between frames (the
-// integrator owns one): fresh megabyte buffers per frame cost more in page faults than the
-// pass that fills them.
+// What the voxel pass needs of the frame's pixels beyond the depth image itself: for tiles of
+// kTile² pixels, the largest depth any update reaches in each, to skip blocks. Each voxel
+// classifies its own pixel (reading the depth directly), so no per-pixel buffer is written.
+// Kept between frames (the integrator owns one).
 struct ProjectiveImage {
   int width = 0, height = 0;
-  std::vector<float> return_length;  // per pixel: ray length to a return in range, else 0
-  std::vector<float> free_depth;     // per pixel: clearing frees depths below this, else 0
-  // Tiles of kTile² pixels: the largest depth any update reaches in each, to skip blocks.
   static constexpr int kTile = 16;
   int tiles_x = 0, tiles_y = 0;
   std::vector<float> tile_reach;
-  std::vector<float> inv_ray_scale;  // 1 / |(x, y, 1)| per pixel, for `scale_k`
-  CameraIntrinsics scale_k{};
+  std::vector<float> x2_of_u;  // ((u - cx) / fx)², for the length cap of the pixel counts
+  CameraIntrinsics k{};
   std::size_t surface_pixels = 0, clearing_pixels = 0;
 };
 
-void classifyPixels(const DepthFrame& frame, const ProjectiveParams& params,
-                    ProjectiveImage* image);
+// Fills `image` for `frame`: tile reaches (conservative: a surface pixel reaches its depth +
+// tau, a clearing one max range or the length cap, whichever is nearer) and the pixel counts
+// the ray stage would report.
+void scanPixels(const DepthFrame& frame, const ProjectiveParams& params, ProjectiveImage* image);
 
 // Blocks whose bounding sphere meets the frustum in front of the depth some pixel's update
 // reaches, sorted by Index3Less. Conservative: a listed block may get no update.
@@ -59,9 +60,11 @@ std::vector<BlockIndex> frustumBlocks(const DepthFrame& frame, const ProjectiveI
                                       double block_size);
 
 // Updates of block `b`'s voxels (kVoxelsPerBlock each, linear index): weight increment (0 = no
-// update) and signed distance. Without carving, voxels more than tau in front of a return are
-// left alone (no-return pixels still clear). Returns whether any voxel is updated.
-bool blockUpdates(const BlockIndex& b, const DepthFrame& frame, const ProjectiveImage& image,
-                  double voxel_size, double tau, bool carving, float* weights, float* distances);
+// update) and signed distance. The voxel's pixel is classified as the ray stage classifies
+// pixels, along the voxel's own ray from the sensor. Without carving, voxels more than tau in
+// front of a return are left alone (no-return pixels still clear). Returns whether any voxel is
+// updated.
+bool blockUpdates(const BlockIndex& b, const DepthFrame& frame, const ProjectiveParams& params,
+                  double voxel_size, float* weights, float* distances);
 
 }  // namespace gs::mapping::detail

@@ -17,6 +17,21 @@
 namespace gs::mapping {
 namespace {
 
+// Whole-image checks of validate(), written so that they vectorise (out of line: inlined into
+// validate(), whose error returns GCC predicts likely, their loops were deemed cold).
+[[gnu::noinline]] bool anyAbove(const std::uint16_t* depth, std::size_t n, std::uint16_t limit) {
+  unsigned any = 0;
+  for (std::size_t i = 0; i < n; ++i) any |= depth[i] > limit;
+  return any != 0;
+}
+
+// NaN compares false both ways, so it passes.
+[[gnu::noinline]] bool anyOutside(const float* depth, std::size_t n, float max_m) {
+  unsigned any = 0;
+  for (std::size_t i = 0; i < n; ++i) any |= (depth[i] < 0.0f) | (depth[i] > max_m);
+  return any != 0;
+}
+
 using detail::Accum;
 using detail::FlatMap;
 using detail::kClearingBit;
@@ -87,10 +102,11 @@ void TsdfIntegrator::integrateProjective(const DepthFrame& f, IntegrationResult*
   params.tau = tau;
   params.max_z = f.intrinsics.max_range;
   params.clearing = config_.clearing;
+  params.carving = config_.carving;
   params.max_ray_length = config_.max_ray_length;
   params.threads = threads;
   detail::ProjectiveImage& image = scratch_->image;
-  detail::classifyPixels(f, params, &image);
+  detail::scanPixels(f, params, &image);
   result->stats.surface_pixels = image.surface_pixels;
   result->stats.clearing_pixels = image.clearing_pixels;
 
@@ -106,9 +122,9 @@ void TsdfIntegrator::integrateProjective(const DepthFrame& f, IntegrationResult*
   std::atomic<std::size_t> next{0};
   parallelFor(static_cast<std::size_t>(threads), threads, [&](int, std::size_t, std::size_t) {
     for (std::size_t i; (i = next.fetch_add(1, std::memory_order_relaxed)) < candidates.size();)
-      updated[i] = detail::blockUpdates(candidates[i], f, image, v, tau, config_.carving,
-                                        &scratch_->weights[i * kVoxelsPerBlock],
-                                        &scratch_->distances[i * kVoxelsPerBlock]);
+      updated[i] =
+          detail::blockUpdates(candidates[i], f, params, v, &scratch_->weights[i * kVoxelsPerBlock],
+                               &scratch_->distances[i * kVoxelsPerBlock]);
   });
   std::vector<std::pair<std::size_t, TsdfBlock*>> work;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
@@ -172,24 +188,28 @@ Status TsdfIntegrator::validate(const DepthFrame& f, const Config& config) {
         ErrorCode::kSizeMismatch,
         "size: depth has " + std::to_string(got) + " values, width*height is " + std::to_string(n));
   }
+  // One branch-free pass (it vectorises); the bad pixel is looked for only to name it.
   if (has_mm) {
     const double max_mm = config.max_sane_depth * 1000.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (f.depth_mm[i] > max_mm) {
-        return Status::error(ErrorCode::kBadDepth, "depth: pixel " + std::to_string(i) + " is " +
-                                                       std::to_string(f.depth_mm[i]) +
-                                                       " mm, beyond max_sane_depth");
-      }
+    const std::uint16_t limit =
+        max_mm >= 65535.0 ? std::uint16_t{65535} : static_cast<std::uint16_t>(std::floor(max_mm));
+    if (anyAbove(f.depth_mm.data(), n, limit)) {
+      std::size_t i = 0;
+      while (f.depth_mm[i] <= limit) ++i;
+      return Status::error(ErrorCode::kBadDepth, "depth: pixel " + std::to_string(i) + " is " +
+                                                     std::to_string(f.depth_mm[i]) +
+                                                     " mm, beyond max_sane_depth");
     }
   } else {
-    for (std::size_t i = 0; i < n; ++i) {
-      const float d = f.depth_m[i];
-      if (std::isnan(d)) continue;  // no return
-      if (!(d >= 0.0f) || !(d <= config.max_sane_depth)) {
-        return Status::error(ErrorCode::kBadDepth, "depth: pixel " + std::to_string(i) + " is " +
-                                                       std::to_string(d) +
-                                                       " m (negative, Inf or beyond sane)");
-      }
+    float max_m = static_cast<float>(config.max_sane_depth);  // the largest float <= it
+    if (static_cast<double>(max_m) > config.max_sane_depth) max_m = std::nextafter(max_m, 0.0f);
+    // NaN means no return; anything else must lie in [0, max_sane_depth] (Inf does not).
+    if (anyOutside(f.depth_m.data(), n, max_m)) {
+      std::size_t i = 0;
+      while (!(f.depth_m[i] < 0.0f || f.depth_m[i] > max_m)) ++i;
+      return Status::error(ErrorCode::kBadDepth, "depth: pixel " + std::to_string(i) + " is " +
+                                                     std::to_string(f.depth_m[i]) +
+                                                     " m (negative, Inf or beyond sane)");
     }
   }
   return Status::success();
