@@ -174,7 +174,7 @@ void parsePlanner(const YAML::Node& n, PlannerSpec& pl) {
   rejectUnknownKeys(n, p,
                     {"delta_pose", "d_v", "d_v_max", "lambda_tc", "lambda_ic", "replan_fraction",
                      "aggregation_eps", "aggregation_angle", "algorithm", "horizon_clusters",
-                     "max_visits_per_ise"});
+                     "max_visits_per_ise", "fleet_allocation"});
   optional(n, p, "delta_pose", pl.delta_pose, readDouble);
   optional(n, p, "d_v", pl.d_v, readDouble);
   optional(n, p, "d_v_max", pl.d_v_max, readDouble);
@@ -186,6 +186,7 @@ void parsePlanner(const YAML::Node& n, PlannerSpec& pl) {
   optional(n, p, "algorithm", pl.algorithm, readString);
   optional(n, p, "horizon_clusters", pl.horizon_clusters, readInt);
   optional(n, p, "max_visits_per_ise", pl.max_visits_per_ise, readInt);
+  optional(n, p, "fleet_allocation", pl.fleet_allocation, readBool);
 }
 
 void parseUavs(const YAML::Node& n, std::vector<UavStartSpec>& uavs) {

@@ -58,6 +58,7 @@ planner::MissionPlannerConfig plannerConfig(const MissionConfig& mc) {
   c.algorithm = mc.planner;
   c.horizon_clusters = s.planner.horizon_clusters;
   c.max_visits_per_ise = s.planner.max_visits_per_ise;
+  c.fleet_allocation = s.planner.fleet_allocation;
   c.seed = mc.seed;
   return c;
 }

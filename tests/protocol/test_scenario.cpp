@@ -18,7 +18,8 @@ camera: {width: 640, height: 480, fx: 300, fy: 310, range: [1.0, 5.0], fov: [90,
          e_d: 0.2, baseline: 0.12, noise: false, smoothing: false}
 uav: {speed: 0.7, collision_radius: 0.8, sensing_time: 2.0, yaw_rate: 30}
 planner: {delta_pose: 3.6, d_v: 2.5, d_v_max: 5.0, lambda_tc: 0.17, lambda_ic: 0.15,
-          replan_fraction: 0.4, algorithm: nnb, horizon_clusters: 0, max_visits_per_ise: 3}
+          replan_fraction: 0.4, algorithm: nnb, horizon_clusters: 0, max_visits_per_ise: 3,
+          fleet_allocation: false}
 uavs: [{start: [0, -25, 2, 90]}, {start: [2, -25, 2, 45]}]
 timeout: 900
 )";
@@ -50,6 +51,7 @@ TEST(Scenario, ParsesEveryKey) {
   EXPECT_EQ(s.planner.algorithm, "nnb");
   EXPECT_EQ(s.planner.horizon_clusters, 0);
   EXPECT_EQ(s.planner.max_visits_per_ise, 3);
+  EXPECT_FALSE(s.planner.fleet_allocation);
   ASSERT_EQ(s.uavs.size(), 2u);
   EXPECT_DOUBLE_EQ(s.uavs[1].yaw_deg, 45);
   EXPECT_DOUBLE_EQ(s.timeout_s, 900);
@@ -66,6 +68,7 @@ TEST(Scenario, DefaultsAreTableOneScenarioOne) {
   EXPECT_EQ(r->camera.width, 752);
   EXPECT_DOUBLE_EQ(r->camera.max_range, 8.0);
   EXPECT_DOUBLE_EQ(r->planner.delta_pose, 4.7);
+  EXPECT_TRUE(r->planner.fleet_allocation);
   EXPECT_DOUBLE_EQ(r->uav.speed, 0.5);
 }
 

@@ -47,6 +47,9 @@ struct MissionPlannerConfig {
   // still weighs every cluster; sending only the head of each tour keeps a UAV that replans
   // alone from holding every free cluster, and plans fresh as the map grows.
   int horizon_clusters = 0;
+  // TSGA allocates over every UAV, also those keeping their plans, and uses the tours of the
+  // UAVs that asked (false: over the asking UAVs only).
+  bool fleet_allocation = true;
   // A UAV that has looked around where it is and still reaches no valid pose moves this far
   // beyond its blind ball (collision radius + min range) through known free space and looks
   // around again, at most max_relocations times between plans that give it a cluster.
