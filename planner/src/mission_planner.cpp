@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <numeric>
 #include <set>
 #include <unordered_map>
 #include <unordered_set>
@@ -353,25 +352,10 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
     tc.seed = config_.seed + st.rounds;
     allocator = std::make_unique<allocation::TsgaAllocator>(tc);
   }
-  // UAV k's start node is uavNode(k). With fleet_allocation TSGA allocates over the whole
-  // fleet, so the UAVs that keep their plans take the clusters nearer them than to a UAV that
-  // asks, and only the asking UAVs' tours are used; an asking UAV left with nothing falls back
-  // to an allocation among the asking UAVs alone.
-  allocation::Allocation alloc;
-  if (config_.fleet_allocation && config_.algorithm != "nnb" &&
-      static_cast<int>(planned.size()) < N) {
-    std::vector<int> everyone(static_cast<std::size_t>(N));
-    std::iota(everyone.begin(), everyone.end(), 0);
-    const allocation::Allocation fleet = allocator->allocate(graph, everyone);
-    bool all_served = true;
-    for (int k : planned) {
-      alloc.assignments.push_back(fleet.assignments[static_cast<std::size_t>(k)]);
-      all_served = all_served && !alloc.assignments.back().clusters.empty();
-    }
-    if (!all_served) alloc = allocator->allocate(graph, planned);
-  } else {
-    alloc = allocator->allocate(graph, planned);
-  }
+  // UAV k's start node is uavNode(k); the UAVs keeping their plans weigh in on the allocation
+  // (TSGA; NNB, the baseline, plans each asking UAV's nearest cluster alone).
+  const allocation::Allocation alloc = allocation::allocateFor(
+      *allocator, graph, planned, config_.fleet_allocation && config_.algorithm != "nnb");
   out.ms_by_stage.push_back({"allocation", msSince(t_graph)});
 
   // Expand each UAV's cluster order into waypoints: roadmap paths between consecutive poses,

@@ -4,6 +4,9 @@
 
 #include <cmath>
 
+#include "allocation_test_graphs.h"
+#include "gs/planner/allocation/tsga_allocator.h"
+
 namespace gs::planner::allocation {
 namespace {
 
@@ -36,6 +39,72 @@ TEST(Allocator, SequenceUtilitySumsConsecutivePairsFromTheStart) {
   g.inter(0, 1) = 2.0;
   EXPECT_DOUBLE_EQ(sequenceUtility(g, 0, std::vector<int>{0, 1}),
                    0.5 * std::exp(-1.0) + 0.5 * std::exp(-2.0));
+}
+
+// Group A of 6 clusters around x = -40, group B around x = +40, 2 m apart within a group.
+struct TwoGroups {
+  std::vector<test::Point> clusters;
+  ClusterGraph graph;
+};
+
+TwoGroups twoGroups(const std::vector<test::Point>& uavs) {
+  TwoGroups t;
+  std::vector<double> gains, intra;
+  for (int i = 0; i < 6; ++i)
+    for (double x0 : {-40.0, 40.0}) {
+      t.clusters.emplace_back(x0 + (i % 3) * 2.0, (i / 3) * 2.0);
+      gains.push_back(0.05 + 0.01 * i);
+      intra.push_back(1.0);
+    }
+  t.graph = test::planarGraph(t.clusters, uavs, gains, intra);
+  t.graph.lambda_tc = 0.1;
+  return t;
+}
+
+TEST(AllocateFor, UavsKeepingTheirPlansTakeTheClustersNearerThem) {
+  // UAV 0 (keeping its plan) at x = -5, UAV 1 (asking) at x = +5.
+  const TwoGroups t = twoGroups({{-5, 0}, {5, 0}});
+  const TsgaAllocator tsga;
+  const std::vector<int> asking{1};
+  const Allocation alone = allocateFor(tsga, t.graph, asking, false);
+  ASSERT_EQ(alone.assignments.size(), 1u);
+  EXPECT_EQ(alone.assignments[0].uav, 1);
+  EXPECT_EQ(alone.assignments[0].clusters.size(), 12u);  // every cluster, both groups
+
+  const Allocation fleet = allocateFor(tsga, t.graph, asking, true);
+  ASSERT_EQ(fleet.assignments.size(), 1u);
+  EXPECT_EQ(fleet.assignments[0].uav, 1);
+  EXPECT_EQ(fleet.assignments[0].clusters.size(), 6u);
+  for (int v : fleet.assignments[0].clusters) EXPECT_GT(t.clusters[v].first, 0.0) << v;
+  EXPECT_NEAR(fleet.assignments[0].utility,
+              sequenceUtility(t.graph, 1, fleet.assignments[0].clusters), 1e-12);
+}
+
+TEST(AllocateFor, AnAskingUavLeftWithNothingGetsTheAskingOnlyAllocation) {
+  // UAV 0 (keeping its plan) between the groups, UAV 1 (asking) 200 m away: even the hop
+  // from one group to the other beats UAV 1's approach, so UAV 0 would take every cluster.
+  const TwoGroups t = twoGroups({{0, 1}, {0, 200}});
+  const TsgaAllocator tsga;
+  const std::vector<int> asking{1};
+  const Allocation all = tsga.allocate(t.graph, std::vector<int>{0, 1});
+  ASSERT_TRUE(all.assignments[1].clusters.empty()) << "test setup: UAV 0 should take all";
+  const Allocation fleet = allocateFor(tsga, t.graph, asking, true);
+  const Allocation alone = tsga.allocate(t.graph, asking);
+  ASSERT_EQ(fleet.assignments.size(), 1u);
+  EXPECT_EQ(fleet.assignments[0].clusters, alone.assignments[0].clusters);
+  EXPECT_EQ(fleet.assignments[0].clusters.size(), 12u);
+}
+
+TEST(AllocateFor, EveryUavAskingIsThePlainAllocationAndBadIndicesThrow) {
+  const TwoGroups t = twoGroups({{-5, 0}, {5, 0}});
+  const TsgaAllocator tsga;
+  const std::vector<int> both{0, 1};
+  const Allocation a = allocateFor(tsga, t.graph, both, true);
+  const Allocation b = tsga.allocate(t.graph, both);
+  ASSERT_EQ(a.assignments.size(), 2u);
+  for (int i = 0; i < 2; ++i) EXPECT_EQ(a.assignments[i].clusters, b.assignments[i].clusters);
+  EXPECT_THROW(allocateFor(tsga, t.graph, std::vector<int>{2}, true), std::invalid_argument);
+  EXPECT_THROW(allocateFor(tsga, t.graph, std::vector<int>{1, 1}, true), std::invalid_argument);
 }
 
 }  // namespace

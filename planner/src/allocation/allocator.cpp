@@ -1,5 +1,6 @@
 #include "gs/planner/allocation/allocator.h"
 
+#include <numeric>
 #include <stdexcept>
 #include <string>
 
@@ -38,6 +39,22 @@ std::vector<char> checkAllocationRequest(const ClusterGraph& graph, std::span<co
     available[static_cast<std::size_t>(v)] = 0;
   }
   return available;
+}
+
+Allocation allocateFor(const Allocator& allocator, const ClusterGraph& graph,
+                       std::span<const int> asking, bool whole_fleet) {
+  if (!whole_fleet || static_cast<int>(asking.size()) >= graph.num_uavs)
+    return allocator.allocate(graph, asking);
+  checkAllocationRequest(graph, asking, {});
+  std::vector<int> everyone(static_cast<std::size_t>(graph.num_uavs));
+  std::iota(everyone.begin(), everyone.end(), 0);
+  const Allocation fleet = allocator.allocate(graph, everyone);
+  Allocation out;
+  for (int k : asking) {
+    out.assignments.push_back(fleet.assignments[static_cast<std::size_t>(k)]);
+    if (out.assignments.back().clusters.empty()) return allocator.allocate(graph, asking);
+  }
+  return out;
 }
 
 double sequenceUtility(const ClusterGraph& graph, int uav, std::span<const int> clusters) {

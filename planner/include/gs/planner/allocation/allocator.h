@@ -42,6 +42,15 @@ using AllocatorPtr = std::shared_ptr<const Allocator>;
 std::vector<char> checkAllocationRequest(const ClusterGraph& graph, std::span<const int> uavs,
                                          std::span<const int> excluded);
 
+// Tours for the UAVs `asking` (in that order), e.g. those that finished or drained their plans.
+// With `whole_fleet` the allocation runs over every UAV of the graph (paper Algorithm 1 assigns
+// over all N), so the UAVs keeping their plans take the clusters nearer them than to an asking
+// UAV, and only the asking UAVs' tours are returned; should an asking UAV get no cluster that
+// way, the allocation among the asking UAVs alone is returned instead, so no asking UAV idles
+// while clusters are free. Without `whole_fleet`: allocator.allocate(graph, asking).
+Allocation allocateFor(const Allocator& allocator, const ClusterGraph& graph,
+                       std::span<const int> asking, bool whole_fleet);
+
 // Sum of f along start -> clusters[0] -> clusters[1] ...
 double sequenceUtility(const ClusterGraph& graph, int uav, std::span<const int> clusters);
 
