@@ -15,8 +15,9 @@ gs_add_library(gs_mapping
   PRIVATE_LIBS gs_octomap)
 # The per-pixel and per-voxel loops rely on if-conversion, which GCC only does for float
 # compares when they may not trap, and sqrt without errno; nothing here uses FP exceptions or
-# errno (no sqrt of a negative). Results are unchanged.
+# errno (no sqrt of a negative). Results are unchanged. No FMA contraction either, so that the
+# AVX2 / AVX-512 clones of the projective loops compute exactly what the SSE2 build does.
 set_source_files_properties(src/tsdf_integrator.cc PROPERTIES COMPILE_OPTIONS
                             "$<$<CXX_COMPILER_ID:GNU,Clang>:-fno-trapping-math>")
 set_source_files_properties(src/projective_integration.cc PROPERTIES COMPILE_OPTIONS
-                            "$<$<CXX_COMPILER_ID:GNU,Clang>:-fno-trapping-math;-fno-math-errno>")
+                            "$<$<CXX_COMPILER_ID:GNU,Clang>:-fno-trapping-math;-fno-math-errno;-ffp-contract=off>")
