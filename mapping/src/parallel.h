@@ -8,6 +8,15 @@
 
 namespace gs::mapping {
 
+// Threads worth using for `items` of work, at most `max_threads`: one per `min_per_thread` items.
+// Waking a second vCPU costs ~50 µs on the 2-vCPU VMs we run on, so a stage splits only when
+// each thread gets a few times that in work (callers size `min_per_thread` from measurements).
+inline int threadsFor(std::size_t items, std::size_t min_per_thread, int max_threads) {
+  const std::size_t useful = items / std::max<std::size_t>(1, min_per_thread);
+  return static_cast<int>(
+      std::clamp<std::size_t>(useful, 1, static_cast<std::size_t>(std::max(1, max_threads))));
+}
+
 template <typename F>
 void parallelFor(std::size_t n, int num_threads, F&& f) {
   const std::size_t threads =

@@ -159,7 +159,9 @@ void scanPixels(const DepthFrame& f, const ProjectiveParams& p, ProjectiveImage*
                        : std::numeric_limits<float>::infinity();
   rp.clear_on = p.clearing;
   rp.free_reach = static_cast<float>(capped ? std::min(p.max_z, p.max_ray_length) : p.max_z);
-  const int threads = std::max(1, p.threads);
+  // ~0.27 ns per pixel on one core (AVX-512): a thread per million pixels.
+  const int threads = threadsFor(static_cast<std::size_t>(f.width) * f.height,
+                                 static_cast<std::size_t>(1e6 * p.thread_grain), p.threads);
   std::vector<std::size_t> surface(static_cast<std::size_t>(threads), 0);
   std::vector<std::size_t> clearing(static_cast<std::size_t>(threads), 0);
   // Tile rows are split over threads, so each tile is written by one thread.

@@ -33,6 +33,7 @@ struct ProjectiveParams {
   bool carving = true;          // free space in front of returns is updated
   double max_ray_length = 0.0;  // 0 = none
   int threads = 1;
+  double thread_grain = 1.0;  // scales the work a stage needs per thread (0: always split)
 };
 
 // What the voxel pass needs of the frame's pixels beyond the depth image itself: for tiles of

@@ -105,6 +105,8 @@ void TsdfIntegrator::integrateProjective(const DepthFrame& f, IntegrationResult*
   params.carving = config_.carving;
   params.max_ray_length = config_.max_ray_length;
   params.threads = threads;
+  const double grain_in = config_.projective_thread_grain;  // NaN or absurd: the default
+  params.thread_grain = grain_in >= 0.0 && grain_in <= 1e3 ? grain_in : 1.0;
   detail::ProjectiveImage& image = scratch_->image;
   detail::scanPixels(f, params, &image);
   result->stats.surface_pixels = image.surface_pixels;
@@ -118,33 +120,40 @@ void TsdfIntegrator::integrateProjective(const DepthFrame& f, IntegrationResult*
     scratch_->weights.resize(cells);
     scratch_->distances.resize(cells);
   }
+  // ~0.85 µs per candidate block and ~0.5 µs per updated block on one core: threads only for
+  // frames with a few hundred blocks per thread (see threadsFor).
+  const double grain = params.thread_grain;
+  const int update_threads =
+      threadsFor(candidates.size(), static_cast<std::size_t>(300 * grain), threads);
   std::vector<std::uint8_t> updated(candidates.size(), 0);
   std::atomic<std::size_t> next{0};
-  parallelFor(static_cast<std::size_t>(threads), threads, [&](int, std::size_t, std::size_t) {
-    for (std::size_t i; (i = next.fetch_add(1, std::memory_order_relaxed)) < candidates.size();)
-      updated[i] =
-          detail::blockUpdates(candidates[i], f, params, v, &scratch_->weights[i * kVoxelsPerBlock],
-                               &scratch_->distances[i * kVoxelsPerBlock]);
-  });
+  parallelFor(
+      static_cast<std::size_t>(update_threads), update_threads, [&](int, std::size_t, std::size_t) {
+        for (std::size_t i; (i = next.fetch_add(1, std::memory_order_relaxed)) < candidates.size();)
+          updated[i] = detail::blockUpdates(candidates[i], f, params, v,
+                                            &scratch_->weights[i * kVoxelsPerBlock],
+                                            &scratch_->distances[i * kVoxelsPerBlock]);
+      });
   std::vector<std::pair<std::size_t, TsdfBlock*>> work;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     if (!updated[i]) continue;
     work.emplace_back(i, &layer_->allocateBlock(candidates[i]));
     result->changed_blocks.push_back(candidates[i]);
   }
-  parallelFor(work.size(), threads, [&](int, std::size_t begin, std::size_t end) {
-    for (std::size_t j = begin; j < end; ++j) {
-      const float* w = &scratch_->weights[work[j].first * kVoxelsPerBlock];
-      const float* d = &scratch_->distances[work[j].first * kVoxelsPerBlock];
-      for (int i = 0; i < kVoxelsPerBlock; ++i) {
-        if (!(w[i] > 0.0f)) continue;
-        TsdfVoxel& vox = work[j].second->voxels[i];
-        const float new_w = vox.weight + w[i];
-        vox.distance = (vox.distance * vox.weight + d[i] * w[i]) / new_w;
-        vox.weight = std::min(new_w, max_weight);
-      }
-    }
-  });
+  parallelFor(work.size(), threadsFor(work.size(), static_cast<std::size_t>(500 * grain), threads),
+              [&](int, std::size_t begin, std::size_t end) {
+                for (std::size_t j = begin; j < end; ++j) {
+                  const float* w = &scratch_->weights[work[j].first * kVoxelsPerBlock];
+                  const float* d = &scratch_->distances[work[j].first * kVoxelsPerBlock];
+                  for (int i = 0; i < kVoxelsPerBlock; ++i) {
+                    if (!(w[i] > 0.0f)) continue;
+                    TsdfVoxel& vox = work[j].second->voxels[i];
+                    const float new_w = vox.weight + w[i];
+                    vox.distance = (vox.distance * vox.weight + d[i] * w[i]) / new_w;
+                    vox.weight = std::min(new_w, max_weight);
+                  }
+                }
+              });
   result->stats.blocks_touched = work.size();
 }
 

@@ -185,6 +185,7 @@ TEST_P(IntegratorModes, BitIdenticalForOneTwoFourThreads) {
       TsdfIntegrator::Config ic = modeConfig();
       ic.num_threads = threads;
       ic.bundle_rays = bundle;
+      ic.projective_thread_grain = 0.0;  // split every stage, however small the frame
       TsdfIntegrator integrator(&layer, ic);
       for (const auto& T : poses) {
         RenderedFrame f;

@@ -49,6 +49,10 @@ struct TsdfIntegratorConfig {
   double max_ray_length = 0.0;   // extra cap on ray length [m]; 0 = camera max_range
   double max_sane_depth = 50.0;  // any depth above this (or negative/Inf) refuses the frame
   int num_threads = 1;
+  // Projective integration splits a stage over threads only when each thread gets enough work
+  // to pay for waking it (thresholds measured on 2-vCPU VMs, see src/parallel.h). This scales
+  // those thresholds: 0 splits every stage (tests of the parallel paths).
+  double projective_thread_grain = 1.0;
 };
 
 class TsdfIntegrator {
