@@ -18,7 +18,7 @@ namespace gs::mapping {
 namespace {
 
 // Whole-image checks of validate(), written so that they vectorise (out of line: inlined into
-// validate(), whose error returns GCC predicts likely, their loops were deemed cold).
+// validate(), GCC deemed their loops cold and left them scalar).
 [[gnu::noinline]] bool anyAbove(const std::uint16_t* depth, std::size_t n, std::uint16_t limit) {
   unsigned any = 0;
   for (std::size_t i = 0; i < n; ++i) any |= depth[i] > limit;
