@@ -17,19 +17,25 @@
 namespace gs::mapping {
 namespace {
 
-// Whole-image checks of validate(), written so that they vectorise (out of line: inlined into
-// validate(), GCC deemed their loops cold and left them scalar).
-[[gnu::noinline]] bool anyAbove(const std::uint16_t* depth, std::size_t n, std::uint16_t limit) {
+// Whole-image checks of validate(): the index of the first bad pixel, n if none. One
+// branch-free pass that vectorises decides; the bad pixel is looked for only to name it. (Out of
+// line: inlined into validate(), GCC deemed the loops cold and left them scalar.)
+[[gnu::noinline]] std::size_t firstAbove(const std::uint16_t* depth, std::size_t n,
+                                         std::uint16_t limit) {
   unsigned any = 0;
   for (std::size_t i = 0; i < n; ++i) any |= depth[i] > limit;
-  return any != 0;
+  if (!any) return n;
+  return static_cast<std::size_t>(
+      std::find_if(depth, depth + n, [limit](std::uint16_t d) { return d > limit; }) - depth);
 }
 
 // NaN compares false both ways, so it passes.
-[[gnu::noinline]] bool anyOutside(const float* depth, std::size_t n, float max_m) {
+[[gnu::noinline]] std::size_t firstOutside(const float* depth, std::size_t n, float max_m) {
+  auto outside = [max_m](float d) { return (d < 0.0f) | (d > max_m); };
   unsigned any = 0;
-  for (std::size_t i = 0; i < n; ++i) any |= (depth[i] < 0.0f) | (depth[i] > max_m);
-  return any != 0;
+  for (std::size_t i = 0; i < n; ++i) any |= outside(depth[i]);
+  if (!any) return n;
+  return static_cast<std::size_t>(std::find_if(depth, depth + n, outside) - depth);
 }
 
 using detail::Accum;
@@ -197,14 +203,12 @@ Status TsdfIntegrator::validate(const DepthFrame& f, const Config& config) {
         ErrorCode::kSizeMismatch,
         "size: depth has " + std::to_string(got) + " values, width*height is " + std::to_string(n));
   }
-  // One branch-free pass (it vectorises); the bad pixel is looked for only to name it.
   if (has_mm) {
     const double max_mm = config.max_sane_depth * 1000.0;
     const std::uint16_t limit =
         max_mm >= 65535.0 ? std::uint16_t{65535} : static_cast<std::uint16_t>(std::floor(max_mm));
-    if (anyAbove(f.depth_mm.data(), n, limit)) {
-      std::size_t i = 0;
-      while (f.depth_mm[i] <= limit) ++i;
+    const std::size_t i = firstAbove(f.depth_mm.data(), n, limit);
+    if (i < n) {
       return Status::error(ErrorCode::kBadDepth, "depth: pixel " + std::to_string(i) + " is " +
                                                      std::to_string(f.depth_mm[i]) +
                                                      " mm, beyond max_sane_depth");
@@ -213,9 +217,8 @@ Status TsdfIntegrator::validate(const DepthFrame& f, const Config& config) {
     float max_m = static_cast<float>(config.max_sane_depth);  // the largest float <= it
     if (static_cast<double>(max_m) > config.max_sane_depth) max_m = std::nextafter(max_m, 0.0f);
     // NaN means no return; anything else must lie in [0, max_sane_depth] (Inf does not).
-    if (anyOutside(f.depth_m.data(), n, max_m)) {
-      std::size_t i = 0;
-      while (!(f.depth_m[i] < 0.0f || f.depth_m[i] > max_m)) ++i;
+    const std::size_t i = firstOutside(f.depth_m.data(), n, max_m);
+    if (i < n) {
       return Status::error(ErrorCode::kBadDepth, "depth: pixel " + std::to_string(i) + " is " +
                                                      std::to_string(f.depth_m[i]) +
                                                      " m (negative, Inf or beyond sane)");
