@@ -140,7 +140,14 @@ struct MissionPlanner::State {
 };
 
 MissionPlanner::MissionPlanner(const MissionPlannerConfig& config, ParallelFor parallel_for)
-    : config_(config), parallel_for_(std::move(parallel_for)), state_(std::make_unique<State>()) {}
+    : config_(config), parallel_for_(std::move(parallel_for)), state_(std::make_unique<State>()) {
+  if (config_.algorithm != "tsga" && config_.algorithm != "nnb")
+    throw std::invalid_argument("MissionPlanner: algorithm must be tsga or nnb, not '" +
+                                config_.algorithm + "'");
+  if (config_.first_cluster != "best" && config_.first_cluster != "tour")
+    throw std::invalid_argument("MissionPlanner: first_cluster must be best or tour, not '" +
+                                config_.first_cluster + "'");
+}
 
 MissionPlanner::~MissionPlanner() = default;
 
@@ -354,9 +361,12 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
   }
   // UAV k's start node is uavNode(k); the UAVs keeping their plans weigh in on the allocation
   // (TSGA; NNB, the baseline, plans each asking UAV's nearest cluster alone).
-  const allocation::Allocation alloc = allocation::allocateFor(
+  allocation::Allocation alloc = allocation::allocateFor(
       *allocator, graph, planned, config_.fleet_allocation && config_.algorithm != "nnb");
   out.ms_by_stage.push_back({"allocation", msSince(t_graph)});
+  // The allocation decides which clusters are whose; with "best" a UAV then flies the best of
+  // its own first rather than a stepping stone into it (see leadWithBestUtility).
+  if (config_.first_cluster == "best") allocation::leadWithBestUtility(graph, alloc);
 
   // Expand each UAV's cluster order into waypoints: roadmap paths between consecutive poses,
   // shortcut and checked against the other UAVs' current positions.

@@ -59,6 +59,7 @@ planner::MissionPlannerConfig plannerConfig(const MissionConfig& mc) {
   c.horizon_clusters = s.planner.horizon_clusters;
   c.max_visits_per_ise = s.planner.max_visits_per_ise;
   c.fleet_allocation = s.planner.fleet_allocation;
+  c.first_cluster = s.planner.first_cluster;
   c.seed = mc.seed;
   return c;
 }

@@ -107,5 +107,46 @@ TEST(AllocateFor, EveryUavAskingIsThePlainAllocationAndBadIndicesThrow) {
   EXPECT_THROW(allocateFor(tsga, t.graph, std::vector<int>{1, 1}, true), std::invalid_argument);
 }
 
+TEST(LeadWithBestUtility, ASteppingStoneInFrontOfTheBestClusterMovesBehindIt) {
+  // UAV at the origin; a low-gain cluster halfway to a valuable one, a third cluster beyond.
+  auto g = test::planarGraph({{2.5, 0.0}, {5.0, 0.0}, {9.0, 0.0}}, {{0.0, 0.0}}, {0.01, 0.2, 0.1},
+                             {1.0, 1.0, 1.0});
+  g.lambda_tc = 0.3;
+  const TsgaAllocator tsga;
+  Allocation a = tsga.allocate(g, std::vector<int>{0});
+  ASSERT_EQ(a.assignments[0].clusters, (std::vector<int>{0, 1, 2}))
+      << "test setup: the maxATSP tour should enter the valuable cluster through the small one";
+  leadWithBestUtility(g, a);
+  EXPECT_EQ(a.assignments[0].clusters, (std::vector<int>{1, 0, 2}));
+  EXPECT_DOUBLE_EQ(a.assignments[0].utility, sequenceUtility(g, 0, a.assignments[0].clusters));
+}
+
+TEST(LeadWithBestUtility, LeavesToursThatStartBestAndShortOnesAlone) {
+  const auto g = test::planarGraph({{2.0, 0.0}, {4.0, 0.0}, {6.0, 0.0}}, {{0.0, 0.0}, {8.0, 0.0}},
+                                   {0.2, 0.1, 0.1}, {1.0, 1.0, 1.0});
+  Allocation a;
+  a.assignments = {{0, {0, 2, 1}, 0.7}, {1, {1}, 0.3}, {1, {}, 0.0}};
+  leadWithBestUtility(g, a);
+  EXPECT_EQ(a.assignments[0].clusters, (std::vector<int>{0, 2, 1}));
+  EXPECT_EQ(a.assignments[1].clusters, (std::vector<int>{1}));
+  EXPECT_DOUBLE_EQ(a.assignments[1].utility, 0.3);  // a single cluster is not re-scored
+  EXPECT_TRUE(a.assignments[2].clusters.empty());
+  // Only the UAV's own start counts: from x = 8 cluster 2 is the best of {0, 2}.
+  a.assignments = {{1, {0, 2}, 0.0}};
+  leadWithBestUtility(g, a);
+  EXPECT_EQ(a.assignments[0].clusters, (std::vector<int>{2, 0}));
+}
+
+TEST(LeadWithBestUtility, RejectsIndicesOutsideTheGraph) {
+  const auto g = test::planarGraph({{2.0, 0.0}, {4.0, 0.0}}, {{0.0, 0.0}}, {0.2, 0.1}, {1.0, 1.0});
+  Allocation bad_uav;
+  bad_uav.assignments = {{1, {0, 1}, 0.0}};
+  EXPECT_THROW(leadWithBestUtility(g, bad_uav), std::invalid_argument);
+  Allocation bad_cluster;
+  bad_cluster.assignments = {{0, {0, 2}, 0.0}};
+  EXPECT_THROW(leadWithBestUtility(g, bad_cluster), std::invalid_argument);
+  EXPECT_EQ(bad_cluster.assignments[0].clusters, (std::vector<int>{0, 2}));
+}
+
 }  // namespace
 }  // namespace gs::planner::allocation

@@ -1,4 +1,4 @@
-// coveringMembers: the subset of a cluster's poses a UAV flies to.
+// coveringMembers: the subset of a cluster's poses a UAV flies to; MissionPlanner's config checks.
 #include <gtest/gtest.h>
 
 #include "gs/planner/mission_planner.h"
@@ -49,6 +49,19 @@ TEST(CoveringMembers, SingleMemberAndEmptySets) {
   const std::vector<std::vector<std::uint32_t>> visible = {{}, {}};
   const Cluster c = clusterOf({0, 1}, visible);
   EXPECT_EQ(coveringMembers(c, visible, 1), (std::vector<int>{1}));
+}
+
+TEST(MissionPlannerConfig, UnknownAlgorithmOrFirstClusterRuleThrows) {
+  MissionPlannerConfig c;
+  EXPECT_EQ(c.first_cluster, "tour");  // the library default is the paper's order
+  EXPECT_NO_THROW(MissionPlanner{c});
+  c.first_cluster = "best";
+  EXPECT_NO_THROW(MissionPlanner{c});
+  c.first_cluster = "nearest";
+  EXPECT_THROW(MissionPlanner{c}, std::invalid_argument);
+  c.first_cluster = "tour";
+  c.algorithm = "greedy";
+  EXPECT_THROW(MissionPlanner{c}, std::invalid_argument);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "gs/planner/allocation/allocator.h"
 
+#include <algorithm>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -55,6 +56,25 @@ Allocation allocateFor(const Allocator& allocator, const ClusterGraph& graph,
     if (out.assignments.back().clusters.empty()) return allocator.allocate(graph, asking);
   }
   return out;
+}
+
+void leadWithBestUtility(const ClusterGraph& graph, Allocation& allocation) {
+  for (UavAssignment& a : allocation.assignments) {
+    if (a.uav < 0 || a.uav >= graph.num_uavs)
+      throw std::invalid_argument("leadWithBestUtility: UAV index " + std::to_string(a.uav) +
+                                  " out of range");
+    for (int v : a.clusters)
+      if (v < 0 || v >= graph.num_clusters)
+        throw std::invalid_argument("leadWithBestUtility: cluster " + std::to_string(v) +
+                                    " out of range");
+    if (a.clusters.size() < 2) continue;
+    const int from = graph.uavNode(a.uav);
+    auto best = a.clusters.begin();
+    for (auto it = a.clusters.begin() + 1; it != a.clusters.end(); ++it)
+      if (graph.utility(from, *it) > graph.utility(from, *best)) best = it;
+    std::rotate(a.clusters.begin(), best, best + 1);
+    a.utility = sequenceUtility(graph, a.uav, a.clusters);
+  }
 }
 
 double sequenceUtility(const ClusterGraph& graph, int uav, std::span<const int> clusters) {

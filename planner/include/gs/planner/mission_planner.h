@@ -47,6 +47,11 @@ struct MissionPlannerConfig {
   // still weighs every cluster; sending only the head of each tour keeps a UAV that replans
   // alone from holding every free cluster, and plans fresh as the map grows.
   int horizon_clusters = 0;
+  // Which of its allocated clusters a UAV flies first: "tour" (the maxATSP order, as in the
+  // paper) or "best" (the one of highest utility f from where it is; the rest keep the tour's
+  // order). With horizon_clusters 1 the allocation decides which clusters are a UAV's and
+  // "best" which one it flies.
+  std::string first_cluster = "tour";
   // TSGA allocates over every UAV, also those keeping their plans, and uses the tours of the
   // UAVs that asked (false: over the asking UAVs only).
   bool fleet_allocation = true;

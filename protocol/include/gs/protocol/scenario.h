@@ -77,6 +77,7 @@ struct PlannerSpec {
   int horizon_clusters = 1;             // clusters of its tour sent to a UAV; 0 = the whole tour
   int max_visits_per_ise = 1;           // finished visits after which a still-open ISE is given up
   bool fleet_allocation = true;         // TSGA allocates over every UAV, not only those asking
+  std::string first_cluster = "best";   // best | tour: which allocated cluster a UAV flies first
 };
 
 struct UavStartSpec {

@@ -51,6 +51,15 @@ std::vector<char> checkAllocationRequest(const ClusterGraph& graph, std::span<co
 Allocation allocateFor(const Allocator& allocator, const ClusterGraph& graph,
                        std::span<const int> asking, bool whole_fleet);
 
+// Moves, in each assignment, the cluster of highest utility f from the UAV's start node to the
+// front (ties: the earlier one in the tour); the others keep their tour order. For a UAV sent
+// only the head of its tour: eq. (3) penalises a hop only through the gain of the cluster it
+// enters, so a maxATSP tour puts low-gain clusters in front of a valuable one as stepping
+// stones (the hop into them costs little utility and shortens the hop after); a plan flown
+// one cluster at a time never reaches the tour's later clusters as planned, and would fly
+// the stepping stone alone. Utilities are read from `graph`; clusters outside it throw.
+void leadWithBestUtility(const ClusterGraph& graph, Allocation& allocation);
+
 // Sum of f along start -> clusters[0] -> clusters[1] ...
 double sequenceUtility(const ClusterGraph& graph, int uav, std::span<const int> clusters);
 
