@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <unordered_set>
 #include <vector>
 
@@ -51,6 +52,24 @@ Eigen::Vector3d iseViewDirection(const TsdfLayer& layer, const GlobalVoxelIndex&
     n += w * d.cast<double>().normalized();
   }
   return n;
+}
+
+Eigen::Vector3d iseFrontierDirection(const TsdfLayer& layer, const GlobalVoxelIndex& v,
+                                     const Eigen::Vector3d& n_v, int radius) {
+  const double n_norm = n_v.norm();
+  if (radius < 1 || !std::isfinite(n_norm) || n_norm < 1e-9) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d n = n_v / n_norm;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (int z = -radius; z <= radius; ++z)
+    for (int y = -radius; y <= radius; ++y)
+      for (int x = -radius; x <= radius; ++x) {
+        const Eigen::Vector3d d(x, y, z);
+        if (d.dot(n) < -1.0 - 1e-9) continue;  // the solid's unknown inside
+        if (layer.state(v + Index3(x, y, z)) == VoxelState::kUnknown) sum += d;
+      }
+  const Eigen::Vector3d tangential = sum - sum.dot(n) * n;
+  const double t = tangential.norm();
+  return t < 1.0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(tangential / t);
 }
 
 IseTracker::IseTracker(const TsdfLayer* layer) : layer_(layer) {}

@@ -20,6 +20,8 @@ using Clock = std::chrono::steady_clock;
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 // Dead ends after which an ISE is given up: more than one, since a map update can open a path.
 constexpr int kMaxDeadEnds = 3;
+// Voxels around an ISE whose unknown part gives its frontier direction (frontier_shift).
+constexpr int kFrontierRadius = 2;
 
 double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -34,6 +36,7 @@ RoundConfig roundConfig(const MissionPlannerConfig& c) {
   r.viewpoints.camera.max_range = c.max_range;
   r.viewpoints.merge_distance = c.aggregation_eps;
   r.viewpoints.merge_angle_deg = c.aggregation_angle_deg;
+  r.viewpoints.frontier_shift = c.frontier_shift;
   r.clustering.d_v = c.d_v;
   r.clustering.d_v_max = c.d_v_max;
   r.roadmap.bounds = c.bounds;
@@ -147,6 +150,8 @@ MissionPlanner::MissionPlanner(const MissionPlannerConfig& config, ParallelFor p
   if (config_.first_cluster != "best" && config_.first_cluster != "tour")
     throw std::invalid_argument("MissionPlanner: first_cluster must be best or tour, not '" +
                                 config_.first_cluster + "'");
+  if (!(config_.frontier_shift >= 0.0 && config_.frontier_shift < 1.0))
+    throw std::invalid_argument("MissionPlanner: frontier_shift must be in [0, 1)");
 }
 
 MissionPlanner::~MissionPlanner() = default;
@@ -221,7 +226,8 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
   }
   out.ises = free_ises.size() + held.size() + out.ises_given_up;
   out.ises_held = held.size();
-  const std::vector<IseInput> ise_inputs = makeIseInputs(layer, free_ises);
+  const std::vector<IseInput> ise_inputs =
+      makeIseInputs(layer, free_ises, config_.frontier_shift > 0.0 ? kFrontierRadius : 0);
 
   std::vector<UavState> round_uavs;
   for (const auto& u : uavs) {

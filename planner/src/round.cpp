@@ -17,11 +17,15 @@ double msSince(Clock::time_point t0) {
 }  // namespace
 
 std::vector<IseInput> makeIseInputs(const mapping::TsdfLayer& layer,
-                                    std::span<const mapping::GlobalVoxelIndex> ise_voxels) {
+                                    std::span<const mapping::GlobalVoxelIndex> ise_voxels,
+                                    int frontier_radius) {
   std::vector<IseInput> out;
   out.reserve(ise_voxels.size());
   for (const auto& v : ise_voxels) {
-    out.push_back({v, layer.voxelCenter(v), mapping::iseViewDirection(layer, v)});
+    IseInput in{v, layer.voxelCenter(v), mapping::iseViewDirection(layer, v)};
+    if (frontier_radius > 0)
+      in.frontier_W = mapping::iseFrontierDirection(layer, v, in.n_v, frontier_radius);
+    out.push_back(in);
   }
   return out;
 }

@@ -60,6 +60,7 @@ planner::MissionPlannerConfig plannerConfig(const MissionConfig& mc) {
   c.max_visits_per_ise = s.planner.max_visits_per_ise;
   c.fleet_allocation = s.planner.fleet_allocation;
   c.first_cluster = s.planner.first_cluster;
+  c.frontier_shift = s.planner.frontier_shift;
   c.seed = mc.seed;
   return c;
 }

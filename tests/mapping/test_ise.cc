@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 namespace gs::mapping {
@@ -82,6 +83,41 @@ TEST_F(IseGrid, ViewDirectionPointsAwayFromOccupiedSide) {
   const double s2 = 1.0 / std::sqrt(2.0), s3 = 1.0 / std::sqrt(3.0);
   const double below = 1.0 + 4 * s2 + 4 * s3;  // sum of -dz/|d| over the 9 lower neighbours
   EXPECT_NEAR(n.z(), 2.0 * w * below, 1e-9);
+}
+
+TEST_F(IseGrid, FrontierDirectionRunsAlongTheSurfaceTowardsItsUnknownPart) {
+  // Seen floor for x <= 4, unseen beyond: along the floor (+x), not up along n_v.
+  const Eigen::Vector3d n = iseViewDirection(layer_, {4, 0, 0});
+  const Eigen::Vector3d t = iseFrontierDirection(layer_, {4, 0, 0}, n);
+  EXPECT_NEAR(t.norm(), 1.0, 1e-9);
+  EXPECT_NEAR(t.dot(n.normalized()), 0.0, 1e-9);
+  // n_v leans towards the unknown floor (its neighbours there are not occupied), so the
+  // direction is the +x tangent of n_v in the xz plane, not +x itself.
+  ASSERT_GT(n.x(), 0.0);
+  EXPECT_TRUE(t.isApprox(Eigen::Vector3d(n.z(), 0.0, -n.x()).normalized(), 1e-9)) << t.transpose();
+  EXPECT_GT(t.x(), 0.9);
+  // A frontier running the other way: unknown for y >= 3 instead.
+  TsdfLayer other;
+  fill(&other, {-4, -4, -1}, {4, 2, -1}, VoxelState::kOccupied);
+  fill(&other, {-4, -4, 0}, {4, 2, 3}, VoxelState::kEmpty);
+  const Eigen::Vector3d n2 = iseViewDirection(other, {0, 2, 0});
+  EXPECT_GT(iseFrontierDirection(other, {0, 2, 0}, n2).y(), 0.9);
+}
+
+TEST_F(IseGrid, FrontierDirectionIsZeroWhenNothingStandsOut) {
+  // Deep inside the known slab: the only unknown voxels within reach are under the one-voxel
+  // floor, i.e. inside the solid, and they are balanced around the voxel anyway.
+  const GlobalVoxelIndex inner{0, 0, 0};
+  EXPECT_TRUE(iseFrontierDirection(layer_, inner, iseViewDirection(layer_, inner)).isZero());
+  // Unknown all around (a voxel floating in unknown space): balanced, so zero.
+  TsdfLayer lone;
+  setState(&lone, {0, 0, 0}, VoxelState::kEmpty);
+  EXPECT_TRUE(iseFrontierDirection(lone, {0, 0, 0}, Eigen::Vector3d::UnitZ()).isZero());
+  // Degenerate input.
+  const Eigen::Vector3d n = iseViewDirection(layer_, {4, 0, 0});
+  EXPECT_TRUE(iseFrontierDirection(layer_, {4, 0, 0}, Eigen::Vector3d::Zero()).isZero());
+  EXPECT_TRUE(iseFrontierDirection(layer_, {4, 0, 0}, n, 0).isZero());
+  EXPECT_TRUE(iseFrontierDirection(layer_, {4, 0, 0}, Eigen::Vector3d(NAN, 0.0, 1.0)).isZero());
 }
 
 TEST(IseTracker, IncrementalEqualsFullRecomputeAfterRandomFrames) {

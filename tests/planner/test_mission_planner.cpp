@@ -1,6 +1,8 @@
 // coveringMembers: the subset of a cluster's poses a UAV flies to; MissionPlanner's config checks.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "gs/planner/mission_planner.h"
 
 namespace gs::planner {
@@ -51,7 +53,7 @@ TEST(CoveringMembers, SingleMemberAndEmptySets) {
   EXPECT_EQ(coveringMembers(c, visible, 1), (std::vector<int>{1}));
 }
 
-TEST(MissionPlannerConfig, UnknownAlgorithmOrFirstClusterRuleThrows) {
+TEST(MissionPlannerConfig, BadAlgorithmFirstClusterOrFrontierShiftThrows) {
   MissionPlannerConfig c;
   EXPECT_EQ(c.first_cluster, "tour");  // the library default is the paper's order
   EXPECT_NO_THROW(MissionPlanner{c});
@@ -62,6 +64,14 @@ TEST(MissionPlannerConfig, UnknownAlgorithmOrFirstClusterRuleThrows) {
   c.first_cluster = "tour";
   c.algorithm = "greedy";
   EXPECT_THROW(MissionPlanner{c}, std::invalid_argument);
+  c.algorithm = "tsga";
+  EXPECT_EQ(c.frontier_shift, 0.0);  // centred viewpoints, as in the paper
+  for (double shift : {-0.5, 1.0, std::nan("")}) {
+    c.frontier_shift = shift;
+    EXPECT_THROW(MissionPlanner{c}, std::invalid_argument) << shift;
+  }
+  c.frontier_shift = 0.5;
+  EXPECT_NO_THROW(MissionPlanner{c});
 }
 
 }  // namespace

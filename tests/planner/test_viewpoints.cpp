@@ -203,6 +203,113 @@ TEST(Viewpoints, IsesWithoutAnyValidPoseAreReported) {
   EXPECT_EQ(r.unreachable.size(), w.ises.size());
 }
 
+// A wall (x >= 10) whose face has been seen only below z = 4, the free space in front of it
+// known up to `free_top` (unknown above): the ISEs along the seen face's top edge have the
+// unseen face above them.
+test::TestWorld wallSeenBelow(double free_top) {
+  const Aabb bounds = test::box({0, 0, 0}, {12, 8, 12});
+  auto state = [free_top](const Eigen::Vector3d& c) {
+    if (c.x() >= 10.0) {
+      if (c.x() >= 10.6 || c.z() > 4.0) return VoxelState::kUnknown;
+      return VoxelState::kOccupied;
+    }
+    if (c.z() < 0.0) return VoxelState::kOccupied;
+    return c.z() < free_top ? VoxelState::kEmpty : VoxelState::kUnknown;
+  };
+  test::TestWorld w = makeWorld(kVoxel, bounds, {-4, -4, -3}, {44, 30, 44}, state);
+  for (IseInput& i : w.ises) i.frontier_W = mapping::iseFrontierDirection(*w.layer, i.voxel, i.n_v);
+  return w;
+}
+
+// The top-edge ISEs of the wall's seen face, away from the wall's ends. Their n_v leans up
+// towards the unknown face; it is set to the wall's normal so that the nominal candidate is a
+// horizontal look (a tilted n_v starts with poses the shift cannot raise: the camera does not
+// pitch, and they look down at the edge of the vertical FOV already).
+std::vector<IseInput> topEdge(const test::TestWorld& w) {
+  std::vector<IseInput> out;
+  for (IseInput i : w.ises) {
+    const Eigen::Vector3d& p = i.position_W;
+    if (!(p.x() > 9.0 && p.z() > 3.0 && p.z() < 4.5 && p.y() > 2.0 && p.y() < 6.0)) continue;
+    i.n_v = -Eigen::Vector3d::UnitX();
+    out.push_back(i);
+  }
+  return out;
+}
+
+TEST(Viewpoints, FrontierShiftAimsPastTheIseAtTheUnseenSurface) {
+  const test::TestWorld w = wallSeenBelow(10.0);
+  const std::vector<IseInput> edge = topEdge(w);
+  ASSERT_GT(edge.size(), 5u);
+  for (const IseInput& i : edge) EXPECT_GT(i.frontier_W.z(), 0.7);  // the unseen face is above
+  ViewpointConfig centred;
+  ViewpointConfig shifted;
+  shifted.frontier_shift = 0.5;
+  const ViewpointResult a = generateViewpoints(*w.view, edge, centred);
+  const ViewpointResult b = generateViewpoints(*w.view, edge, shifted);
+  ASSERT_TRUE(b.status.ok()) << b.status.message;
+  ASSERT_EQ(a.viewpoints.size(), edge.size());
+  ASSERT_EQ(b.viewpoints.size(), edge.size());
+  const double half_height = std::tan((30.0 - shifted.fov_margin_deg) * kPi / 180.0);
+  for (std::size_t k = 0; k < edge.size(); ++k) {
+    const Viewpoint& va = a.viewpoints[k];
+    const Viewpoint& vb = b.viewpoints[k];
+    const IseInput& ise = edge[vb.source_ises[0]];
+    // The same candidate, moved across the line of sight along the frontier direction by half
+    // the image's half-height at the candidate's distance; the ISE still in view.
+    ASSERT_TRUE(va.direction_W.isApprox(vb.direction_W, 1e-12));
+    const Eigen::Vector3d& dir = vb.direction_W;
+    const Eigen::Vector3d t = (ise.frontier_W - ise.frontier_W.dot(dir) * dir).normalized();
+    const double d = (va.pose.position_W - ise.position_W).norm();
+    const double s = 0.5 * d * half_height;
+    EXPECT_TRUE((vb.pose.position_W - va.pose.position_W).isApprox(s * t, 1e-9));
+    EXPECT_GT(vb.pose.position_W.z(), va.pose.position_W.z() + 0.5);
+    EXPECT_TRUE(shifted.camera.sees(vb.pose, ise.position_W, shifted.fov_margin_deg));
+    EXPECT_TRUE(w.sphereEmpty(vb.pose.position_W, 1.0));
+    // The frame reaches farther up the unseen face than the centred one.
+    const Eigen::Vector3d unseen(10.0, ise.position_W.y(), ise.position_W.z() + 3.0);
+    EXPECT_FALSE(centred.camera.sees(va.pose, unseen));
+    EXPECT_TRUE(shifted.camera.sees(vb.pose, unseen));
+  }
+}
+
+TEST(Viewpoints, FrontierShiftFallsBackToTheCentredPoseWhereTheShiftedOneIsNotFree) {
+  // Free space known only up to 6 m: the shifted poses' spheres would reach into the unknown.
+  const test::TestWorld w = wallSeenBelow(6.0);
+  const std::vector<IseInput> edge = topEdge(w);
+  ASSERT_GT(edge.size(), 5u);
+  ViewpointConfig shifted;
+  shifted.frontier_shift = 0.9;
+  const ViewpointResult a = generateViewpoints(*w.view, edge, ViewpointConfig());
+  const ViewpointResult b = generateViewpoints(*w.view, edge, shifted);
+  ASSERT_EQ(a.viewpoints.size(), edge.size());
+  ASSERT_EQ(b.viewpoints.size(), edge.size());
+  for (std::size_t k = 0; k < edge.size(); ++k) {
+    EXPECT_TRUE(b.viewpoints[k].pose.position_W.isApprox(a.viewpoints[k].pose.position_W, 1e-12));
+    EXPECT_TRUE(w.sphereEmpty(b.viewpoints[k].pose.position_W, 1.0));
+  }
+  // With the space above known, the same shift is taken.
+  const test::TestWorld open = wallSeenBelow(10.0);
+  const std::vector<IseInput> open_edge = topEdge(open);
+  const ViewpointResult c = generateViewpoints(*open.view, open_edge, shifted);
+  ASSERT_EQ(c.viewpoints.size(), open_edge.size());
+  for (const Viewpoint& v : c.viewpoints)
+    EXPECT_GT(v.pose.position_W.z(), open_edge[v.source_ises[0]].position_W.z() + 2.0);
+}
+
+TEST(Viewpoints, FrontierShiftIgnoresIsesWithoutAFrontierDirection) {
+  test::TestWorld w = wallSeenBelow(10.0);
+  std::vector<IseInput> edge = topEdge(w);
+  ASSERT_FALSE(edge.empty());
+  for (IseInput& i : edge) i.frontier_W.setZero();
+  ViewpointConfig shifted;
+  shifted.frontier_shift = 0.5;
+  const ViewpointResult a = generateViewpoints(*w.view, edge, ViewpointConfig());
+  const ViewpointResult b = generateViewpoints(*w.view, edge, shifted);
+  ASSERT_EQ(a.viewpoints.size(), b.viewpoints.size());
+  for (std::size_t k = 0; k < a.viewpoints.size(); ++k)
+    EXPECT_TRUE(b.viewpoints[k].pose.position_W.isApprox(a.viewpoints[k].pose.position_W, 1e-12));
+}
+
 // A PlannerMap where everything is free: aggregation tests need no geometry.
 class OpenMap final : public PlannerMap {
  public:
@@ -286,6 +393,11 @@ TEST(Viewpoints, InvalidInputsGiveEmptyResultsOrErrors) {
   broken = ViewpointConfig();
   broken.delta_pose = std::nan("");
   EXPECT_FALSE(validate(broken).ok());
+  for (double shift : {-0.1, 1.0, std::nan("")}) {
+    broken = ViewpointConfig();
+    broken.frontier_shift = shift;
+    EXPECT_FALSE(validate(broken).ok()) << shift;
+  }
 }
 
 }  // namespace

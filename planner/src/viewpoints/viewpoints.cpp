@@ -99,6 +99,8 @@ Status validate(const ViewpointConfig& c) {
     return Status::error(ErrorCode::kBadArgument, "viewpoints: FOV margin out of range");
   if (!(c.merge_distance >= 0.0) || !(c.merge_angle_deg >= 0.0 && c.merge_angle_deg < 180.0))
     return Status::error(ErrorCode::kBadArgument, "viewpoints: bad aggregation epsilon/angle");
+  if (!(c.frontier_shift >= 0.0 && c.frontier_shift < 1.0))
+    return Status::error(ErrorCode::kBadArgument, "viewpoints: frontier_shift must be in [0, 1)");
   if (c.tilt_azimuths < 1)
     return Status::error(ErrorCode::kBadArgument, "viewpoints: tilt_azimuths must be >= 1");
   return Status::success();
@@ -110,24 +112,39 @@ ViewpointResult generateViewpoints(const PlannerMap& map, std::span<const IseInp
   result.status = validate(config);
   if (!result.status.ok()) return result;
   const std::vector<double> distances = candidateDistances(config);
+  // The image's half-height at unit distance, inside the FOV margin: the smaller half-extent,
+  // so a shifted frame keeps its ISE in view whichever way the frontier runs.
+  const double half_height_tan =
+      std::tan((0.5 * config.camera.vertical_fov_deg - config.fov_margin_deg) * kDegToRad);
   std::vector<std::optional<Viewpoint>> found(ises.size());
   runParallel(parallel_for, ises.size(), [&](std::size_t i) {
     const IseInput& ise = ises[i];
     if (!isFinite(ise.position_W) || !isFinite(ise.n_v) || ise.n_v.norm() < 1e-9) return;
     const Eigen::Vector3d n = ise.n_v.normalized();
+    const bool has_frontier =
+        config.frontier_shift > 0.0 && isFinite(ise.frontier_W) && ise.frontier_W.norm() > 0.5;
     bool nominal = true;
     for (const Eigen::Vector3d& dir : candidateDirections(n, config)) {
+      // Across the line of sight: the frame slides over the surface towards its unknown part.
+      Eigen::Vector3d t = Eigen::Vector3d::Zero();
+      if (has_frontier) t = ise.frontier_W - ise.frontier_W.dot(dir) * dir;
+      const bool shift = t.norm() > 0.5;
+      if (shift) t.normalize();
       for (double d : distances) {
-        const Eigen::Vector3d p = ise.position_W + d * dir;
-        const Pose4 pose{p, yawFacing(p, ise.position_W)};
-        if (map.isPoseFree(p) && poseSees(map, pose, ise, config)) {
-          Viewpoint vp;
-          vp.pose = pose;
-          vp.direction_W = dir;
-          vp.source_ises = {static_cast<std::uint32_t>(i)};
-          vp.nominal = nominal;
-          found[i] = std::move(vp);
-          return;
+        for (double s : {shift ? config.frontier_shift * d * half_height_tan : 0.0, 0.0}) {
+          const Eigen::Vector3d aim = ise.position_W + s * t;
+          const Eigen::Vector3d p = aim + d * dir;
+          const Pose4 pose{p, yawFacing(p, aim)};
+          if (map.isPoseFree(p) && poseSees(map, pose, ise, config)) {
+            Viewpoint vp;
+            vp.pose = pose;
+            vp.direction_W = dir;
+            vp.source_ises = {static_cast<std::uint32_t>(i)};
+            vp.nominal = nominal;
+            found[i] = std::move(vp);
+            return;
+          }
+          if (!shift) break;  // the centred pose was just tried
         }
         nominal = false;
       }

@@ -24,6 +24,17 @@ bool isScannedElement(const TsdfLayer& layer, const GlobalVoxelIndex& v);
 // Not normalised (paper IV-B); points away from the occupied side.
 Eigen::Vector3d iseViewDirection(const TsdfLayer& layer, const GlobalVoxelIndex& v);
 
+// Unit direction along the surface from v towards where the surface is still unknown: the sum
+// of the offsets (in voxels) to the unknown voxels within `radius` voxels of v that lie in
+// front of the surface or in its own layer (offset·n̂_v >= -1: the unseen continuation of the
+// surface counts, the unknown inside of a solid deeper than that does not), projected onto
+// the plane normal to n_v. Zero when n_v is zero or non-finite, radius < 1, or the unknown
+// voxels are balanced around v (projected sum shorter than one voxel). Not in the paper: the
+// planner may aim a viewpoint past its ISE along it, so the frame sees new surface rather than
+// the half already mapped.
+Eigen::Vector3d iseFrontierDirection(const TsdfLayer& layer, const GlobalVoxelIndex& v,
+                                     const Eigen::Vector3d& n_v, int radius = 2);
+
 struct IseDelta {
   std::vector<GlobalVoxelIndex> added;    // sorted by Index3Less
   std::vector<GlobalVoxelIndex> removed;  // sorted by Index3Less

@@ -52,6 +52,9 @@ struct MissionPlannerConfig {
   // order). With horizon_clusters 1 the allocation decides which clusters are a UAV's and
   // "best" which one it flies.
   std::string first_cluster = "tour";
+  // Viewpoints aim past their ISE along the surface towards its unknown part by this fraction
+  // of the image's half-height (ViewpointConfig::frontier_shift; 0 = centred, the paper).
+  double frontier_shift = 0.0;
   // TSGA allocates over every UAV, also those keeping their plans, and uses the tours of the
   // UAVs that asked (false: over the asking UAVs only).
   bool fleet_allocation = true;

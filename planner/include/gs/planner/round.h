@@ -119,8 +119,10 @@ class RoundPlanner {
   Status status_;
 };
 
-// ISE inputs from the mapping library: voxel centres and n_v for the given ISE voxels.
+// ISE inputs from the mapping library: voxel centres and n_v for the given ISE voxels, and
+// their frontier directions over `frontier_radius` voxels (0: not computed, left zero).
 std::vector<IseInput> makeIseInputs(const mapping::TsdfLayer& layer,
-                                    std::span<const mapping::GlobalVoxelIndex> ise_voxels);
+                                    std::span<const mapping::GlobalVoxelIndex> ise_voxels,
+                                    int frontier_radius = 0);
 
 }  // namespace gs::planner

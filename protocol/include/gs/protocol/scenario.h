@@ -78,6 +78,7 @@ struct PlannerSpec {
   int max_visits_per_ise = 1;           // finished visits after which a still-open ISE is given up
   bool fleet_allocation = true;         // TSGA allocates over every UAV, not only those asking
   std::string first_cluster = "best";   // best | tour: which allocated cluster a UAV flies first
+  double frontier_shift = 0.0;          // aim viewpoints past their ISE (× image half-height)
 };
 
 struct UavStartSpec {

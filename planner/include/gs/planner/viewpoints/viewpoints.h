@@ -1,15 +1,16 @@
 // Viewpoint generation and aggregation (paper IV-B).
 //
 // Each ISE v gets one camera pose at v + δ_pose·n_v/|n_v|, yawed to face v (the camera is
-// horizontal: 4-DoF UAV). A pose is kept only if the UAV may be there (PlannerMap::isPoseFree:
-// known free space with collision-radius clearance, in bounds, above the minimum altitude), v is
-// inside the vertical FOV, and the line of sight to v is not blocked by occupied voxels. When the
-// nominal pose fails, alternatives are tried in order of increasing deviation: other distances
-// within the camera range, then the direction tilted by growing angles around n_v, and for
-// near-vertical n_v (floors, roofs) the direction flattened to the steepest elevation the
-// vertical FOV allows (a horizontal camera cannot look straight down). An ISE with
-// no valid pose joins C_rem (reported, not chased). Nearby poses with near-parallel directions
-// are then merged.
+// horizontal: 4-DoF UAV); optionally (frontier_shift, not in the paper) moved along the surface
+// towards its unknown part and aimed past v. A pose is kept only if the UAV may be there
+// (PlannerMap::isPoseFree: known free space with collision-radius clearance, in bounds, above the
+// minimum altitude), v is inside the vertical FOV, and the line of sight to v is not blocked by
+// occupied voxels. When the nominal pose fails, alternatives are tried in order of increasing
+// deviation: other distances within the camera range, then the direction tilted by growing angles
+// around n_v, and for near-vertical n_v (floors, roofs) the direction flattened to the steepest
+// elevation the vertical FOV allows (a horizontal camera cannot look straight down). An ISE with no
+// valid pose joins C_rem (reported, not chased). Nearby poses with near-parallel directions are
+// then merged.
 #pragma once
 
 #include "gs/mapping/types.h"
@@ -29,6 +30,9 @@ struct IseInput {
   mapping::GlobalVoxelIndex voxel{0, 0, 0};
   Eigen::Vector3d position_W = Eigen::Vector3d::Zero();  // voxel centre
   Eigen::Vector3d n_v = Eigen::Vector3d::Zero();         // paper IV-B, not normalised
+  // Unit, along the surface towards its unknown part (mapping::iseFrontierDirection); zero
+  // when not computed or none stands out. Used only when ViewpointConfig::frontier_shift > 0.
+  Eigen::Vector3d frontier_W = Eigen::Vector3d::Zero();
 };
 
 struct Viewpoint {
@@ -42,6 +46,12 @@ struct ViewpointConfig {
   double delta_pose = 4.7;  // [m] Table I (scenario 1)
   CameraModel camera;
   double fov_margin_deg = 2.0;  // keep the ISE this far inside the image border
+  // Aim past the ISE along its frontier direction (made perpendicular to the line of sight) by
+  // this fraction of the image's half-height at the pose's distance (0 = the paper: the frame
+  // is centred on its ISE, so half of it re-sees the surface already mapped). Each candidate
+  // pose is tried shifted first, then centred; a shifted pose must still be free and see its
+  // ISE inside the FOV margin.
+  double frontier_shift = 0.0;  // in [0, 1)
   // Alternatives when the nominal pose is invalid.
   std::vector<double> distance_factors = {0.8, 1.25, 0.6, 1.5};  // × δ_pose, clipped to range
   std::vector<double> tilt_angles_deg = {15.0, 30.0, 45.0};      // away from n_v
@@ -58,7 +68,7 @@ struct ViewpointResult {
   std::size_t alternatives_used = 0;
 };
 
-// Validates the config (camera valid, delta_pose > 0, angles in range).
+// Validates the config (camera valid, delta_pose > 0, angles and frontier_shift in range).
 Status validate(const ViewpointConfig& config);
 
 // n_v of length zero (fully surrounded voxel) or non-finite input makes the ISE unreachable, not
