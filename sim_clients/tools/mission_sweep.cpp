@@ -3,15 +3,19 @@
 // paper's Table II / III layout (mean ± std) and a CSV of every run.
 #include "mission_sweep.h"
 
+#include "gs/sim/coverage_curve.h"
+
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -205,19 +209,42 @@ size_t runJobs(std::vector<Job>& jobs, int parallel) {
   return failed;
 }
 
-// The oracle's completion time and path length per fleet size, if its JSON is there.
-std::map<int, std::pair<double, double>> loadOracle(const fs::path& file) {
-  std::map<int, std::pair<double, double>> out;
+// A scenario's oracle, if its JSON is there: completion time and path length per fleet size,
+// and the share of the coverable surface it plans to cover.
+struct Oracle {
+  std::map<int, std::pair<double, double>> fleets;
+  double coverage_pct = 95.0;
+};
+
+Oracle loadOracle(const fs::path& file) {
+  Oracle out;
   std::ifstream in(file);
   const json j = in ? json::parse(in, nullptr, false) : json();
   if (j.is_discarded() || !j.is_object() || !j.contains("fleets")) return out;
+  if (j.contains("coverage_of_coverable") && j["coverage_of_coverable"].is_number()) {
+    const double c = 100.0 * j["coverage_of_coverable"].get<double>();
+    if (c > 0.0 && c <= 100.0) out.coverage_pct = c;
+  }
   for (const auto& f : j["fleets"]) {
     if (f.contains("uavs") && f.contains("completion_time_s") && f.contains("path_length_m")) {
-      out[f["uavs"].get<int>()] = {f["completion_time_s"].get<double>(),
-                                   f["path_length_m"].get<double>()};
+      out.fleets[f["uavs"].get<int>()] = {f["completion_time_s"].get<double>(),
+                                          f["path_length_m"].get<double>()};
     }
   }
   return out;
+}
+
+// When the run's coverage curve first reached level_pct; NaN without a curve or if never.
+double timeToCoverageOf(const fs::path& run_dir, double level_pct) {
+  std::ifstream in(run_dir / "coverage.csv");
+  if (!in) return NAN;
+  const auto curve = parseCoverageCurve(in);
+  if (!curve.ok()) {
+    std::cerr << "sweep: " << (run_dir / "coverage.csv").string() << ": " << curve.error().message()
+              << '\n';
+    return NAN;
+  }
+  return timeToCoverage(*curve, level_pct).value_or(NAN);
 }
 
 std::string ratio(double a, double b) {
@@ -314,9 +341,15 @@ int runSweep(const SweepOptions& opt) {
             << " jobs failed)" << std::endl;
 
   // Aggregate.
+  std::map<std::string, Oracle> oracles;
+  for (const auto& s : scenarios) {
+    const std::string label = fs::path(s).stem().string();
+    oracles[label] = loadOracle(oracleFile(opt.out, label));
+  }
   std::ofstream csv(opt.out / "runs.csv");
   csv << "scenario,uavs,planner,trial,state,completion_time_s,path_length_m,coverage_pct,"
-         "error_mean_cm,error_std_cm,rmse_cm,frames,replans,wall_time_s\n";
+         "error_mean_cm,error_std_cm,rmse_cm,frames,replans,wall_time_s,"
+         "time_to_oracle_coverage_s\n";
   using Key = std::tuple<std::string, int, std::string>;
   std::map<Key, std::map<std::string, std::vector<double>>> values;
   const char* keys[] = {"completion_time_s", "path_length_m", "coverage_pct",
@@ -331,25 +364,27 @@ int runSweep(const SweepOptions& opt) {
     csv << c.label << ',' << c.uavs << ',' << c.planner << ',' << c.trial << ','
         << m.value("state", "?");
     for (const char* k : keys) csv << ',' << num(k);
-    csv << ',' << num("frames") << ',' << num("replans") << ',' << num("mission_wall_time_s")
-        << '\n';
+    // The time the run reached the coverage the oracle plans for: the like-for-like
+    // comparison with it (a mission goes on until no ISE is left).
+    const double t_oracle_cov = timeToCoverageOf(c.dir, oracles[c.label].coverage_pct);
+    csv << ',' << num("frames") << ',' << num("replans") << ',' << num("mission_wall_time_s") << ','
+        << t_oracle_cov << '\n';
     if (m.value("state", "") != "complete") continue;  // tables average completed runs only
+    auto& cell_values = values[{c.label, c.uavs, c.planner}];
     for (const char* k : keys) {
-      if (std::isfinite(num(k))) values[{c.label, c.uavs, c.planner}][k].push_back(num(k));
+      if (std::isfinite(num(k))) cell_values[k].push_back(num(k));
     }
+    // Averaged only when every completed run of the cell reached it (NaN marks one that did
+    // not, so the mean is not taken over the fast ones alone).
+    cell_values["time_to_oracle_coverage_s"].push_back(t_oracle_cov);
   }
 
   std::ofstream t2(opt.out / "table2.md");
   t2 << "# Table II (measured): mean ± std over completed runs\n\n"
      << "| scenario | UAVs | planner | runs | path length [m] | completion time | time gain vs 1 "
         "UAV [%] | coverage [%] | error mean [cm] | error std [cm] | RMSE [cm] | time ÷ oracle "
-        "| path ÷ oracle |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  std::map<std::string, std::map<int, std::pair<double, double>>> oracles;
-  for (const auto& s : scenarios) {
-    const std::string label = fs::path(s).stem().string();
-    oracles[label] = loadOracle(oracleFile(opt.out, label));
-  }
+        "| path ÷ oracle | time to the oracle's coverage [s] | that time ÷ oracle |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& [key, v] : values) {
     const auto& [label, n, planner] = key;
     const Stat t = stat(v.at("completion_time_s"));
@@ -368,12 +403,18 @@ int runSweep(const SweepOptions& opt) {
        << " | " << pm(get("path_length_m")) << " | " << minutes(t) << " | " << gain << " | "
        << pm(get("coverage_pct")) << " | " << pm(get("error_mean_cm"), 2) << " | "
        << pm(get("error_std_cm"), 2) << " | " << pm(get("rmse_cm"), 2) << " | ";
-    const auto o = oracles[label].find(n);
-    if (o == oracles[label].end()) {
-      t2 << "— | — |\n";
+    const std::vector<double>& reach = v.at("time_to_oracle_coverage_s");
+    const bool all_reached =
+        std::all_of(reach.begin(), reach.end(), [](double x) { return std::isfinite(x); });
+    const Stat r = all_reached ? stat(reach) : Stat{};
+    const auto& fleets = oracles[label].fleets;
+    const auto o = fleets.find(n);
+    if (o == fleets.end()) {
+      t2 << "— | — | " << (r.n ? pm(r, 0) : "—") << " | — |\n";
     } else {
       t2 << ratio(t.mean, o->second.first) << " | "
-         << ratio(get("path_length_m").mean, o->second.second) << " |\n";
+         << ratio(get("path_length_m").mean, o->second.second) << " | " << (r.n ? pm(r, 0) : "—")
+         << " | " << (r.n ? ratio(r.mean, o->second.first) : "—") << " |\n";
     }
   }
   std::ofstream t3(opt.out / "table3.md");
@@ -396,10 +437,16 @@ int runSweep(const SweepOptions& opt) {
     t3 << "| " << label << " | " << n << " | " << gain("path_length_m") << " | "
        << gain("completion_time_s") << " |\n";
   }
-  t2 << "\nOracle (known map: greedy viewpoint set cover, LK tour split over the fleet):\n\n"
+  t2 << "\nOracle (known map: greedy viewpoint set cover, LK tour split over the fleet; the "
+        "share of the coverable surface it covers: ";
+  for (const auto& [label, oracle] : oracles) {
+    t2 << (label == oracles.begin()->first ? "" : ", ") << label << " " << std::fixed
+       << std::setprecision(1) << oracle.coverage_pct << " %" << std::defaultfloat;
+  }
+  t2 << "):\n\n"
      << "| scenario | UAVs | completion time [s] | path length [m] |\n|---|---|---|---|\n";
-  for (const auto& [label, fleets] : oracles) {
-    for (const auto& [n, tp] : fleets) {
+  for (const auto& [label, oracle] : oracles) {
+    for (const auto& [n, tp] : oracle.fleets) {
       t2 << "| " << label << " | " << n << " | " << std::lround(tp.first) << " | "
          << std::lround(tp.second) << " |\n";
     }

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -153,6 +155,9 @@ TEST(MissionSweep, RunsTheGridResumesAndWritesTheTables) {
   // The oracle ran once for the scenario; every row has a finite mission ÷ oracle ratio > 0.
   ASSERT_TRUE(fs::exists(dir / "sweep" / "box_small-oracle.json"));
   EXPECT_NE(table2.find("time ÷ oracle"), std::string::npos);
+  EXPECT_NE(table2.find("time to the oracle's coverage [s] | that time ÷ oracle |"),
+            std::string::npos)
+      << table2;
   const std::regex row(R"(\| box_small \| \d \| \w+ \| 1 \|.*\| (\d+\.\d\d) \| (\d+\.\d\d) \|)");
   int ratio_rows = 0;
   for (auto it = std::sregex_iterator(table2.begin(), table2.end(), row);
@@ -166,6 +171,20 @@ TEST(MissionSweep, RunsTheGridResumesAndWritesTheTables) {
   EXPECT_TRUE(fs::exists(dir / "sweep" / "box_small-n2-tsga-t0" / "coverage.csv"));
   const std::string csv = readFile(dir / "sweep" / "runs.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);  // header + 3 runs (one single-UAV)
+  EXPECT_NE(csv.find(",wall_time_s,time_to_oracle_coverage_s\n"), std::string::npos) << csv;
+  // Each run reached the oracle's coverage no later than it completed, or never ("nan").
+  std::istringstream rows(csv);
+  std::string line;
+  std::getline(rows, line);
+  while (std::getline(rows, line)) {
+    std::vector<std::string> f;
+    std::istringstream cols(line);
+    for (std::string c; std::getline(cols, c, ',');) f.push_back(c);
+    ASSERT_EQ(f.size(), 15u) << line;
+    if (f[14] == "nan") continue;
+    EXPECT_GE(std::stod(f[14]), 0.0) << line;
+    EXPECT_LE(std::stod(f[14]), std::stod(f[5]) + 1e-6) << line;
+  }
   if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
     EXPECT_TRUE(fs::exists(dir / "sweep" / "box_small_ises.png"));
     EXPECT_TRUE(fs::exists(dir / "sweep" / "box_small_paths_n2_tsga.png"));
