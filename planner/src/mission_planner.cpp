@@ -51,7 +51,8 @@ struct IntraPaths {
 };
 
 IntraPaths intraPaths(const Cluster& cluster,
-                      const std::vector<std::vector<std::uint32_t>>& visible, uint64_t seed) {
+                      const std::vector<std::vector<std::uint32_t>>& visible, uint64_t seed,
+                      int min_new_ises) {
   const int m = static_cast<int>(cluster.viewpoints.size());
   IntraPaths out;
   out.order.resize(m);
@@ -59,7 +60,7 @@ IntraPaths intraPaths(const Cluster& cluster,
   tsp::SolverConfig sc;
   sc.seed = seed;
   for (int s = 0; s < m; ++s) {
-    const std::vector<int> members = coveringMembers(cluster, visible, s);
+    const std::vector<int> members = coveringMembers(cluster, visible, s, min_new_ises);
     const int k = static_cast<int>(members.size());
     if (k == 1) {
       out.order[s] = {s};
@@ -84,8 +85,8 @@ IntraPaths intraPaths(const Cluster& cluster,
 }  // namespace
 
 std::vector<int> coveringMembers(const Cluster& cluster,
-                                 const std::vector<std::vector<std::uint32_t>>& visible,
-                                 int entry) {
+                                 const std::vector<std::vector<std::uint32_t>>& visible, int entry,
+                                 int min_new_ises) {
   const int m = static_cast<int>(cluster.viewpoints.size());
   const auto& all = cluster.covered;
   auto local = [&](std::uint32_t ise) {
@@ -121,7 +122,7 @@ std::vector<int> coveringMembers(const Cluster& cluster,
         best = j;
       }
     }
-    if (best < 0) break;
+    if (best < 0 || best_new < static_cast<std::size_t>(std::max(min_new_ises, 1))) break;
     chosen[best] = 1;
     out.push_back(best);
     take(best);
@@ -152,6 +153,8 @@ MissionPlanner::MissionPlanner(const MissionPlannerConfig& config, ParallelFor p
                                 config_.first_cluster + "'");
   if (!(config_.frontier_shift >= 0.0 && config_.frontier_shift < 1.0))
     throw std::invalid_argument("MissionPlanner: frontier_shift must be in [0, 1)");
+  if (config_.min_member_ises < 1)
+    throw std::invalid_argument("MissionPlanner: min_member_ises must be >= 1");
 }
 
 MissionPlanner::~MissionPlanner() = default;
@@ -330,7 +333,8 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
   const auto t_graph = Clock::now();
   std::vector<IntraPaths> intra(M);
   for (int c = 0; c < M; ++c)
-    intra[c] = intraPaths(round.clusters[c], round.visible, config_.seed + c);
+    intra[c] =
+        intraPaths(round.clusters[c], round.visible, config_.seed + c, config_.min_member_ises);
   auto memberIndex = [&](int c, uint32_t viewpoint) {
     const auto& vps = round.clusters[c].viewpoints;
     return static_cast<int>(std::lower_bound(vps.begin(), vps.end(), viewpoint) - vps.begin());

@@ -174,7 +174,8 @@ void parsePlanner(const YAML::Node& n, PlannerSpec& pl) {
   rejectUnknownKeys(n, p,
                     {"delta_pose", "d_v", "d_v_max", "lambda_tc", "lambda_ic", "replan_fraction",
                      "aggregation_eps", "aggregation_angle", "algorithm", "horizon_clusters",
-                     "max_visits_per_ise", "fleet_allocation", "first_cluster", "frontier_shift"});
+                     "max_visits_per_ise", "fleet_allocation", "first_cluster", "frontier_shift",
+                     "min_member_ises"});
   optional(n, p, "delta_pose", pl.delta_pose, readDouble);
   optional(n, p, "d_v", pl.d_v, readDouble);
   optional(n, p, "d_v_max", pl.d_v_max, readDouble);
@@ -189,6 +190,7 @@ void parsePlanner(const YAML::Node& n, PlannerSpec& pl) {
   optional(n, p, "fleet_allocation", pl.fleet_allocation, readBool);
   optional(n, p, "first_cluster", pl.first_cluster, readString);
   optional(n, p, "frontier_shift", pl.frontier_shift, readDouble);
+  optional(n, p, "min_member_ises", pl.min_member_ises, readInt);
 }
 
 void parseUavs(const YAML::Node& n, std::vector<UavStartSpec>& uavs) {
@@ -327,6 +329,9 @@ Status validateScenario(const Scenario& s) {
   }
   if (!(p.frontier_shift >= 0 && p.frontier_shift < 1)) {
     return makeError("planner.frontier_shift", "must be in [0, 1)");
+  }
+  if (p.min_member_ises < 1 || p.min_member_ises > 1000) {
+    return makeError("planner.min_member_ises", "must be in [1, 1000]");
   }
   for (size_t i = 0; i < s.uavs.size(); ++i) {
     const auto& pos = s.uavs[i].position;

@@ -61,6 +61,7 @@ planner::MissionPlannerConfig plannerConfig(const MissionConfig& mc) {
   c.fleet_allocation = s.planner.fleet_allocation;
   c.first_cluster = s.planner.first_cluster;
   c.frontier_shift = s.planner.frontier_shift;
+  c.min_member_ises = s.planner.min_member_ises;
   c.seed = mc.seed;
   return c;
 }

@@ -47,13 +47,26 @@ TEST(CoveringMembers, CoversTheClusterGainFromAnyEntry) {
   }
 }
 
+TEST(CoveringMembers, StopsWhenTheNextMemberAddsTooFewIses) {
+  // From 0: pose 1 adds three ISEs, pose 3 one more (ISE 9), pose 2 nothing new after 1.
+  const std::vector<std::vector<std::uint32_t>> visible = {{1, 2}, {1, 2, 3, 4, 5}, {4, 5}, {5, 9}};
+  const Cluster c = clusterOf({0, 1, 2, 3}, visible);
+  EXPECT_EQ(coveringMembers(c, visible, 0, 1), (std::vector<int>{0, 1, 3}));
+  EXPECT_EQ(coveringMembers(c, visible, 0, 2), (std::vector<int>{0, 1}));
+  EXPECT_EQ(coveringMembers(c, visible, 0, 3), (std::vector<int>{0, 1}));
+  EXPECT_EQ(coveringMembers(c, visible, 0, 4), (std::vector<int>{0}));
+  // The entry is always flown, and a threshold below 1 means 1.
+  EXPECT_EQ(coveringMembers(c, visible, 3, 100), (std::vector<int>{3}));
+  EXPECT_EQ(coveringMembers(c, visible, 0, 0), coveringMembers(c, visible, 0, 1));
+}
+
 TEST(CoveringMembers, SingleMemberAndEmptySets) {
   const std::vector<std::vector<std::uint32_t>> visible = {{}, {}};
   const Cluster c = clusterOf({0, 1}, visible);
   EXPECT_EQ(coveringMembers(c, visible, 1), (std::vector<int>{1}));
 }
 
-TEST(MissionPlannerConfig, BadAlgorithmFirstClusterOrFrontierShiftThrows) {
+TEST(MissionPlannerConfig, BadAlgorithmFirstClusterShiftOrMemberThresholdThrows) {
   MissionPlannerConfig c;
   EXPECT_EQ(c.first_cluster, "tour");  // the library default is the paper's order
   EXPECT_NO_THROW(MissionPlanner{c});
@@ -72,6 +85,8 @@ TEST(MissionPlannerConfig, BadAlgorithmFirstClusterOrFrontierShiftThrows) {
   }
   c.frontier_shift = 0.5;
   EXPECT_NO_THROW(MissionPlanner{c});
+  c.min_member_ises = 0;
+  EXPECT_THROW(MissionPlanner{c}, std::invalid_argument);
 }
 
 }  // namespace

@@ -19,7 +19,8 @@ camera: {width: 640, height: 480, fx: 300, fy: 310, range: [1.0, 5.0], fov: [90,
 uav: {speed: 0.7, collision_radius: 0.8, sensing_time: 2.0, yaw_rate: 30}
 planner: {delta_pose: 3.6, d_v: 2.5, d_v_max: 5.0, lambda_tc: 0.17, lambda_ic: 0.15,
           replan_fraction: 0.4, algorithm: nnb, horizon_clusters: 0, max_visits_per_ise: 3,
-          fleet_allocation: false, first_cluster: tour, frontier_shift: 0.4}
+          fleet_allocation: false, first_cluster: tour, frontier_shift: 0.4,
+          min_member_ises: 4}
 uavs: [{start: [0, -25, 2, 90]}, {start: [2, -25, 2, 45]}]
 timeout: 900
 )";
@@ -54,6 +55,7 @@ TEST(Scenario, ParsesEveryKey) {
   EXPECT_FALSE(s.planner.fleet_allocation);
   EXPECT_EQ(s.planner.first_cluster, "tour");
   EXPECT_DOUBLE_EQ(s.planner.frontier_shift, 0.4);
+  EXPECT_EQ(s.planner.min_member_ises, 4);
   ASSERT_EQ(s.uavs.size(), 2u);
   EXPECT_DOUBLE_EQ(s.uavs[1].yaw_deg, 45);
   EXPECT_DOUBLE_EQ(s.timeout_s, 900);
@@ -73,6 +75,7 @@ TEST(Scenario, DefaultsAreTableOneScenarioOne) {
   EXPECT_TRUE(r->planner.fleet_allocation);
   EXPECT_EQ(r->planner.first_cluster, "best");
   EXPECT_DOUBLE_EQ(r->planner.frontier_shift, 0.0);
+  EXPECT_EQ(r->planner.min_member_ises, 1);
   EXPECT_DOUBLE_EQ(r->uav.speed, 0.5);
 }
 
@@ -116,6 +119,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{BASE "planner: {frontier_shift: 1.0}\n", "planner.frontier_shift"},
         BadCase{BASE "planner: {frontier_shift: -0.1}\n", "planner.frontier_shift"},
         BadCase{BASE "planner: {frontier_shift: .nan}\n", "planner.frontier_shift"},
+        BadCase{BASE "planner: {min_member_ises: 0}\n", "planner.min_member_ises"},
         BadCase{BASE "planner: {max_visits_per_ise: 0}\n", "planner.max_visits_per_ise"},
         BadCase{BASE "uavs: [{start: [0, 0, 2]}]\n", "uavs[0].start"},
         BadCase{BASE "uavs: [{start: [50, 0, 2, 0]}]\n", "uavs[0].start"},

@@ -55,6 +55,9 @@ struct MissionPlannerConfig {
   // Viewpoints aim past their ISE along the surface towards its unknown part by this fraction
   // of the image's half-height (ViewpointConfig::frontier_shift; 0 = centred, the paper).
   double frontier_shift = 0.0;
+  // A cluster member is flown only if it adds at least this many ISEs to what the members
+  // before it see (coveringMembers; 1 = every ISE of the cluster covered).
+  int min_member_ises = 1;
   // TSGA allocates over every UAV, also those keeping their plans, and uses the tours of the
   // UAVs that asked (false: over the asking UAVs only).
   bool fleet_allocation = true;
@@ -125,9 +128,11 @@ struct FleetPlan {
 // cluster.viewpoints, entry first): then greedily the member seeing most of C_u not yet seen
 // (ties: the lowest index), until C_u is seen. `visible` holds C_q per round viewpoint. Poses
 // within d_v of each other see nearly the same ISEs; flying to each would only repeat frames,
-// and g(u) is the same with the covering subset.
+// and g(u) is the same with the covering subset. A member is added only while it sees at least
+// `min_new_ises` of them not yet seen (1: until C_u is covered, the paper's cluster).
 std::vector<int> coveringMembers(const Cluster& cluster,
-                                 const std::vector<std::vector<std::uint32_t>>& visible, int entry);
+                                 const std::vector<std::vector<std::uint32_t>>& visible, int entry,
+                                 int min_new_ises = 1);
 
 class MissionPlanner {
  public:

@@ -79,6 +79,7 @@ struct PlannerSpec {
   bool fleet_allocation = true;         // TSGA allocates over every UAV, not only those asking
   std::string first_cluster = "best";   // best | tour: which allocated cluster a UAV flies first
   double frontier_shift = 0.0;          // aim viewpoints past their ISE (× image half-height)
+  int min_member_ises = 1;              // a cluster member is flown if it adds this many ISEs
 };
 
 struct UavStartSpec {
