@@ -210,7 +210,7 @@ size_t runJobs(std::vector<Job>& jobs, int parallel) {
 }
 
 // A scenario's oracle, if its JSON is there: completion time and path length per fleet size,
-// and the share of the coverable surface it plans to cover.
+// and the share of the coverable surface its viewpoints cover (95 % without a JSON).
 struct Oracle {
   std::map<int, std::pair<double, double>> fleets;
   double coverage_pct = 95.0;
@@ -364,8 +364,8 @@ int runSweep(const SweepOptions& opt) {
     csv << c.label << ',' << c.uavs << ',' << c.planner << ',' << c.trial << ','
         << m.value("state", "?");
     for (const char* k : keys) csv << ',' << num(k);
-    // The time the run reached the coverage the oracle plans for: the like-for-like
-    // comparison with it (a mission goes on until no ISE is left).
+    // The time the run reached the coverage the oracle reaches: the like-for-like comparison
+    // with it (a mission goes on until no ISE is left).
     const double t_oracle_cov = timeToCoverageOf(c.dir, oracles[c.label].coverage_pct);
     csv << ',' << num("frames") << ',' << num("replans") << ',' << num("mission_wall_time_s") << ','
         << t_oracle_cov << '\n';
