@@ -53,7 +53,14 @@ bool finished(const fs::path& dir) {
   std::ifstream in(dir / "metrics.json");
   if (!in) return false;
   const json m = json::parse(in, nullptr, false);
-  return !m.is_discarded() && m.contains("state");
+  if (m.is_discarded() || !m.contains("state")) return false;
+  // A run stopped by a person (Ctrl-C of the sweep, a stop over REST) says nothing about the
+  // planner: it is redone. Any other end, a time limit or lost UAVs included, is a result.
+  if (m.value("state", "") == "aborted") {
+    const std::string reason = m.value("end_reason", "");
+    if (reason == "signal" || reason == "stopped over REST" || reason == "stopped") return false;
+  }
+  return true;
 }
 
 struct Stat {

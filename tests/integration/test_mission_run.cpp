@@ -195,6 +195,21 @@ TEST(MissionSweep, RunsTheGridResumesAndWritesTheTables) {
   ASSERT_TRUE(second.start(args, dir / "second.log"));
   ASSERT_EQ(second.wait(std::chrono::seconds(60)), 0) << second.log();
   EXPECT_NE(second.log().find("3 already done"), std::string::npos) << second.log();
+  // A run interrupted by a signal is not a result: the next sweep runs it again.
+  const fs::path interrupted = dir / "sweep" / "box_small-n2-nnb-t0" / "metrics.json";
+  json m = json::parse(readFile(interrupted), nullptr, false);
+  ASSERT_FALSE(m.is_discarded());
+  m["state"] = "aborted";
+  m["end_reason"] = "signal";
+  m["completed"] = false;
+  std::ofstream(interrupted) << m.dump(2);
+  Process third;
+  ASSERT_TRUE(third.start(args, dir / "third.log"));
+  ASSERT_EQ(third.wait(std::chrono::seconds(300)), 0) << third.log();
+  EXPECT_NE(third.log().find("2 already done"), std::string::npos) << third.log();
+  const json redone = json::parse(readFile(interrupted), nullptr, false);
+  ASSERT_FALSE(redone.is_discarded());
+  EXPECT_EQ(redone["state"], "complete") << redone.dump();
   fs::remove_all(dir);
 }
 
