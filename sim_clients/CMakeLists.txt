@@ -5,6 +5,7 @@ gs_add_library(gs_sim
   SOURCES
     src/triangle_mesh.cpp
     src/mesh_io.cpp
+    src/ply_reader.cpp
     src/mesh_primitives.cpp
     src/procedural_scenes.cpp
     src/scenes.cpp

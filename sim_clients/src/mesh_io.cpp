@@ -1,5 +1,7 @@
 #include "gs/sim/mesh_io.h"
 
+#include "gs/sim/ply_reader.h"
+
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
@@ -26,6 +28,15 @@ protocol::Result<TriangleMesh> loadMesh(const std::filesystem::path& file, MeshF
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) {
     return protocol::makeError("mesh", "file not found: " + file.string());
+  }
+  if (lowerExtension(file) == ".ply") {
+    // Not through Assimp: it misreads some valid binary PLY files (see ply_reader.h).
+    auto ply = readPly(file);
+    if (!ply) return protocol::makeError("mesh", "cannot read " + ply.error().message());
+    TriangleMesh mesh = std::move(*ply);
+    mesh.removeDegenerate();
+    if (mesh.empty()) return protocol::makeError("mesh", "no triangles in " + file.string());
+    return mesh;
   }
   Assimp::Importer importer;
   // Keep only triangles: point clouds and line sets are no surface for a camera to see.

@@ -53,7 +53,8 @@ bool finished(const fs::path& dir) {
   std::ifstream in(dir / "metrics.json");
   if (!in) return false;
   const json m = json::parse(in, nullptr, false);
-  if (m.is_discarded() || !m.contains("state")) return false;
+  // `mission run` adds coverage_pct once the evaluation succeeded: without it the run failed.
+  if (m.is_discarded() || !m.contains("state") || !m.contains("coverage_pct")) return false;
   // A run stopped by a person (Ctrl-C of the sweep, a stop over REST) says nothing about the
   // planner: it is redone. Any other end, a time limit or lost UAVs included, is a result.
   if (m.value("state", "") == "aborted") {

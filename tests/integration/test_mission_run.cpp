@@ -203,13 +203,22 @@ TEST(MissionSweep, RunsTheGridResumesAndWritesTheTables) {
   m["end_reason"] = "signal";
   m["completed"] = false;
   std::ofstream(interrupted) << m.dump(2);
+  // Nor is a run whose evaluation failed (mission run adds coverage_pct only on success).
+  const fs::path unevaluated = dir / "sweep" / "box_small-n2-tsga-t0" / "metrics.json";
+  json u = json::parse(readFile(unevaluated), nullptr, false);
+  ASSERT_FALSE(u.is_discarded());
+  u.erase("coverage_pct");
+  std::ofstream(unevaluated) << u.dump(2);
   Process third;
   ASSERT_TRUE(third.start(args, dir / "third.log"));
   ASSERT_EQ(third.wait(std::chrono::seconds(300)), 0) << third.log();
-  EXPECT_NE(third.log().find("2 already done"), std::string::npos) << third.log();
+  EXPECT_NE(third.log().find("1 already done"), std::string::npos) << third.log();
   const json redone = json::parse(readFile(interrupted), nullptr, false);
   ASSERT_FALSE(redone.is_discarded());
   EXPECT_EQ(redone["state"], "complete") << redone.dump();
+  const json evaluated = json::parse(readFile(unevaluated), nullptr, false);
+  ASSERT_FALSE(evaluated.is_discarded());
+  EXPECT_TRUE(evaluated.contains("coverage_pct")) << evaluated.dump();
   fs::remove_all(dir);
 }
 

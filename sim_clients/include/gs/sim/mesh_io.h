@@ -1,6 +1,6 @@
 #pragma once
-// Mesh files: reading any format Assimp knows (PLY, OBJ, STL, Collada DAE, ...) and writing
-// binary PLY. Assimp stays out of this header.
+// Mesh files: reading PLY (our own strict reader, ply_reader.h) and any other format Assimp
+// knows (OBJ, STL, Collada DAE, ...), and writing binary PLY. Assimp stays out of this header.
 
 #include <filesystem>
 
