@@ -296,6 +296,7 @@ protocol::Result<TriangleMesh> parsePly(std::string_view bytes, const PlyLimits&
       return makeError(field, std::to_string(e.count) + " records cannot fit in the " +
                                   std::to_string(in.remaining()) + " bytes left");
     }
+    if (e.properties.empty()) continue;  // records of no bytes: nothing to read, however many
     if (is_vertex) {
       have_vertices = true;
       mesh.vertices.reserve(static_cast<std::size_t>(e.count));

@@ -215,6 +215,11 @@ TEST(PlyReader, MalformedFilesNameWhatIsWrong) {
   EXPECT_TRUE(contains(error("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
                              "property float y\nproperty float z\nend_header\n0 0x1 0\n"),
                        "ply.vertex[0].y"));
+  // An element without properties has empty records, however many it declares.
+  std::string empty_records = good;
+  empty_records.replace(empty_records.find("element face"), 12,
+                        "element nothing 2000000000\nelement face");
+  EXPECT_TRUE(parsePly(empty_records)) << error(empty_records);
   // A list longer than any polygon.
   std::string long_list =
       "ply\nformat binary_little_endian 1.0\nelement vertex 0\n"
