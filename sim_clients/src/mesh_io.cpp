@@ -22,22 +22,8 @@ std::string lowerExtension(const std::filesystem::path& p) {
   return ext;
 }
 
-}  // namespace
-
-protocol::Result<TriangleMesh> loadMesh(const std::filesystem::path& file, MeshFileInfo* info) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec)) {
-    return protocol::makeError("mesh", "file not found: " + file.string());
-  }
-  if (lowerExtension(file) == ".ply") {
-    // Not through Assimp: it misreads some valid binary PLY files (see ply_reader.h).
-    auto ply = readPly(file);
-    if (!ply) return protocol::makeError("mesh", "cannot read " + ply.error().message());
-    TriangleMesh mesh = std::move(*ply);
-    mesh.removeDegenerate();
-    if (mesh.empty()) return protocol::makeError("mesh", "no triangles in " + file.string());
-    return mesh;
-  }
+// Every triangle of every mesh in the file, node transforms applied; Collada turned to z up.
+protocol::Result<TriangleMesh> readWithAssimp(const std::filesystem::path& file, bool collada) {
   Assimp::Importer importer;
   // Keep only triangles: point clouds and line sets are no surface for a camera to see.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
@@ -49,7 +35,6 @@ protocol::Result<TriangleMesh> loadMesh(const std::filesystem::path& file, MeshF
     return protocol::makeError("mesh",
                                "cannot read " + file.string() + ": " + importer.GetErrorString());
   }
-  const bool collada = lowerExtension(file) == ".dae";
   // Assimp converts Collada to its own Y-up convention using the file's <up_axis> and applies
   // <unit>; turn Y-up back into the project's Z-up (x, y, z) -> (x, -z, y).
   TriangleMesh mesh;
@@ -70,6 +55,25 @@ protocol::Result<TriangleMesh> loadMesh(const std::filesystem::path& file, MeshF
                               static_cast<int>(face.mIndices[2]) + offset);
     }
   }
+  return mesh;
+}
+
+}  // namespace
+
+protocol::Result<TriangleMesh> loadMesh(const std::filesystem::path& file, MeshFileInfo* info) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    return protocol::makeError("mesh", "file not found: " + file.string());
+  }
+  const std::string ext = lowerExtension(file);
+  const bool collada = ext == ".dae";
+  // PLY not through Assimp: it misreads some valid binary PLY files (see ply_reader.h).
+  auto read = ext == ".ply" ? readPly(file) : readWithAssimp(file, collada);
+  if (!read) {
+    return ext == ".ply" ? protocol::makeError("mesh", "cannot read " + read.error().message())
+                         : read.error();
+  }
+  TriangleMesh mesh = std::move(*read);
   mesh.removeDegenerate();
   if (mesh.empty()) {
     return protocol::makeError("mesh", "no triangles in " + file.string());
