@@ -1,3 +1,7 @@
+# The scenario's map as a Mapper config: gsd's and the experiment tools' (gs-oracle), without
+# the transport.
+gs_add_library(gs_map_config SOURCES src/map_config.cpp PUBLIC_LIBS gs_protocol gs_mapping)
+
 gs_add_library(gs_server
   SOURCES
     src/event_bus.cpp
@@ -8,7 +12,7 @@ gs_add_library(gs_server
     src/mission_queries.cpp
     src/mission_outputs.cpp
     src/dds_bridge.cpp
-  PUBLIC_LIBS gs_protocol gs_mapping gs_planner nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC_LIBS gs_protocol gs_mapping gs_map_config gs_planner nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE_LIBS PkgConfig::HTTPLIB spdlog::spdlog opencv_core opencv_imgcodecs)
 
 gs_add_executable(gsd SOURCES tools/gsd_main.cpp LIBS gs_server CLI11::CLI11 spdlog::spdlog)

@@ -5,20 +5,35 @@
 // between viewpoints (no obstacle detours), so it is close to a lower bound but not a strict
 // one; experiments report mission ÷ oracle.
 //
+// --fly DIR then takes the chosen viewpoints as a mission would: renders each with the
+// scenario's camera (stereo noise as configured), integrates the frames into a station map built
+// as gsd builds it, writes DIR/mesh.ply and DIR/eval.json and reports the coverage the mission
+// evaluation gives them. The set cover counts a sample seen when it is in a frustum and in
+// sight; whether the map then holds it within e_max is what the missions are measured by, so
+// that coverage is the like-for-like threshold for "time to the oracle's coverage".
+//
 // A tool, not a library: it links the simulation's scene loading and ray casting next to the
 // planner's solver. No UAV process ever links it.
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
 #include <thread>
 
+#include "gs/mapping/mapper.h"
 #include "gs/planner/tsp/atsp.h"
 #include "gs/protocol/scenario.h"
+#include "gs/server/map_config.h"
+#include "gs/sim/depth_camera.h"
 #include "gs/sim/eval.h"
+#include "gs/sim/frames.h"
+#include "gs/sim/mesh_io.h"
 #include "gs/sim/raycast_scene.h"
 #include "gs/sim/scenes.h"
 
@@ -86,6 +101,65 @@ std::vector<std::vector<int>> splitTour(const std::vector<int>& order,
   return parts;
 }
 
+struct Flight {
+  std::size_t frames = 0;
+  gs::sim::EvalResult eval;
+  double wall_s = 0.0;
+};
+
+// Renders and integrates the viewpoints in order, meshes the map and evaluates the mesh as
+// `mission run` does (same map, camera and evaluation configs from the scenario).
+gs::protocol::Result<Flight> fly(const gs::protocol::Scenario& s, const gs::sim::TriangleMesh& gt,
+                                 const gs::sim::RaycastScene& scene,
+                                 const std::vector<gs::sim::UavPose>& poses, uint64_t seed,
+                                 const std::filesystem::path& dir) {
+  using gs::protocol::Error;
+  const auto t0 = std::chrono::steady_clock::now();
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  gs::mapping::Mapper::Config mc = gs::server::mapperConfig(s, static_cast<int>(cores));
+  mc.update_ises = false;  // only the mesh is wanted
+  mc.update_collision = false;
+  gs::mapping::Mapper mapper(mc);
+  const gs::sim::DepthCamera camera(gs::sim::depthCameraConfig(s));
+  const auto& cc = camera.config();
+  Flight out;
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    const Eigen::Isometry3d T_W_C = gs::sim::T_W_C(poses[k]);
+    const gs::sim::DepthImage image = camera.render(scene, T_W_C, seed * 1000003ull + k);
+    // Through the wire encoding, as a UAV's frame reaches gsd.
+    const std::vector<uint16_t> depth_mm = gs::sim::toMillimetres(image);
+    gs::mapping::DepthFrame frame;
+    frame.width = image.width;
+    frame.height = image.height;
+    frame.depth_mm = depth_mm;
+    frame.intrinsics = {cc.fx, cc.fy, cc.cx, cc.cy, cc.min_range, cc.max_range};
+    frame.T_W_C = T_W_C;
+    const auto r = mapper.integrate(frame);
+    if (!r.ok()) return Error{"fly", "viewpoint " + std::to_string(k) + ": " + r.status.message};
+    ++out.frames;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return Error{"fly", dir.string() + ": " + ec.message()};
+  const std::string mesh_file = (dir / "mesh.ply").string();
+  if (const auto st = gs::mapping::writePly(mapper.mesh().extract(), mesh_file); !st.ok())
+    return Error{"fly", mesh_file + ": " + st.message};
+  auto rec = gs::sim::loadMesh(mesh_file);
+  if (!rec) return Error{"fly", rec.error().message()};
+  gs::sim::EvalConfig ec_cfg = gs::sim::evalConfigFor(s);
+  ec_cfg.seed = seed;
+  auto eval = gs::sim::evaluate(gt, *rec, ec_cfg);
+  if (!eval) return Error{"fly", eval.error().message()};
+  std::ofstream(dir / "eval.json") << gs::sim::evalResultJson(*eval) << "\n";
+  std::ofstream csv(dir / "viewpoints.csv");
+  csv << "x,y,z,yaw\n";
+  for (const auto& p : poses)
+    csv << p.position.x() << ',' << p.position.y() << ',' << p.position.z() << ',' << p.yaw << '\n';
+  out.eval = std::move(*eval);
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -93,6 +167,8 @@ int main(int argc, char** argv) {
   std::string scenario_file, scene_dir, uavs_text = "1,3,5";
   double spacing = 1.0, candidate_spacing = 2.0, target = 0.95;
   bool as_json = false;
+  std::string fly_dir;
+  uint64_t seed = 1;
   app.add_option("--scenario", scenario_file, "scenario YAML")
       ->required()
       ->check(CLI::ExistingFile);
@@ -104,6 +180,10 @@ int main(int argc, char** argv) {
   app.add_option("--coverage", target, "share of the coverable samples to cover")
       ->capture_default_str();
   app.add_flag("--json", as_json, "JSON output");
+  app.add_option("--fly", fly_dir,
+                 "render, map and evaluate the chosen viewpoints as a mission would; outputs in "
+                 "this directory");
+  app.add_option("--seed", seed, "noise and evaluation seed for --fly")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   auto scenario = gs::protocol::loadScenario(scenario_file);
@@ -283,6 +363,22 @@ int main(int argc, char** argv) {
     result["fleets"].push_back(
         {{"uavs", n}, {"completion_time_s", worst}, {"path_length_m", total}});
   }
+  if (!fly_dir.empty()) {
+    std::vector<gs::sim::UavPose> poses;
+    for (int c : chosen) poses.push_back({candidates[c].position, candidates[c].yaw});
+    const auto flight = fly(s, *mesh, *scene, poses, seed, fly_dir);
+    if (!flight) {
+      std::cerr << "gs-oracle: --fly: " << flight.error().message() << "\n";
+      return 1;
+    }
+    result["flown"] = {{"frames", flight->frames},
+                       {"coverage_pct", flight->eval.coverage_pct},
+                       {"error_mean_cm", flight->eval.error_mean_cm},
+                       {"error_std_cm", flight->eval.error_std_cm},
+                       {"rmse_cm", flight->eval.rmse_cm},
+                       {"seed", seed},
+                       {"wall_time_s", flight->wall_s}};
+  }
   if (as_json) {
     std::cout << result.dump(2) << "\n";
   } else {
@@ -292,6 +388,12 @@ int main(int argc, char** argv) {
     for (const auto& f : result["fleets"]) {
       std::cout << "  " << f["uavs"] << " UAVs: completion " << f["completion_time_s"].get<double>()
                 << " s, path " << f["path_length_m"].get<double>() << " m\n";
+    }
+    if (result.contains("flown")) {
+      const auto& f = result["flown"];
+      std::cout << "  flown: " << f["frames"] << " frames, evaluated coverage "
+                << f["coverage_pct"].get<double>() << " %, RMSE " << f["rmse_cm"].get<double>()
+                << " cm (" << fly_dir << ")\n";
     }
   }
   return 0;

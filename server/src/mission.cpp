@@ -8,6 +8,7 @@
 
 #include "gs/planner/mission_planner.h"
 #include "gs/protocol/validation.h"
+#include "gs/server/map_config.h"
 #include "gs/server/thread_pool.h"
 
 namespace gs::server {
@@ -15,24 +16,6 @@ namespace {
 
 using protocol::MissionPhase;
 using Clock = std::chrono::steady_clock;
-
-mapping::Mapper::Config mapperConfig(const MissionConfig& mc) {
-  const auto& s = mc.scenario;
-  mapping::Mapper::Config c;
-  c.layer.voxel_size = s.map.voxel;
-  c.layer.truncation_voxels = s.map.truncation_voxels;
-  c.layer.max_weight = static_cast<float>(s.map.max_weight);
-  c.layer.w_th = static_cast<float>(s.map.w_th);
-  c.layer.bounds.min = s.bounds.min;
-  c.layer.bounds.max = s.bounds.max;
-  c.integrator.num_threads = std::max(1, mc.integration_threads);
-  c.integrator.max_ray_length = s.camera.max_range;
-  c.integrator.projective = s.map.integration == "projective";
-  // Clearance queries must answer for the collision radius plus a voxel diagonal.
-  c.collision.max_distance = s.uav.collision_radius + 2.0 * s.map.voxel + 0.5;
-  c.mesh.min_corner_weight = static_cast<float>(s.map.w_th);
-  return c;
-}
 
 planner::MissionPlannerConfig plannerConfig(const MissionConfig& mc) {
   const auto& s = mc.scenario;
@@ -77,7 +60,8 @@ Mission::Mission(MissionConfig config, EventBus* events)
     : config_(std::move(config)),
       events_(events),
       wall_start_(Clock::now()),
-      mapper_(std::make_unique<mapping::Mapper>(mapperConfig(config_))),
+      mapper_(std::make_unique<mapping::Mapper>(
+          mapperConfig(config_.scenario, config_.integration_threads))),
       hold_frames_(config_.clock == ClockMode::kLockstep) {
   pool_ = std::make_unique<ThreadPool>(std::max(1, config_.planner_threads));
   planner_ =

@@ -65,6 +65,17 @@ float signedError(const RaycastScene& rec, const Eigen::Vector3f& p, const Eigen
 
 }  // namespace
 
+EvalConfig evalConfigFor(const protocol::Scenario& s) {
+  EvalConfig cfg;
+  cfg.voxel = s.map.voxel;
+  cfg.bounds = Eigen::AlignedBox3d(s.bounds.min, s.bounds.max);
+  cfg.min_range = s.camera.min_range;
+  cfg.max_range = s.camera.max_range;
+  cfg.collision_radius = s.uav.collision_radius;
+  cfg.max_elevation_deg = s.camera.fov_v_deg / 2.0;
+  return cfg;
+}
+
 std::vector<SurfacePoint> sampleSurface(const TriangleMesh& mesh, double spacing,
                                         std::uint64_t seed) {
   std::vector<SurfacePoint> out;

@@ -58,26 +58,21 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   gs::sim::EvalConfig cfg;
-  cfg.threads = threads;
-  cfg.seed = seed;
-  cfg.sample_spacing = spacing;
-  cfg.keep_samples = !cloud_out.empty();
   if (!scenario_file.empty()) {
     auto s = gs::protocol::loadScenario(scenario_file);
     if (!s) {
       std::cerr << "gs-eval: " << scenario_file << ": " << s.error().message() << "\n";
       return 2;
     }
-    cfg.voxel = s->map.voxel;
-    cfg.bounds = Eigen::AlignedBox3d(s->bounds.min, s->bounds.max);
-    cfg.min_range = s->camera.min_range;
-    cfg.max_range = s->camera.max_range;
-    cfg.collision_radius = s->uav.collision_radius;
-    cfg.max_elevation_deg = s->camera.fov_v_deg / 2.0;
+    cfg = gs::sim::evalConfigFor(*s);
   } else if (voxel <= 0.0) {
     std::cerr << "gs-eval: --voxel (> 0) or --scenario is required\n";
     return 2;
   }
+  cfg.threads = threads;
+  cfg.seed = seed;
+  cfg.sample_spacing = spacing;
+  cfg.keep_samples = !cloud_out.empty();
   if (voxel > 0.0) cfg.voxel = voxel;
   if (radius > 0.0) cfg.collision_radius = radius;
   std::vector<double> v;

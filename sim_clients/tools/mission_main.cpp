@@ -394,13 +394,7 @@ int main(int argc, char** argv) {
       std::cerr << "mission: evaluation skipped: "
                 << (!gt ? gt.error().message() : rec.error().message()) << "\n";
     } else {
-      gs::sim::EvalConfig cfg;
-      cfg.voxel = scenario->map.voxel;
-      cfg.bounds = Eigen::AlignedBox3d(scenario->bounds.min, scenario->bounds.max);
-      cfg.min_range = scenario->camera.min_range;
-      cfg.max_range = scenario->camera.max_range;
-      cfg.collision_radius = scenario->uav.collision_radius;
-      cfg.max_elevation_deg = scenario->camera.fov_v_deg / 2.0;
+      gs::sim::EvalConfig cfg = gs::sim::evalConfigFor(*scenario);
       cfg.seed = seed;
       auto ref = gs::sim::EvalReference::build(*gt, cfg);
       auto r = ref ? ref->evaluate(*rec) : gs::protocol::Result<gs::sim::EvalResult>(ref.error());

@@ -218,10 +218,17 @@ size_t runJobs(std::vector<Job>& jobs, int parallel) {
 }
 
 // A scenario's oracle, if its JSON is there: completion time and path length per fleet size,
-// and the share of the coverable surface its viewpoints cover (95 % without a JSON).
+// the share of the coverable surface its viewpoints cover by its own count (95 % without a
+// JSON), and the coverage the mission evaluation gives its viewpoints flown (gs-oracle --fly;
+// NaN if not flown).
 struct Oracle {
   std::map<int, std::pair<double, double>> fleets;
   double coverage_pct = 95.0;
+  double flown_coverage_pct = NAN;
+  // The level a mission's coverage curve is compared at: the same evaluation when flown.
+  double threshold_pct() const {
+    return std::isfinite(flown_coverage_pct) ? flown_coverage_pct : coverage_pct;
+  }
 };
 
 Oracle loadOracle(const fs::path& file) {
@@ -232,6 +239,11 @@ Oracle loadOracle(const fs::path& file) {
   if (j.contains("coverage_of_coverable") && j["coverage_of_coverable"].is_number()) {
     const double c = 100.0 * j["coverage_of_coverable"].get<double>();
     if (c > 0.0 && c <= 100.0) out.coverage_pct = c;
+  }
+  if (j.contains("flown") && j["flown"].is_object() && j["flown"].contains("coverage_pct") &&
+      j["flown"]["coverage_pct"].is_number()) {
+    const double c = j["flown"]["coverage_pct"].get<double>();
+    if (c > 0.0 && c <= 100.0) out.flown_coverage_pct = c;
   }
   for (const auto& f : j["fleets"]) {
     if (f.contains("uavs") && f.contains("completion_time_s") && f.contains("path_length_m")) {
@@ -314,9 +326,19 @@ int runSweep(const SweepOptions& opt) {
   const fs::path oracle_bin = opt.self.parent_path() / "gs-oracle";
   for (const auto& s : scenarios) {
     const fs::path file = oracleFile(opt.out, fs::path(s).stem().string());
-    if (!opt.oracle || fs::exists(file)) continue;
-    std::vector<std::string> args = {
-        oracle_bin.string(), "--scenario", s, "--uavs", opt.uavs, "--json"};
+    // An oracle from before --fly existed is redone (seconds) so that it is evaluated too.
+    if (!opt.oracle || std::isfinite(loadOracle(file).flown_coverage_pct)) continue;
+    const std::string fly_dir = (opt.out / (fs::path(s).stem().string() + "-oracle")).string();
+    std::vector<std::string> args = {oracle_bin.string(),
+                                     "--scenario",
+                                     s,
+                                     "--uavs",
+                                     opt.uavs,
+                                     "--fly",
+                                     fly_dir,
+                                     "--seed",
+                                     "1000",
+                                     "--json"};
     if (!opt.scene_dir.empty()) args.insert(args.end(), {"--scene-dir", opt.scene_dir});
     jobs.push_back({file.filename().string(), args, fs::path(file) += ".part", file});
   }
@@ -372,9 +394,10 @@ int runSweep(const SweepOptions& opt) {
     csv << c.label << ',' << c.uavs << ',' << c.planner << ',' << c.trial << ','
         << m.value("state", "?");
     for (const char* k : keys) csv << ',' << num(k);
-    // The time the run reached the coverage the oracle reaches: the like-for-like comparison
-    // with it (a mission goes on until no ISE is left).
-    const double t_oracle_cov = timeToCoverageOf(c.dir, oracles[c.label].coverage_pct);
+    // The time the run reached the coverage the oracle's viewpoints give (flown and evaluated
+    // like the run when the oracle JSON says so): the like-for-like comparison with it (a
+    // mission goes on until no ISE is left).
+    const double t_oracle_cov = timeToCoverageOf(c.dir, oracles[c.label].threshold_pct());
     csv << ',' << num("frames") << ',' << num("replans") << ',' << num("mission_wall_time_s") << ','
         << t_oracle_cov << '\n';
     if (m.value("state", "") != "complete") continue;  // tables average completed runs only
@@ -446,10 +469,23 @@ int runSweep(const SweepOptions& opt) {
        << gain("completion_time_s") << " |\n";
   }
   t2 << "\nOracle (known map: greedy viewpoint set cover, LK tour split over the fleet; the "
-        "share of the coverable surface it covers: ";
+        "share of the coverable surface it covers by its own count";
+  bool any_flown = false;
   for (const auto& [label, oracle] : oracles) {
-    t2 << (label == oracles.begin()->first ? "" : ", ") << label << " " << std::fixed
+    t2 << (label == oracles.begin()->first ? ": " : ", ") << label << " " << std::fixed
        << std::setprecision(1) << oracle.coverage_pct << " %" << std::defaultfloat;
+    any_flown = any_flown || std::isfinite(oracle.flown_coverage_pct);
+  }
+  if (any_flown) {
+    t2 << "; its viewpoints flown, mapped and evaluated as a mission, the level the time to "
+          "the oracle's coverage is taken at";
+    bool first = true;
+    for (const auto& [label, oracle] : oracles) {
+      if (!std::isfinite(oracle.flown_coverage_pct)) continue;
+      t2 << (first ? ": " : ", ") << label << " " << std::fixed << std::setprecision(1)
+         << oracle.flown_coverage_pct << " %" << std::defaultfloat;
+      first = false;
+    }
   }
   t2 << "):\n\n"
      << "| scenario | UAVs | completion time [s] | path length [m] |\n|---|---|---|---|\n";

@@ -154,6 +154,12 @@ TEST(MissionSweep, RunsTheGridResumesAndWritesTheTables) {
   EXPECT_NE(readFile(dir / "sweep" / "table3.md").find("| box_small | 2 |"), std::string::npos);
   // The oracle ran once for the scenario; every row has a finite mission ÷ oracle ratio > 0.
   ASSERT_TRUE(fs::exists(dir / "sweep" / "box_small-oracle.json"));
+  // ...and was flown: the time to its coverage is taken at the level the evaluation gives it.
+  const json oracle =
+      json::parse(readFile(dir / "sweep" / "box_small-oracle.json"), nullptr, false);
+  ASSERT_TRUE(oracle.contains("flown")) << oracle.dump();
+  EXPECT_TRUE(fs::exists(dir / "sweep" / "box_small-oracle" / "mesh.ply"));
+  EXPECT_NE(table2.find("flown, mapped and evaluated as a mission"), std::string::npos) << table2;
   EXPECT_NE(table2.find("time ÷ oracle"), std::string::npos);
   EXPECT_NE(table2.find("time to the oracle's coverage [s] | that time ÷ oracle |"),
             std::string::npos)
@@ -195,6 +201,8 @@ TEST(MissionSweep, RunsTheGridResumesAndWritesTheTables) {
   ASSERT_TRUE(second.start(args, dir / "second.log"));
   ASSERT_EQ(second.wait(std::chrono::seconds(60)), 0) << second.log();
   EXPECT_NE(second.log().find("3 already done"), std::string::npos) << second.log();
+  EXPECT_EQ(second.log().find("started box_small-oracle.json"), std::string::npos)
+      << "a flown oracle is not redone: " << second.log();
   // A run interrupted by a signal is not a result: the next sweep runs it again.
   const fs::path interrupted = dir / "sweep" / "box_small-n2-nnb-t0" / "metrics.json";
   json m = json::parse(readFile(interrupted), nullptr, false);
@@ -241,6 +249,46 @@ TEST(Oracle, CoversTheSceneAndMoreUavsFinishSooner) {
     EXPECT_LT(f["completion_time_s"].get<double>(), previous);
     previous = f["completion_time_s"].get<double>();
   }
+  EXPECT_FALSE(r.contains("flown"));  // only with --fly
+  fs::remove_all(dir);
+}
+
+// Flown: the chosen viewpoints rendered with noise, mapped and evaluated as a mission's mesh.
+TEST(Oracle, FlownViewpointsAreMappedAndEvaluatedLikeAMission) {
+  const auto dir = tempDir("oracle_fly");
+  const auto scenario = (sourceDir() / "sim_clients/scenarios/box_small.yaml").string();
+  Process p;
+  ASSERT_TRUE(p.start({(binDir() / "gs-oracle").string(), "--scenario", scenario, "--uavs", "1",
+                       "--fly", (dir / "fly").string(), "--seed", "7", "--json"},
+                      dir / "oracle.json"));
+  ASSERT_EQ(p.wait(std::chrono::seconds(120)), 0) << p.log();
+  const json r = json::parse(p.log(), nullptr, false);
+  ASSERT_FALSE(r.is_discarded()) << p.log();
+  ASSERT_TRUE(r.contains("flown")) << r.dump();
+  const json& f = r["flown"];
+  EXPECT_EQ(f["frames"].get<int>(), r["viewpoints"].get<int>());
+  EXPECT_EQ(f["seed"].get<int>(), 7);
+  // Its viewpoints cover the box by the oracle's count; the map built from them must show most
+  // of it too, with the error of the stereo noise (nonzero) but well under a voxel.
+  EXPECT_GT(f["coverage_pct"].get<double>(), 80.0) << f.dump();
+  EXPECT_LE(f["coverage_pct"].get<double>(), 100.0);
+  EXPECT_GT(f["rmse_cm"].get<double>(), 0.0);
+  EXPECT_LT(f["rmse_cm"].get<double>(), 15.0);
+  EXPECT_GT(fs::file_size(dir / "fly" / "mesh.ply"), 1000u);
+  const json eval = json::parse(readFile(dir / "fly" / "eval.json"), nullptr, false);
+  ASSERT_FALSE(eval.is_discarded());
+  EXPECT_DOUBLE_EQ(eval["coverage_pct"].get<double>(), f["coverage_pct"].get<double>());
+  const std::string csv = readFile(dir / "fly" / "viewpoints.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), r["viewpoints"].get<int>() + 1) << csv;
+
+  // An output directory that cannot be made is a clear error, not a crash.
+  std::ofstream(dir / "a_file") << "x";
+  Process bad;
+  ASSERT_TRUE(bad.start({(binDir() / "gs-oracle").string(), "--scenario", scenario, "--uavs", "1",
+                         "--fly", (dir / "a_file" / "fly").string()},
+                        dir / "bad.log"));
+  EXPECT_EQ(bad.wait(std::chrono::seconds(120)), 1) << bad.log();
+  EXPECT_NE(bad.log().find("gs-oracle: --fly: fly: "), std::string::npos) << bad.log();
   fs::remove_all(dir);
 }
 

@@ -147,3 +147,26 @@ TEST(Eval, BadConfigIsAnError) {
   EXPECT_FALSE(gs::sim::evaluate(box, box, c));
   EXPECT_FALSE(gs::sim::evaluate(TriangleMesh{}, box, config()));
 }
+
+TEST(Eval, ConfigForAScenarioTakesItsVoxelBoundsCameraAndClearance) {
+  gs::protocol::Scenario s;
+  s.map.voxel = 0.15;
+  s.bounds.min = Eigen::Vector3d(-15, -17, 0);
+  s.bounds.max = Eigen::Vector3d(15, 17, 65);
+  s.camera.min_range = 1.0;
+  s.camera.max_range = 5.0;
+  s.camera.fov_v_deg = 50.0;
+  s.uav.collision_radius = 1.5;
+  const EvalConfig c = gs::sim::evalConfigFor(s);
+  EXPECT_DOUBLE_EQ(c.voxel, 0.15);
+  ASSERT_TRUE(c.bounds.has_value());
+  EXPECT_EQ(c.bounds->min(), s.bounds.min);
+  EXPECT_EQ(c.bounds->max(), s.bounds.max);
+  EXPECT_DOUBLE_EQ(c.min_range, 1.0);
+  EXPECT_DOUBLE_EQ(c.max_range, 5.0);
+  EXPECT_DOUBLE_EQ(c.max_elevation_deg, 25.0);  // half the vertical FOV
+  EXPECT_DOUBLE_EQ(c.collision_radius, 1.5);
+  // The rest stays at the defaults (sampling at r_v / 3, seed 1).
+  EXPECT_DOUBLE_EQ(c.sample_spacing, EvalConfig{}.sample_spacing);
+  EXPECT_EQ(c.seed, EvalConfig{}.seed);
+}

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "gs/protocol/result.h"
+#include "gs/protocol/scenario.h"
 #include "gs/sim/raycast_scene.h"
 #include "gs/sim/triangle_mesh.h"
 
@@ -34,6 +35,10 @@ struct EvalConfig {
   int threads = 0;            // 0 = hardware concurrency
   bool keep_samples = false;  // fill EvalResult::samples (for --cloud-out)
 };
+
+// The evaluation a scenario implies: its voxel, bounds, camera range and vertical FOV, and
+// its collision radius; the rest at the defaults above.
+EvalConfig evalConfigFor(const protocol::Scenario& scenario);
 
 struct EvalSample {
   Eigen::Vector3f position = Eigen::Vector3f::Zero();
