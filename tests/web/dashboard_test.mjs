@@ -366,8 +366,18 @@ try {
       });
       return bad.length ? JSON.stringify({ rows, api: uavs.map((u) => [u.id, u.status, u.distance_flown_m]) }) && false : true;
     }, 12000, 250);
-    const trails = await page.evaluate(() => [...window.gsDashboard.view.trails.values()].map((t) => t.points.length));
-    check(trails.length === 2 && trails.every((n) => n > 5), `flown trails ${JSON.stringify(trails)}`);
+    // Trails grow from gsd's `uavs` events (every 5 s of sim time) as well as from fetches, so
+    // a mission that runs fast in wall time still leaves one point per event; each ends where
+    // its UAV is.
+    const trails = await page.evaluate(() => [...window.gsDashboard.view.trails.entries()].map(
+      ([id, t]) => ({ id, n: t.points.length, last: t.points[t.points.length - 1] })));
+    check(trails.length === 2 && trails.every((t) => t.n > 5), `flown trails ${JSON.stringify(trails)}`);
+    for (const u of uavs) {
+      const t = trails.find((x) => x.id === u.id);
+      const p = u.T_W_B.translation;
+      check(t && Math.hypot(t.last[0] - p[0], t.last[1] - p[1], t.last[2] - p[2]) < 0.06,
+        `trail of UAV ${u.id} should end at its position ${JSON.stringify(p)}: ${JSON.stringify(t)}`);
+    }
     await sleep(300);
     const px = await viewStats(page, path.join(outDir, 'view-final.png'));
     check(px.grey > baseline.grey + 0.01, `mesh not visible: grey share ${px.grey.toFixed(4)} vs ${baseline.grey.toFixed(4)} empty`);

@@ -28,6 +28,7 @@ const state = {
   meshMinIntervalMs: 2500,
   isesAt: -1e9,
   uavsAt: -1e9,
+  uavStamps: new Map(),  // uav id -> stamp_ns of the state shown
   inFlight: new Set(),
   meshFramesAt: -1,
   statusAt: -1e9,   // when a status last arrived (event or fetch)
@@ -65,6 +66,7 @@ function applyStatus(s, { force = false } = {}) {
     // A new mission (gsd restarted): drop what was drawn from the old one.
     chart.clear();
     view.resetHistory();
+    state.uavStamps.clear();
     state.meshFramesAt = -1;
   }
   if (prev && prev.state !== s.state) {
@@ -88,14 +90,24 @@ async function refreshStatus() {
 async function refreshUavs() {
   state.uavsAt = performance.now();
   await once('uavs', async () => {
-    const uavs = await getJson('/uavs');
-    state.uavs = uavs;
-    renderUavs(uavs);
-    for (const u of uavs) {
-      if (u.T_W_B) view.setUav(u.id, u.T_W_B.translation, u.T_W_B.rotation, u.lost);
-    }
-    view.setPaths(state.plans, currentPositions());
+    applyUavs(await getJson('/uavs'));
   });
+}
+
+// UAV rows, markers and trails from a /uavs answer or a `uavs` event (gsd sends one every 5 s
+// of sim time, so trails do not depend on how often this page polls). A list older than what
+// is shown (an event replayed after a reconnect, a fetch overtaken by an event) is skipped, so
+// that a trail never steps back.
+function applyUavs(uavs) {
+  if (!Array.isArray(uavs)) return;
+  if (uavs.some((u) => (u.stamp_ns ?? 0) < (state.uavStamps.get(u.id) ?? -Infinity))) return;
+  for (const u of uavs) state.uavStamps.set(u.id, u.stamp_ns ?? 0);
+  state.uavs = uavs;
+  renderUavs(uavs);
+  for (const u of uavs) {
+    if (u.T_W_B) view.setUav(u.id, u.T_W_B.translation, u.T_W_B.rotation, u.lost);
+  }
+  view.setPaths(state.plans, currentPositions());
 }
 
 function currentPositions() {
@@ -188,6 +200,10 @@ const stream = new EventStream({
   uav: () => {
     refreshUavs();
     refreshStatus();
+  },
+  uavs: (list) => {
+    state.uavsAt = performance.now();
+    applyUavs(list);
   },
   uav_refused: (r) => showControlMessage(`UAV refused: ${r.reason || JSON.stringify(r)}`, 'error'),
 }, {
