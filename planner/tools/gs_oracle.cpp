@@ -12,8 +12,8 @@
 // sight; whether the map then holds it within e_max is what the missions are measured by, so
 // that coverage is the like-for-like threshold for "time to the oracle's coverage".
 //
-// A tool, not a library: it links the simulation's scene loading and ray casting next to the
-// planner's solver. No UAV process ever links it.
+// A tool, not a library: it links the simulation's scene loading, ray casting and depth camera
+// and the station's map config next to the planner's solver. No UAV process ever links it.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -115,6 +115,9 @@ gs::protocol::Result<Flight> fly(const gs::protocol::Scenario& s, const gs::sim:
                                  const std::filesystem::path& dir) {
   using gs::protocol::Error;
   const auto t0 = std::chrono::steady_clock::now();
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);  // before the work: a bad path fails at once
+  if (ec) return Error{"fly", dir.string() + ": " + ec.message()};
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   gs::mapping::Mapper::Config mc = gs::server::mapperConfig(s, static_cast<int>(cores));
   mc.update_ises = false;  // only the mesh is wanted
@@ -138,9 +141,6 @@ gs::protocol::Result<Flight> fly(const gs::protocol::Scenario& s, const gs::sim:
     if (!r.ok()) return Error{"fly", "viewpoint " + std::to_string(k) + ": " + r.status.message};
     ++out.frames;
   }
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) return Error{"fly", dir.string() + ": " + ec.message()};
   const std::string mesh_file = (dir / "mesh.ply").string();
   if (const auto st = gs::mapping::writePly(mapper.mesh().extract(), mesh_file); !st.ok())
     return Error{"fly", mesh_file + ": " + st.message};
@@ -150,11 +150,14 @@ gs::protocol::Result<Flight> fly(const gs::protocol::Scenario& s, const gs::sim:
   ec_cfg.seed = seed;
   auto eval = gs::sim::evaluate(gt, *rec, ec_cfg);
   if (!eval) return Error{"fly", eval.error().message()};
-  std::ofstream(dir / "eval.json") << gs::sim::evalResultJson(*eval) << "\n";
+  std::ofstream json_out(dir / "eval.json");
+  json_out << gs::sim::evalResultJson(*eval) << "\n";
   std::ofstream csv(dir / "viewpoints.csv");
   csv << "x,y,z,yaw\n";
   for (const auto& p : poses)
     csv << p.position.x() << ',' << p.position.y() << ',' << p.position.z() << ',' << p.yaw << '\n';
+  if (!json_out || !csv)
+    return Error{"fly", "cannot write " + dir.string() + "/eval.json or viewpoints.csv"};
   out.eval = std::move(*eval);
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
