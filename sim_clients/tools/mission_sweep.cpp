@@ -30,6 +30,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+// Trial t runs with seed kFirstSeed + t; the oracle is flown with the first trial's seed.
+constexpr int kFirstSeed = 1000;
+
 struct Cell {
   std::string scenario;  // path as given
   std::string label;     // file stem
@@ -329,16 +332,9 @@ int runSweep(const SweepOptions& opt) {
     // An oracle from before --fly existed is redone (seconds) so that it is evaluated too.
     if (!opt.oracle || std::isfinite(loadOracle(file).flown_coverage_pct)) continue;
     const std::string fly_dir = (opt.out / (fs::path(s).stem().string() + "-oracle")).string();
-    std::vector<std::string> args = {oracle_bin.string(),
-                                     "--scenario",
-                                     s,
-                                     "--uavs",
-                                     opt.uavs,
-                                     "--fly",
-                                     fly_dir,
-                                     "--seed",
-                                     "1000",
-                                     "--json"};
+    std::vector<std::string> args = {
+        oracle_bin.string(),        "--scenario", s, "--uavs", opt.uavs, "--fly", fly_dir, "--seed",
+        std::to_string(kFirstSeed), "--json"};
     if (!opt.scene_dir.empty()) args.insert(args.end(), {"--scene-dir", opt.scene_dir});
     jobs.push_back({file.filename().string(), args, fs::path(file) += ".part", file});
   }
@@ -357,7 +353,7 @@ int runSweep(const SweepOptions& opt) {
                                      "--planner",
                                      c.planner,
                                      "--seed",
-                                     std::to_string(1000 + c.trial),
+                                     std::to_string(kFirstSeed + c.trial),
                                      "--out",
                                      c.dir.string(),
                                      "--coverage-every",
