@@ -60,7 +60,12 @@ void CollisionMap::update(std::span<const BlockIndex> changed_blocks) {
 void CollisionMap::recomputeAll() {
   blocks_.clear();
   const std::vector<BlockIndex> all = layer_->blockIndices();
-  recompute(all);
+  // Optimistic, the blocks around the observed ones may lie near an occupied voxel too.
+  if (config_.unknown_is_obstacle) {
+    recompute(all);
+  } else {
+    update(all);
+  }
 }
 
 void CollisionMap::recompute(std::span<const BlockIndex> dirty) {
@@ -94,7 +99,10 @@ void CollisionMap::recompute(std::span<const BlockIndex> dirty) {
                     ny = static_cast<std::size_t>(size.y()),
                     nz = static_cast<std::size_t>(size.z());
   auto at = [&](std::size_t x, std::size_t y, std::size_t z) { return x + nx * (y + ny * z); };
-  std::vector<double> grid(nx * ny * nz, 0.0);  // 0 = obstacle (unknown by default)
+  // 0 = obstacle. Cautious: everything is, until a known-empty voxel says otherwise;
+  // optimistic: nothing is, until an occupied voxel says so.
+  const bool cautious = config_.unknown_is_obstacle;
+  std::vector<double> grid(nx * ny * nz, cautious ? 0.0 : kInf);
 
   const Aabb& bounds = layer_->config().bounds;
   const Index3 vmax = vmin + size;  // exclusive
@@ -109,13 +117,17 @@ void CollisionMap::recompute(std::span<const BlockIndex> dirty) {
             for (int x = 0; x < kBlockSide; ++x) {
               const Index3 g = TsdfLayer::globalOf({bx, by, bz}, x, y, z);
               if ((g.array() < vmin.array()).any() || (g.array() >= vmax.array()).any()) continue;
-              if (layer_->stateOf(blk->at(x, y, z)) != VoxelState::kEmpty) continue;
-              if (config_.outside_bounds_is_obstacle && !bounds.contains(layer_->voxelCenter(g))) {
+              const VoxelState state = layer_->stateOf(blk->at(x, y, z));
+              const bool free =
+                  cautious ? state == VoxelState::kEmpty : state != VoxelState::kOccupied;
+              if (free == !cautious) continue;  // the grid's default already says so
+              if (free && config_.outside_bounds_is_obstacle &&
+                  !bounds.contains(layer_->voxelCenter(g))) {
                 continue;
               }
               const Index3 l = g - vmin;
               grid[at(static_cast<std::size_t>(l.x()), static_cast<std::size_t>(l.y()),
-                      static_cast<std::size_t>(l.z()))] = kInf;
+                      static_cast<std::size_t>(l.z()))] = free ? kInf : 0.0;
             }
       }
 
@@ -142,12 +154,15 @@ void CollisionMap::recompute(std::span<const BlockIndex> dirty) {
 
   const float cap = static_cast<float>(config_.max_distance);
   for (const BlockIndex& b : dirty) {
-    if (layer_->block(b) == nullptr) {
+    // Cautious, a block never observed is all obstacle; optimistic, it may still lie near an
+    // occupied voxel of a neighbour, so it keeps distances unless they are all at the cap.
+    if (cautious && layer_->block(b) == nullptr) {
       blocks_.erase(b);
       continue;
     }
     auto& slot = blocks_[b];
     if (!slot) slot = std::make_unique<DistanceBlock>();
+    float nearest = cap;
     for (int zz = 0; zz < kBlockSide; ++zz)
       for (int yy = 0; yy < kBlockSide; ++yy)
         for (int xx = 0; xx < kBlockSide; ++xx) {
@@ -155,16 +170,18 @@ void CollisionMap::recompute(std::span<const BlockIndex> dirty) {
           const double d2 =
               grid[at(static_cast<std::size_t>(l.x()), static_cast<std::size_t>(l.y()),
                       static_cast<std::size_t>(l.z()))];
-          (*slot)[static_cast<std::size_t>(TsdfBlock::linearIndex(xx, yy, zz))] =
-              std::min(cap, static_cast<float>(std::sqrt(d2) * v));
+          const float d = std::min(cap, static_cast<float>(std::sqrt(d2) * v));
+          (*slot)[static_cast<std::size_t>(TsdfBlock::linearIndex(xx, yy, zz))] = d;
+          nearest = std::min(nearest, d);
         }
+    if (!cautious && nearest >= cap) blocks_.erase(b);  // distance() answers the cap for it
   }
 }
 
 double CollisionMap::distance(const Eigen::Vector3d& p_W) const {
   const GlobalVoxelIndex g = layer_->voxelIndexOf(p_W);
   const auto it = blocks_.find(TsdfLayer::blockOf(g));
-  if (it == blocks_.end()) return 0.0;
+  if (it == blocks_.end()) return config_.unknown_is_obstacle ? 0.0 : config_.max_distance;
   const Index3 l = TsdfLayer::localOf(g);
   return (*it->second)[static_cast<std::size_t>(TsdfBlock::linearIndex(l.x(), l.y(), l.z()))];
 }

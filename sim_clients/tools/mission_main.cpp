@@ -5,6 +5,7 @@
 #include "gs/protocol/scenario.h"
 #include "gs/sim/eval.h"
 #include "gs/sim/mesh_io.h"
+#include "gs/sim/path_clearance.h"
 #include "gs/sim/scenes.h"
 #include "mission_sweep.h"
 
@@ -18,6 +19,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -159,6 +161,26 @@ void writeCoverageSeries(const gs::sim::EvalReference& ref, const fs::path& out,
         << fmt(final_result->coverage_pct, 3) << '\n';
   }
   fs::remove_all(out / "meshes", ec);
+}
+
+// The flown paths' clearance to the ground truth (OUT/paths.csv from gsd) into the metrics: the
+// check that navigation kept the UAVs off the surface it could not see.
+void writeClearance(const gs::sim::TriangleMesh& gt, const fs::path& out, double radius,
+                    json& metrics) {
+  std::ifstream in(out / "paths.csv");
+  if (!in) return;  // gsd wrote no paths: nothing flown to check
+  auto samples = gs::sim::parsePaths(in);
+  auto scene = gs::sim::RaycastScene::build(gt);
+  if (!samples || !scene) {
+    std::cerr << "mission: clearance skipped: "
+              << (!samples ? samples.error().message() : scene.error().message()) << "\n";
+    return;
+  }
+  const gs::sim::PathClearance c = gs::sim::pathClearance(*scene, *samples, radius);
+  metrics["min_clearance_m"] =
+      std::isfinite(c.min_clearance_m) ? json(c.min_clearance_m) : json(nullptr);
+  metrics["time_within_collision_radius_s"] = c.time_within_radius_s;
+  metrics["surface_crossings"] = c.surface_crossings;
 }
 
 }  // namespace
@@ -411,6 +433,7 @@ int main(int argc, char** argv) {
         metrics["eval_wall_time_s"] = r->wall_time_s;
         std::ofstream(out / "eval.json") << gs::sim::evalResultJson(*r) << "\n";
       }
+      writeClearance(*gt, out, scenario->uav.collision_radius, metrics);
     }
   }
   metrics["scenario"] = scenario->name;
@@ -429,6 +452,8 @@ int main(int argc, char** argv) {
             << "  error mean / std     " << num("error_mean_cm", 2) << " / "
             << num("error_std_cm", 2) << " cm\n"
             << "  RMSE                 " << num("rmse_cm", 2) << " cm\n"
+            << "  closest approach     " << num("min_clearance_m", 2) << " m ("
+            << metrics.value("surface_crossings", 0) << " surface crossings)\n"
             << "  frames, replans      " << metrics.value("frames", 0) << ", "
             << metrics.value("replans", 0) << "\n"
             << "  ISEs left / given up " << metrics.value("ises_remaining", 0) << " / "

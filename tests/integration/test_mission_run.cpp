@@ -64,6 +64,13 @@ TEST(MissionRun, TwoUavsCompleteASmallSceneWithEveryMetric) {
   EXPECT_GT(m["planning_ms"]["max"].get<double>(), 0.0);
   EXPECT_GE(m["planning_ms"]["max"].get<double>(), m["planning_ms"]["mean"].get<double>());
   EXPECT_EQ(m["ises_remaining"], 0);
+  // Cautious navigation kept the UAVs a collision radius (0.5 m in box_small.yaml) off the
+  // true surface and never through it; the map's surface is noisy, hence the margin.
+  ASSERT_TRUE(m["min_clearance_m"].is_number());
+  EXPECT_GT(m["min_clearance_m"].get<double>(), 0.8 * 0.5);
+  EXPECT_LT(m["min_clearance_m"].get<double>(), 20.0);
+  EXPECT_EQ(m["surface_crossings"], 0);
+  EXPECT_GE(m["time_within_collision_radius_s"].get<double>(), 0.0);
   // The other outputs exist and the trajectory has both UAVs.
   EXPECT_TRUE(fs::exists(dir / "run" / "mesh.ply"));
   EXPECT_TRUE(fs::exists(dir / "run" / "map.gsmap"));

@@ -89,5 +89,58 @@ TEST_F(CollisionGrid, SphereAndSegmentQueries) {
   EXPECT_FALSE(map.isSegmentFree({-1.5, 1.0, 0.05}, {1.5, 1.0, 0.05}, 1.0));
 }
 
+// Optimistic navigation: only occupied voxels are obstacles, so unknown space (observed or
+// not) is measured by its distance to them.
+TEST_F(CollisionGrid, OptimisticCountsOnlyOccupiedVoxels) {
+  const Index3 edge(31, 0, 0);  // occupied, in the last observed block along +x
+  testing::setState(&layer_, edge, VoxelState::kOccupied);
+  CollisionMap map(&layer_, {cap_, false, false});
+  map.recomputeAll();
+  const std::vector<Index3> obstacles = {Index3(0, 0, 0), edge};
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> idx(-kHalf - 20, kHalf + 20);
+  for (int i = 0; i < 2000; ++i) {
+    const Index3 g(idx(rng), idx(rng), idx(rng));
+    double want = cap_;
+    for (const Index3& o : obstacles)
+      want = std::min(want, (g - o).cast<double>().norm() * layer_.voxelSize());
+    EXPECT_NEAR(map.distance(layer_.voxelCenter(g)), want, 1e-5) << g.transpose();
+  }
+  // In a block never observed, next to the occupied voxel of its neighbour.
+  ASSERT_EQ(layer_.block(TsdfLayer::blockOf({35, 0, 0})), nullptr);
+  EXPECT_NEAR(map.distance(layer_.voxelCenter({35, 0, 0})), 0.4, 1e-6);
+  EXPECT_EQ(map.distance(Eigen::Vector3d(50, 50, 50)), cap_);
+  EXPECT_TRUE(map.isSphereFree(Eigen::Vector3d(-2.6, 0.5, 0), 1.0));  // unknown within 1 m
+  EXPECT_FALSE(map.isSphereFree(layer_.voxelCenter(edge) + Eigen::Vector3d(0, 0.8, 0), 1.0));
+  EXPECT_FALSE(map.isSegmentFree({3.0, -2.0, 0.05}, {3.2, 2.0, 0.05}, 0.5));  // passes `edge`
+
+  CollisionMap cautious(&layer_, {cap_, false, true});
+  cautious.recomputeAll();
+  EXPECT_FALSE(cautious.isSphereFree(Eigen::Vector3d(-2.6, 0.5, 0), 1.0));
+}
+
+TEST_F(CollisionGrid, OptimisticIncrementalUpdateEqualsRecompute) {
+  CollisionMap incremental(&layer_, {cap_, false, false});
+  incremental.recomputeAll();
+  std::vector<BlockIndex> changed;
+  for (const Index3& g : {Index3(40, 3, 3), Index3(-20, 5, 3)}) {  // one in a new block
+    testing::setState(&layer_, g, VoxelState::kOccupied);
+    changed.push_back(TsdfLayer::blockOf(g));
+  }
+  testing::setState(&layer_, {0, 0, 0}, VoxelState::kUnknown);  // no longer an obstacle
+  changed.push_back(TsdfLayer::blockOf({0, 0, 0}));
+  incremental.update(changed);
+  CollisionMap full(&layer_, {cap_, false, false});
+  full.recomputeAll();
+  for (int z = -kHalf - 16; z <= kHalf + 16; z += 3)
+    for (int y = -kHalf - 16; y <= kHalf + 16; y += 2)
+      for (int x = -kHalf - 16; x <= kHalf + 16; ++x) {
+        const Eigen::Vector3d p = layer_.voxelCenter({x, y, z});
+        ASSERT_EQ(incremental.distance(p), full.distance(p)) << x << " " << y << " " << z;
+      }
+  EXPECT_NEAR(incremental.distance(layer_.voxelCenter({44, 3, 3})), 0.4, 1e-6);
+  EXPECT_NEAR(incremental.distance(layer_.voxelCenter({0, 0, 0})), cap_, 1e-6);
+}
+
 }  // namespace
 }  // namespace gs::mapping

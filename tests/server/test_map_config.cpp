@@ -34,14 +34,17 @@ TEST(MapConfig, CarriesTheScenariosMapCameraAndClearance) {
   EXPECT_EQ(c.integrator.num_threads, 3);
   // Clearance is answered beyond the collision radius (plus two voxels and a margin).
   EXPECT_GE(c.collision.max_distance, 1.5 + 2 * 0.15);
+  EXPECT_TRUE(c.collision.unknown_is_obstacle);  // cautious navigation by default
 }
 
-TEST(MapConfig, ProjectiveIntegrationAndAtLeastOneThread) {
+TEST(MapConfig, ProjectiveIntegrationOptimisticNavigationAndAtLeastOneThread) {
   auto s = statueLike();
   s.map.integration = "projective";
   const auto c = mapperConfig(s, 0);
   EXPECT_TRUE(c.integrator.projective);
   EXPECT_EQ(c.integrator.num_threads, 1);
+  s.uav.unknown_space = "free";
+  EXPECT_FALSE(mapperConfig(s, 1).collision.unknown_is_obstacle);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@ gs_add_gtest(test_sim_raycast_scene SOURCES test_raycast_scene.cpp LIBS gs_sim)
 gs_add_gtest(test_sim_depth_camera SOURCES test_depth_camera.cpp LIBS gs_sim)
 gs_add_gtest(test_sim_kinematics SOURCES test_kinematics.cpp LIBS gs_sim)
 gs_add_gtest(test_sim_coverage_curve SOURCES test_coverage_curve.cpp LIBS gs_sim)
+gs_add_gtest(test_sim_path_clearance SOURCES test_path_clearance.cpp LIBS gs_sim)
 gs_add_gtest(test_sim_scenario_files SOURCES test_scenario_files.cpp LIBS gs_sim)
 gs_add_gtest(test_sim_eval SOURCES test_eval.cpp LIBS gs_sim_eval)
 # Fallbacks for GS_SOURCE_DIR / GS_BIN_DIR: gtest_discover_tests currently passes only the first

@@ -1,7 +1,9 @@
 // CollisionMap: clearance queries for the planner. Keeps, for every known-empty voxel, the
 // Euclidean distance from its centre to the nearest occupied-or-unknown voxel centre, capped
-// at Config::max_distance (an ESDF of the non-free space). Unknown space — including blocks
-// never observed — counts as obstacle ("cautious navigation"). Updated incrementally from the
+// at Config::max_distance (an ESDF of the non-free space). By default unknown space — including
+// blocks never observed — counts as obstacle ("cautious navigation"); with
+// unknown_is_obstacle = false only occupied voxels do ("optimistic navigation", an option for
+// experiments: a UAV may then fly into surface it has not seen). Updated incrementally from the
 // changed blocks: only blocks within max_distance of a change are recomputed.
 #pragma once
 
@@ -18,6 +20,7 @@ namespace gs::mapping {
 struct CollisionMapConfig {
   double max_distance = 2.0;                // [m] distances saturate here; must exceed query radii
   bool outside_bounds_is_obstacle = false;  // treat space outside mission bounds as blocked
+  bool unknown_is_obstacle = true;          // false: only occupied voxels are obstacles
 };
 
 class CollisionMap {
@@ -31,7 +34,7 @@ class CollisionMap {
   void recomputeAll();
 
   // Distance [m] from the centre of the voxel containing p_W to the nearest obstacle voxel
-  // centre, in [0, max_distance]; 0 when that voxel is itself occupied or unknown.
+  // centre, in [0, max_distance]; 0 when that voxel is itself an obstacle.
   double distance(const Eigen::Vector3d& p_W) const;
 
   // True when no occupied-or-unknown voxel centre lies within `radius` of p_W (conservative:

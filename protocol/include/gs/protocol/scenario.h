@@ -62,6 +62,9 @@ struct UavSpec {
   double yaw_rate_deg = 45.0;     // deg/s
   double min_altitude = 0.5;      // m above z = bounds.min.z for any planned pose
   double capture_every_m = 0.0;   // extra captures along paths every D m (0 = off)
+  // "obstacle" (cautious, the default): poses and paths keep the collision radius from unknown
+  // space too; "free" (optimistic, for experiments): only from occupied voxels.
+  std::string unknown_space = "obstacle";
 };
 
 struct PlannerSpec {

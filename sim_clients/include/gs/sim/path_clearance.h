@@ -1,0 +1,46 @@
+#pragma once
+// How close the flown paths came to the ground truth: gsd records every UAV's pose as it flies
+// (OUT/paths.csv: a "uav,t,x,y,z,yaw" header, one row per sample), and `mission run` measures
+// each sample's distance to the true surface and whether a UAV passed through it between two
+// samples. Cautious navigation keeps the collision radius from everything not known to be free,
+// so its closest approach is about the radius; optimistic navigation (uav.unknown_space: free)
+// may fly into surface nobody has seen, and this is where that shows.
+
+#include <Eigen/Core>
+#include <iosfwd>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include "gs/protocol/result.h"
+#include "gs/sim/raycast_scene.h"
+
+namespace gs::sim {
+
+struct PathSample {
+  int uav = 0;
+  double t_s = 0.0;
+  Eigen::Vector3d position_W = Eigen::Vector3d::Zero();
+};
+
+// Rows need a UAV index in [0, 1000), a finite t >= 0 not going backwards for that UAV, and a
+// finite position and yaw; the error names the line. Header only is a valid, empty path set.
+protocol::Result<std::vector<PathSample>> parsePaths(std::istream& csv);
+
+struct PathClearance {
+  std::size_t samples = 0;
+  double min_clearance_m = std::numeric_limits<double>::infinity();  // inf: nothing in reach
+  int min_uav = -1;  // where the closest approach was
+  double min_t_s = 0.0;
+  // Sim time spent closer to the surface than `radius`, summed over UAVs (each sample stands
+  // for the time to the next one of its UAV).
+  double time_within_radius_s = 0.0;
+  // Legs between consecutive samples of one UAV that cut the surface: a collision.
+  std::size_t surface_crossings = 0;
+};
+
+// Distances are searched up to `search_m` (farther counts as "nothing in reach").
+PathClearance pathClearance(const RaycastScene& ground_truth, std::span<const PathSample> samples,
+                            double radius, double search_m = 20.0);
+
+}  // namespace gs::sim
