@@ -20,14 +20,18 @@ bool isSegmentFree(const PlannerMap& map, const Eigen::Vector3d& a_W, const Eige
 }
 
 LayerMapView::LayerMapView(const mapping::TsdfLayer* layer, const mapping::CollisionMap* collision,
-                           const Config& config)
-    : layer_(layer), collision_(collision), config_(config) {}
+                           const Config& config, const mapping::CollisionMap* surface)
+    : layer_(layer), collision_(collision), config_(config), surface_(surface) {}
 
 bool LayerMapView::isPoseFree(const Eigen::Vector3d& p_W) const {
   if (!isFinite(p_W)) return false;
   if (!config_.bounds.contains(p_W)) return false;
   if (p_W.z() < config_.min_altitude) return false;
-  return collision_->isSphereFree(p_W, config_.collision_radius);
+  const double r = config_.collision_radius;
+  const double r_unknown = config_.unknown_clearance < 0.0 ? r : config_.unknown_clearance;
+  if (surface_ == nullptr || r_unknown >= r) return collision_->isSphereFree(p_W, r);
+  if (!surface_->isSphereFree(p_W, r)) return false;
+  return r_unknown <= 0.0 || collision_->isSphereFree(p_W, r_unknown);
 }
 
 bool LayerMapView::isLineOfSightClear(const Eigen::Vector3d& from_W,

@@ -184,9 +184,10 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
   if (st.mapper != &map || !st.round) {
     LayerMapView::Config vc;
     vc.collision_radius = config_.collision_radius;
+    vc.unknown_clearance = config_.unknown_clearance;
     vc.min_altitude = config_.min_altitude;
     vc.bounds = config_.bounds;
-    st.view = std::make_unique<LayerMapView>(&layer, &map.collision(), vc);
+    st.view = std::make_unique<LayerMapView>(&layer, &map.collision(), vc, map.surfaceCollision());
     st.round = std::make_unique<RoundPlanner>(st.view.get(), roundConfig(config_));
     st.mapper = &map;
     st.pending_changes.clear();

@@ -160,14 +160,14 @@ void parseUav(const YAML::Node& n, UavSpec& u) {
   const std::string p = "uav";
   rejectUnknownKeys(n, p,
                     {"speed", "collision_radius", "sensing_time", "yaw_rate", "min_altitude",
-                     "capture_every", "unknown_space"});
+                     "capture_every", "unknown_clearance"});
   optional(n, p, "speed", u.speed, readDouble);
   optional(n, p, "collision_radius", u.collision_radius, readDouble);
   optional(n, p, "sensing_time", u.sensing_time, readDouble);
   optional(n, p, "yaw_rate", u.yaw_rate_deg, readDouble);
   optional(n, p, "min_altitude", u.min_altitude, readDouble);
   optional(n, p, "capture_every", u.capture_every_m, readDouble);
-  optional(n, p, "unknown_space", u.unknown_space, readString);
+  optional(n, p, "unknown_clearance", u.unknown_clearance, readDouble);
 }
 
 void parsePlanner(const YAML::Node& n, PlannerSpec& pl) {
@@ -303,8 +303,10 @@ Status validateScenario(const Scenario& s) {
   if (s.uav.sensing_time < 0) return makeError("uav.sensing_time", "must be >= 0");
   if (auto e = positive(s.uav.yaw_rate_deg, "uav.yaw_rate")) return e;
   if (s.uav.capture_every_m < 0) return makeError("uav.capture_every", "must be >= 0");
-  if (s.uav.unknown_space != "obstacle" && s.uav.unknown_space != "free")
-    return makeError("uav.unknown_space", "expected obstacle or free");
+  if (s.uav.unknown_clearance &&
+      !(*s.uav.unknown_clearance >= 0 && *s.uav.unknown_clearance <= s.uav.collision_radius)) {
+    return makeError("uav.unknown_clearance", "must be in [0, collision_radius]");
+  }
   const auto& p = s.planner;
   if (auto e = positive(p.delta_pose, "planner.delta_pose")) return e;
   if (auto e = positive(p.d_v, "planner.d_v")) return e;

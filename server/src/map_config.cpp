@@ -17,7 +17,7 @@ mapping::Mapper::Config mapperConfig(const protocol::Scenario& s, int integratio
   c.integrator.projective = s.map.integration == "projective";
   // Clearance queries must answer for the collision radius plus a voxel diagonal.
   c.collision.max_distance = s.uav.collision_radius + 2.0 * s.map.voxel + 0.5;
-  c.collision.unknown_is_obstacle = s.uav.unknown_space != "free";
+  c.surface_collision = s.uav.unknownClearance() < s.uav.collision_radius;
   c.mesh.min_corner_weight = static_cast<float>(s.map.w_th);
   return c;
 }

@@ -29,6 +29,7 @@ planner::MissionPlannerConfig plannerConfig(const MissionConfig& mc) {
   c.aggregation_eps = s.planner.aggregation_eps;
   c.aggregation_angle_deg = s.planner.aggregation_angle_deg;
   c.collision_radius = s.uav.collision_radius;
+  c.unknown_clearance = s.uav.unknownClearance();
   c.min_altitude = s.bounds.min.z() + s.uav.min_altitude;
   c.image_width = s.camera.width;
   c.image_height = s.camera.height;

@@ -16,7 +16,7 @@ bounds: {min: [-40, -30, 0], max: [40, 30, 20]}
 map: {voxel: 0.15, w_th: 0.3, truncation_voxels: 5, integration: projective}
 camera: {width: 640, height: 480, fx: 300, fy: 310, range: [1.0, 5.0], fov: [90, 60],
          e_d: 0.2, baseline: 0.12, noise: false, smoothing: false}
-uav: {speed: 0.7, collision_radius: 0.8, sensing_time: 2.0, yaw_rate: 30, unknown_space: free}
+uav: {speed: 0.7, collision_radius: 0.8, sensing_time: 2.0, yaw_rate: 30, unknown_clearance: 0.3}
 planner: {delta_pose: 3.6, d_v: 2.5, d_v_max: 5.0, lambda_tc: 0.17, lambda_ic: 0.15,
           replan_fraction: 0.4, algorithm: nnb, horizon_clusters: 0, max_visits_per_ise: 3,
           fleet_allocation: false, first_cluster: tour, frontier_shift: 0.4,
@@ -47,7 +47,7 @@ TEST(Scenario, ParsesEveryKey) {
   EXPECT_DOUBLE_EQ(s.cxOrCentre(), 319.5);
   EXPECT_DOUBLE_EQ(s.uav.speed, 0.7);
   EXPECT_DOUBLE_EQ(s.uav.yaw_rate_deg, 30);
-  EXPECT_EQ(s.uav.unknown_space, "free");
+  EXPECT_DOUBLE_EQ(s.uav.unknownClearance(), 0.3);
   EXPECT_DOUBLE_EQ(s.planner.lambda_tc, 0.17);
   EXPECT_DOUBLE_EQ(s.planner.replan_fraction, 0.4);
   EXPECT_EQ(s.planner.algorithm, "nnb");
@@ -74,7 +74,8 @@ TEST(Scenario, DefaultsAreTableOneScenarioOne) {
   EXPECT_DOUBLE_EQ(r->camera.max_range, 8.0);
   EXPECT_DOUBLE_EQ(r->planner.delta_pose, 4.7);
   EXPECT_TRUE(r->planner.fleet_allocation);
-  EXPECT_EQ(r->uav.unknown_space, "obstacle");
+  EXPECT_FALSE(r->uav.unknown_clearance.has_value());
+  EXPECT_DOUBLE_EQ(r->uav.unknownClearance(), r->uav.collision_radius);
   EXPECT_EQ(r->planner.first_cluster, "best");
   EXPECT_DOUBLE_EQ(r->planner.frontier_shift, 0.0);
   EXPECT_EQ(r->planner.min_member_ises, 1);
@@ -113,7 +114,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{BASE "camera: {cx: 900}\n", "camera.cx"},
         BadCase{BASE "camera: {noise: maybe}\n", "camera.noise"},
         BadCase{BASE "uav: {speed: 0}\n", "uav.speed"},
-        BadCase{BASE "uav: {unknown_space: maybe}\n", "uav.unknown_space"},
+        BadCase{BASE "uav: {unknown_clearance: -0.1}\n", "uav.unknown_clearance"},
+        BadCase{BASE "uav: {unknown_clearance: 1.5}\n", "uav.unknown_clearance"},
+        BadCase{BASE "uav: {unknown_clearance: .nan}\n", "uav.unknown_clearance"},
         BadCase{BASE "planner: {d_v: 3, d_v_max: 2}\n", "planner.d_v_max"},
         BadCase{BASE "planner: {replan_fraction: 1.5}\n", "planner.replan_fraction"},
         BadCase{BASE "planner: {algorithm: greedy}\n", "planner.algorithm"},

@@ -35,6 +35,7 @@ TEST(MapConfig, CarriesTheScenariosMapCameraAndClearance) {
   // Clearance is answered beyond the collision radius (plus two voxels and a margin).
   EXPECT_GE(c.collision.max_distance, 1.5 + 2 * 0.15);
   EXPECT_TRUE(c.collision.unknown_is_obstacle);  // cautious navigation by default
+  EXPECT_FALSE(c.surface_collision);
 }
 
 TEST(MapConfig, ProjectiveIntegrationOptimisticNavigationAndAtLeastOneThread) {
@@ -43,8 +44,8 @@ TEST(MapConfig, ProjectiveIntegrationOptimisticNavigationAndAtLeastOneThread) {
   const auto c = mapperConfig(s, 0);
   EXPECT_TRUE(c.integrator.projective);
   EXPECT_EQ(c.integrator.num_threads, 1);
-  s.uav.unknown_space = "free";
-  EXPECT_FALSE(mapperConfig(s, 1).collision.unknown_is_obstacle);
+  s.uav.unknown_clearance = 0.5;  // less than from surface: keep the surface's clearance too
+  EXPECT_TRUE(mapperConfig(s, 1).surface_collision);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "gs/mapping/tsdf_layer.h"
 #include "gs/mapping/types.h"
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,9 @@ struct MapperConfig {
   TsdfIntegrator::Config integrator;
   MeshLayer::Config mesh;
   CollisionMap::Config collision;
+  // Also keep the clearance to occupied voxels alone (surfaceCollision()), for navigation that
+  // keeps less clearance from unknown space than from surface.
+  bool surface_collision = false;
   bool update_mesh = true;
   bool update_ises = true;
   bool update_collision = true;
@@ -42,6 +46,7 @@ class Mapper {
   const IseTracker& ises() const { return ises_; }
   const MeshLayer& mesh() const { return mesh_; }
   const CollisionMap& collision() const { return collision_; }
+  const CollisionMap* surfaceCollision() const { return surface_collision_.get(); }  // or null
   const Config& config() const { return config_; }
 
   Status save(const std::string& path) const;
@@ -58,6 +63,7 @@ class Mapper {
   IseTracker ises_;
   MeshLayer mesh_;
   CollisionMap collision_;
+  std::unique_ptr<CollisionMap> surface_collision_;
   double last_derived_ms_ = 0.0;
 };
 

@@ -36,14 +36,18 @@ class LayerMapView final : public PlannerMap {
  public:
   struct Config {
     double collision_radius = 1.0;  // [m] Table I
-    double min_altitude = 0.5;      // [m] poses below this z are refused
-    Aabb bounds;                    // mission bounds (world frame)
+    // [m] from unknown space; < 0: collision_radius. Smaller needs the surface-only clearance
+    // map (the constructor's `surface`); without it unknown keeps the collision radius.
+    double unknown_clearance = -1.0;
+    double min_altitude = 0.5;  // [m] poses below this z are refused
+    Aabb bounds;                // mission bounds (world frame)
   };
 
-  // Neither pointer is owned; both must outlive the view and must not change while a planning
-  // round reads them (hand the planner a snapshot).
+  // No pointer is owned; all must outlive the view and must not change while a planning round
+  // reads them (hand the planner a snapshot). `collision` counts unknown space as obstacle;
+  // `surface` (optional) only occupied voxels.
   LayerMapView(const mapping::TsdfLayer* layer, const mapping::CollisionMap* collision,
-               const Config& config);
+               const Config& config, const mapping::CollisionMap* surface = nullptr);
 
   bool isPoseFree(const Eigen::Vector3d& p_W) const override;
   double motionResolution() const override { return 0.5 * layer_->voxelSize(); }
@@ -59,6 +63,7 @@ class LayerMapView final : public PlannerMap {
   const mapping::TsdfLayer* layer_;
   const mapping::CollisionMap* collision_;
   Config config_;
+  const mapping::CollisionMap* surface_;
 };
 
 }  // namespace gs::planner

@@ -29,6 +29,7 @@ struct MissionPlannerConfig {
   double aggregation_angle_deg = 20.0;
   // UAV and camera.
   double collision_radius = 1.0;
+  double unknown_clearance = -1.0;  // from unknown space; < 0: collision_radius (LayerMapView)
   double min_altitude = 0.5;
   int image_width = 752;
   int image_height = 434;

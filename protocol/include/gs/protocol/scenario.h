@@ -62,9 +62,11 @@ struct UavSpec {
   double yaw_rate_deg = 45.0;     // deg/s
   double min_altitude = 0.5;      // m above z = bounds.min.z for any planned pose
   double capture_every_m = 0.0;   // extra captures along paths every D m (0 = off)
-  // "obstacle" (cautious, the default): poses and paths keep the collision radius from unknown
-  // space too; "free" (optimistic, for experiments): only from occupied voxels.
-  std::string unknown_space = "obstacle";
+  // Clearance poses and paths keep from unknown space (m); unset: collision_radius, as from
+  // surface (cautious navigation). Less is an experiment: 0 flies through unknown space
+  // (optimistic navigation), and a UAV may then fly into surface nobody has seen.
+  std::optional<double> unknown_clearance;
+  double unknownClearance() const { return unknown_clearance.value_or(collision_radius); }
 };
 
 struct PlannerSpec {

@@ -3,7 +3,7 @@
 // (OUT/paths.csv: a "uav,t,x,y,z,yaw" header, one row per sample), and `mission run` measures
 // each sample's distance to the true surface and whether a UAV passed through it between two
 // samples. Cautious navigation keeps the collision radius from everything not known to be free,
-// so its closest approach is about the radius; optimistic navigation (uav.unknown_space: free)
+// so its closest approach is about the radius; optimistic navigation (uav.unknown_clearance: 0)
 // may fly into surface nobody has seen, and this is where that shows.
 
 #include <Eigen/Core>
