@@ -53,7 +53,7 @@ TEST(LayerMapView, UnknownSpaceMayKeepLessClearanceThanSurface) {
   EXPECT_TRUE(optimistic.isPoseFree({0, 0, 9.5}));
   EXPECT_FALSE(optimistic.isPoseFree(near_wall));
   EXPECT_FALSE(optimistic.isPoseFree({3.5, 0, 3}));  // inside the wall
-  EXPECT_FALSE(optimistic.isPoseFree({0, 0, 12}));  // out of bounds
+  EXPECT_FALSE(optimistic.isPoseFree({0, 0, 12}));   // out of bounds
   // Without the surface-only map the view stays cautious whatever the setting.
   EXPECT_FALSE(viewWith(w, nullptr, 0.0).isPoseFree(below_unknown));
 }
