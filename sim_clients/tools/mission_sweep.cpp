@@ -375,7 +375,7 @@ int runSweep(const SweepOptions& opt) {
   std::ofstream csv(opt.out / "runs.csv");
   csv << "scenario,uavs,planner,trial,state,completion_time_s,path_length_m,coverage_pct,"
          "error_mean_cm,error_std_cm,rmse_cm,frames,replans,wall_time_s,"
-         "time_to_oracle_coverage_s\n";
+         "time_to_oracle_coverage_s,min_clearance_m,surface_crossings\n";
   using Key = std::tuple<std::string, int, std::string>;
   std::map<Key, std::map<std::string, std::vector<double>>> values;
   const char* keys[] = {"completion_time_s", "path_length_m", "coverage_pct",
@@ -395,7 +395,7 @@ int runSweep(const SweepOptions& opt) {
     // mission goes on until no ISE is left).
     const double t_oracle_cov = timeToCoverageOf(c.dir, oracles[c.label].threshold_pct());
     csv << ',' << num("frames") << ',' << num("replans") << ',' << num("mission_wall_time_s") << ','
-        << t_oracle_cov << '\n';
+        << t_oracle_cov << ',' << num("min_clearance_m") << ',' << num("surface_crossings") << '\n';
     if (m.value("state", "") != "complete") continue;  // tables average completed runs only
     auto& cell_values = values[{c.label, c.uavs, c.planner}];
     for (const char* k : keys) {

@@ -184,8 +184,11 @@ TEST(MissionSweep, RunsTheGridResumesAndWritesTheTables) {
   EXPECT_TRUE(fs::exists(dir / "sweep" / "box_small-n2-tsga-t0" / "coverage.csv"));
   const std::string csv = readFile(dir / "sweep" / "runs.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);  // header + 3 runs (one single-UAV)
-  EXPECT_NE(csv.find(",wall_time_s,time_to_oracle_coverage_s\n"), std::string::npos) << csv;
-  // Each run reached the oracle's coverage no later than it completed, or never ("nan").
+  EXPECT_NE(csv.find(",wall_time_s,time_to_oracle_coverage_s,min_clearance_m,surface_crossings\n"),
+            std::string::npos)
+      << csv;
+  // Each run reached the oracle's coverage no later than it completed, or never ("nan"), and
+  // kept its UAVs off the true surface.
   std::istringstream rows(csv);
   std::string line;
   std::getline(rows, line);
@@ -193,7 +196,9 @@ TEST(MissionSweep, RunsTheGridResumesAndWritesTheTables) {
     std::vector<std::string> f;
     std::istringstream cols(line);
     for (std::string c; std::getline(cols, c, ',');) f.push_back(c);
-    ASSERT_EQ(f.size(), 15u) << line;
+    ASSERT_EQ(f.size(), 17u) << line;
+    EXPECT_GT(std::stod(f[15]), 0.0) << line;
+    EXPECT_EQ(f[16], "0") << line;
     if (f[14] == "nan") continue;
     EXPECT_GE(std::stod(f[14]), 0.0) << line;
     EXPECT_LE(std::stod(f[14]), std::stod(f[5]) + 1e-6) << line;
