@@ -49,6 +49,27 @@ TEST(Mapper, IntegrateUpdatesEveryDerivedLayer) {
   EXPECT_EQ(mapper.layer().checksum(), before);
 }
 
+TEST(Mapper, SurfaceCollisionMapCountsOnlyOccupiedVoxels) {
+  EXPECT_EQ(Mapper(config()).surfaceCollision(), nullptr);  // off by default
+  Mapper::Config c = config();
+  c.surface_collision = true;
+  Mapper mapper(c);
+  ASSERT_NE(mapper.surfaceCollision(), nullptr);
+  testing::RenderedFrame f;
+  testing::render(scene(), testing::lookAt({0, 0, 1.5}, {5, 0, 1}),
+                  testing::defaultIntrinsics(188, 108, 94, 0.5, 8.0), 188, 108, &f);
+  ASSERT_TRUE(mapper.integrate(f.frame).ok());
+  const CollisionMap& surface = *mapper.surfaceCollision();
+  // Unseen space behind the camera is blocked for the cautious map only; the box's face (x = 4)
+  // blocks both.
+  const Eigen::Vector3d behind(-5, 0, 1);
+  EXPECT_EQ(mapper.collision().distance(behind), 0.0);
+  EXPECT_DOUBLE_EQ(surface.distance(behind), c.collision.max_distance);
+  EXPECT_LT(surface.distance({3.9, 0, 1}), 0.3);
+  EXPECT_LT(mapper.collision().distance({3.9, 0, 1}), 0.3);
+  EXPECT_GT(surface.distance({2.5, 0, 1.5}), 1.0);
+}
+
 TEST(Mapper, SaveLoadRebuildsDerivedLayers) {
   Mapper mapper(config());
   testing::RenderedFrame f;
