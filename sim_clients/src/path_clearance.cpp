@@ -64,6 +64,7 @@ PathClearance pathClearance(const RaycastScene& ground_truth, std::span<const Pa
       c.min_clearance_m = d;
       c.min_uav = s.uav;
       c.min_t_s = s.t_s;
+      c.min_position_W = s.position_W;
     }
     if (next[i] == samples.size()) continue;
     const PathSample& n = samples[next[i]];

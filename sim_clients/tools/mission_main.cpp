@@ -179,6 +179,11 @@ void writeClearance(const gs::sim::TriangleMesh& gt, const fs::path& out, double
   const gs::sim::PathClearance c = gs::sim::pathClearance(*scene, *samples, radius);
   metrics["min_clearance_m"] =
       std::isfinite(c.min_clearance_m) ? json(c.min_clearance_m) : json(nullptr);
+  if (c.min_uav >= 0) {
+    const Eigen::Vector3d& p = c.min_position_W;
+    metrics["min_clearance_at"] = {
+        {"uav", c.min_uav}, {"t_s", c.min_t_s}, {"position", {p.x(), p.y(), p.z()}}};
+  }
   metrics["time_within_collision_radius_s"] = c.time_within_radius_s;
   metrics["surface_crossings"] = c.surface_crossings;
 }

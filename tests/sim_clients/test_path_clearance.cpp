@@ -64,6 +64,7 @@ TEST(PathClearance, ClosestApproachTimeNearAndCrossingsOfTheSurface) {
   EXPECT_NEAR(c.min_clearance_m, 0.5, 1e-5);
   EXPECT_EQ(c.min_uav, 0);
   EXPECT_DOUBLE_EQ(c.min_t_s, 2.0);
+  EXPECT_EQ(c.min_position_W, Eigen::Vector3d(-0.5, 1, 1));
   // UAV 1's first two samples are 1 m away (< 1.2) and stand for 0.5 s and 1 s; UAV 0's last
   // sample, 0.5 m away, has no next sample.
   EXPECT_NEAR(c.time_within_radius_s, 1.5, 1e-9);

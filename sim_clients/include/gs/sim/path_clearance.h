@@ -30,8 +30,9 @@ protocol::Result<std::vector<PathSample>> parsePaths(std::istream& csv);
 struct PathClearance {
   std::size_t samples = 0;
   double min_clearance_m = std::numeric_limits<double>::infinity();  // inf: nothing in reach
-  int min_uav = -1;  // where the closest approach was
+  int min_uav = -1;  // where and when the closest approach was
   double min_t_s = 0.0;
+  Eigen::Vector3d min_position_W = Eigen::Vector3d::Zero();
   // Sim time spent closer to the surface than `radius`, summed over UAVs (each sample stands
   // for the time to the next one of its UAV).
   double time_within_radius_s = 0.0;
