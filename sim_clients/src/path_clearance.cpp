@@ -1,9 +1,10 @@
 #include "gs/sim/path_clearance.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <istream>
 #include <map>
-#include <sstream>
 #include <string>
 
 namespace gs::sim {
@@ -20,16 +21,24 @@ protocol::Result<std::vector<PathSample>> parsePaths(std::istream& csv) {
     ++line_no;
     if (line.empty() || line == "\r") continue;
     const std::string where = "paths.csv:" + std::to_string(line_no);
-    for (char& c : line)
-      if (c == ',') c = ' ';
-    std::istringstream row(line);
-    long long uav = -1;
-    double t = 0, x = 0, y = 0, z = 0, yaw = 0;
-    if (!(row >> uav >> t >> x >> y >> z >> yaw))
-      return protocol::makeError(where, "expected six numbers: uav,t,x,y,z,yaw");
-    std::string rest;
-    if (row >> rest) return protocol::makeError(where, "unexpected text after yaw");
-    if (uav < 0 || uav >= 1000) return protocol::makeError(where, "uav must be in [0, 1000)");
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    // Exactly six comma-separated fields, each a whole number (no empty or trailing text).
+    double f[6];
+    std::size_t start = 0;
+    int n = 0;
+    for (; n < 6 && start <= line.size(); ++n) {
+      const std::size_t end = std::min(line.find(',', start), line.size());
+      const std::string field = line.substr(start, end - start);
+      char* stop = nullptr;
+      f[n] = std::strtod(field.c_str(), &stop);
+      if (field.empty() || stop != field.c_str() + field.size()) break;
+      start = end + 1;
+    }
+    if (n < 6) return protocol::makeError(where, "expected six numbers: uav,t,x,y,z,yaw");
+    if (start <= line.size()) return protocol::makeError(where, "unexpected text after yaw");
+    const double uav = f[0], t = f[1], x = f[2], y = f[3], z = f[4], yaw = f[5];
+    if (!(uav >= 0 && uav < 1000 && uav == std::floor(uav)))
+      return protocol::makeError(where, "uav must be an integer in [0, 1000)");
     if (!std::isfinite(t) || t < 0.0)
       return protocol::makeError(where, "t must be a finite time >= 0");
     if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || !std::isfinite(yaw))

@@ -165,18 +165,16 @@ void writeCoverageSeries(const gs::sim::EvalReference& ref, const fs::path& out,
 
 // The flown paths' clearance to the ground truth (OUT/paths.csv from gsd) into the metrics: the
 // check that navigation kept the UAVs off the surface it could not see.
-void writeClearance(const gs::sim::TriangleMesh& gt, const fs::path& out, double radius,
+void writeClearance(const gs::sim::RaycastScene& gt, const fs::path& out, double radius,
                     json& metrics) {
   std::ifstream in(out / "paths.csv");
   if (!in) return;  // gsd wrote no paths: nothing flown to check
   auto samples = gs::sim::parsePaths(in);
-  auto scene = gs::sim::RaycastScene::build(gt);
-  if (!samples || !scene) {
-    std::cerr << "mission: clearance skipped: "
-              << (!samples ? samples.error().message() : scene.error().message()) << "\n";
+  if (!samples) {
+    std::cerr << "mission: clearance skipped: " << samples.error().message() << "\n";
     return;
   }
-  const gs::sim::PathClearance c = gs::sim::pathClearance(*scene, *samples, radius);
+  const gs::sim::PathClearance c = gs::sim::pathClearance(gt, *samples, radius);
   metrics["min_clearance_m"] =
       std::isfinite(c.min_clearance_m) ? json(c.min_clearance_m) : json(nullptr);
   if (c.min_uav >= 0) {
@@ -438,7 +436,7 @@ int main(int argc, char** argv) {
         metrics["eval_wall_time_s"] = r->wall_time_s;
         std::ofstream(out / "eval.json") << gs::sim::evalResultJson(*r) << "\n";
       }
-      writeClearance(*gt, out, scenario->uav.collision_radius, metrics);
+      if (ref) writeClearance(ref->groundTruth(), out, scenario->uav.collision_radius, metrics);
     }
   }
   metrics["scenario"] = scenario->name;

@@ -74,6 +74,7 @@ class EvalReference {
   static protocol::Result<EvalReference> build(const TriangleMesh& gt, const EvalConfig& config);
   protocol::Result<EvalResult> evaluate(const TriangleMesh& rec) const;
   std::size_t visibleSamples() const { return samples_.size(); }
+  const RaycastScene& groundTruth() const { return gt_scene_; }
 
  private:
   explicit EvalReference(RaycastScene gt_scene) : gt_scene_(std::move(gt_scene)) {}
