@@ -2,6 +2,7 @@
 gs_add_library(gs_mapping
   SOURCES
     src/collision_map.cc
+    src/hit_layer.cc
     src/ise.cc
     src/mapper.cc
     src/marching_cubes_table.cc

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <set>
 #include <vector>
@@ -43,8 +44,8 @@ void edt1d(const double* f, int n, double* d, int* v, double* z) {
 
 }  // namespace
 
-CollisionMap::CollisionMap(const TsdfLayer* layer, const Config& config)
-    : layer_(layer), config_(config) {}
+CollisionMap::CollisionMap(const TsdfLayer* layer, const Config& config, const HitLayer* hits)
+    : layer_(layer), hits_(hits), config_(config) {}
 
 void CollisionMap::update(std::span<const BlockIndex> changed_blocks) {
   const int kb = static_cast<int>(std::ceil(config_.max_distance / layer_->blockSize()));
@@ -59,7 +60,14 @@ void CollisionMap::update(std::span<const BlockIndex> changed_blocks) {
 
 void CollisionMap::recomputeAll() {
   blocks_.clear();
-  const std::vector<BlockIndex> all = layer_->blockIndices();
+  std::vector<BlockIndex> all = layer_->blockIndices();
+  if (hits_ != nullptr) {
+    const std::vector<BlockIndex> hit_blocks = hits_->blockIndices();
+    std::vector<BlockIndex> merged;
+    std::set_union(all.begin(), all.end(), hit_blocks.begin(), hit_blocks.end(),
+                   std::back_inserter(merged), Index3Less());
+    all = std::move(merged);
+  }
   // Optimistic, the blocks around the observed ones may lie near an occupied voxel too.
   if (config_.unknown_is_obstacle) {
     recompute(all);
@@ -111,15 +119,21 @@ void CollisionMap::recompute(std::span<const BlockIndex> dirty) {
     for (int by = gb0.y(); by <= gb1.y(); ++by)
       for (int bx = gb0.x(); bx <= gb1.x(); ++bx) {
         const TsdfBlock* blk = layer_->block({bx, by, bz});
-        if (blk == nullptr) continue;
+        const HitBlock* hit_blk = hits_ != nullptr ? hits_->block({bx, by, bz}) : nullptr;
+        if (blk == nullptr && (cautious || hit_blk == nullptr)) continue;
         for (int z = 0; z < kBlockSide; ++z)
           for (int y = 0; y < kBlockSide; ++y)
             for (int x = 0; x < kBlockSide; ++x) {
               const Index3 g = TsdfLayer::globalOf({bx, by, bz}, x, y, z);
               if ((g.array() < vmin.array()).any() || (g.array() >= vmax.array()).any()) continue;
-              const VoxelState state = layer_->stateOf(blk->at(x, y, z));
+              const VoxelState state =
+                  blk != nullptr ? layer_->stateOf(blk->at(x, y, z)) : VoxelState::kUnknown;
+              const bool hit =
+                  hit_blk != nullptr &&
+                  hits_->isObstacle(
+                      hit_blk->voxels[static_cast<std::size_t>(TsdfBlock::linearIndex(x, y, z))]);
               const bool free =
-                  cautious ? state == VoxelState::kEmpty : state != VoxelState::kOccupied;
+                  !hit && (cautious ? state == VoxelState::kEmpty : state != VoxelState::kOccupied);
               if (free == !cautious) continue;  // the grid's default already says so
               if (free && config_.outside_bounds_is_obstacle &&
                   !bounds.contains(layer_->voxelCenter(g))) {

@@ -5,8 +5,13 @@
 // unknown_is_obstacle = false only occupied voxels do ("optimistic navigation", an option for
 // experiments: a UAV may then fly into surface it has not seen). Updated incrementally from the
 // changed blocks: only blocks within max_distance of a change are recomputed.
+//
+// Occupied means the TSDF says so or, when a HitLayer is given, the hit evidence does: the
+// TSDF's sign averages away surfaces thinner than a voxel seen from both sides (see
+// hit_layer.h), hits keep them.
 #pragma once
 
+#include "gs/mapping/hit_layer.h"
 #include "gs/mapping/tsdf_layer.h"
 #include "gs/mapping/types.h"
 
@@ -27,7 +32,10 @@ class CollisionMap {
  public:
   using Config = CollisionMapConfig;
 
-  CollisionMap(const TsdfLayer* layer, const Config& config = Config());  // layer not owned
+  // Neither pointer is owned; `hits` may be null (obstacles from the TSDF alone). Call
+  // update() with the blocks either layer changed.
+  CollisionMap(const TsdfLayer* layer, const Config& config = Config(),
+               const HitLayer* hits = nullptr);
 
   const Config& config() const { return config_; }
   void update(std::span<const BlockIndex> changed_blocks);
@@ -53,6 +61,7 @@ class CollisionMap {
   void recompute(std::span<const BlockIndex> dirty_blocks);
 
   const TsdfLayer* layer_;
+  const HitLayer* hits_;
   Config config_;
   std::unordered_map<BlockIndex, std::unique_ptr<DistanceBlock>, Index3Hash> blocks_;
 };

@@ -1,10 +1,12 @@
-// Mapper: the facade the ground station uses. Owns the TSDF layer and everything derived from
-// it (ISE set, mesh, collision map) and keeps them consistent after each integrated frame.
+// Mapper: the facade the ground station uses. Owns the TSDF layer, the hit evidence beside it
+// and everything derived from them (ISE set, mesh, collision map) and keeps them consistent
+// after each integrated frame.
 // Not thread-safe: call from one thread (or guard externally); take layer().clone() to hand a
 // snapshot to a planner running elsewhere.
 #pragma once
 
 #include "gs/mapping/collision_map.h"
+#include "gs/mapping/hit_layer.h"
 #include "gs/mapping/ise.h"
 #include "gs/mapping/mesh_layer.h"
 #include "gs/mapping/ray_cast.h"
@@ -23,6 +25,10 @@ struct MapperConfig {
   TsdfIntegrator::Config integrator;
   MeshLayer::Config mesh;
   CollisionMap::Config collision;
+  HitLayer::Config hits;
+  // Collision maps take obstacles from the hit evidence too (hit_layer.h: surfaces thinner
+  // than a voxel). false: from the TSDF alone, as before issue 20 (for comparisons).
+  bool hit_obstacles = true;
   // Also keep the clearance to occupied voxels alone (surfaceCollision()), for navigation that
   // keeps less clearance from unknown space than from surface.
   bool surface_collision = false;
@@ -45,14 +51,17 @@ class Mapper {
   IseTracker& ises() { return ises_; }
   const IseTracker& ises() const { return ises_; }
   const MeshLayer& mesh() const { return mesh_; }
+  const HitLayer& hits() const { return hits_; }
   const CollisionMap& collision() const { return collision_; }
   const CollisionMap* surfaceCollision() const { return surface_collision_.get(); }  // or null
   const Config& config() const { return config_; }
 
   Status save(const std::string& path) const;
-  Status load(const std::string& path);  // replaces the layer and rebuilds derived layers
+  // Replaces the layer and rebuilds derived layers. The snapshot holds the TSDF only: the hit
+  // evidence starts empty, so thin surfaces are obstacles again once frames see them.
+  Status load(const std::string& path);
 
-  double lastDerivedUpdateMs() const { return last_derived_ms_; }  // mesh + ISE + collision
+  double lastDerivedUpdateMs() const { return last_derived_ms_; }  // hits, mesh, ISE, collision
 
  private:
   void rebuildDerived();
@@ -60,6 +69,7 @@ class Mapper {
   Config config_;
   TsdfLayer layer_;
   TsdfIntegrator integrator_;
+  HitLayer hits_;
   IseTracker ises_;
   MeshLayer mesh_;
   CollisionMap collision_;

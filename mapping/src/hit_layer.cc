@@ -1,0 +1,156 @@
+#include "gs/mapping/hit_layer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace gs::mapping {
+namespace {
+
+inline int fastFloor(double x) {
+  const int i = static_cast<int>(x);
+  return x < i ? i - 1 : i;
+}
+
+// Keeps the hits : misses ratio when a counter would overflow.
+void saturate(HitVoxel* v) {
+  if (v->hits == std::numeric_limits<std::uint16_t>::max() ||
+      v->misses == std::numeric_limits<std::uint16_t>::max()) {
+    v->hits = static_cast<std::uint16_t>((v->hits + 1) / 2);
+    v->misses = static_cast<std::uint16_t>(v->misses / 2);
+  }
+}
+
+double depthAt(const DepthFrame& f, std::size_t i) {
+  return f.depth_mm.empty() ? static_cast<double>(f.depth_m[i]) : f.depth_mm[i] * 1e-3;
+}
+
+}  // namespace
+
+HitLayer::HitLayer(const TsdfLayer* layer, const Config& config) : layer_(layer), config_(config) {}
+
+HitBlock& HitLayer::allocate(const BlockIndex& b) {
+  auto& slot = blocks_[b];
+  if (!slot) slot = std::make_unique<HitBlock>();
+  return *slot;
+}
+
+const HitBlock* HitLayer::block(const BlockIndex& b) const {
+  const auto it = blocks_.find(b);
+  return it == blocks_.end() ? nullptr : it->second.get();
+}
+
+bool HitLayer::isObstacle(const GlobalVoxelIndex& v) const {
+  const HitBlock* blk = block(TsdfLayer::blockOf(v));
+  if (blk == nullptr) return false;
+  const Index3 l = TsdfLayer::localOf(v);
+  return isObstacle(
+      blk->voxels[static_cast<std::size_t>(TsdfBlock::linearIndex(l.x(), l.y(), l.z()))]);
+}
+
+std::size_t HitLayer::numObstacleVoxels() const {
+  std::size_t n = 0;
+  for (const auto& [index, blk] : blocks_)
+    for (const HitVoxel& v : blk->voxels) n += isObstacle(v) ? 1 : 0;
+  return n;
+}
+
+std::vector<BlockIndex> HitLayer::blockIndices() const {
+  std::vector<BlockIndex> out;
+  out.reserve(blocks_.size());
+  for (const auto& [index, blk] : blocks_) out.push_back(index);
+  std::sort(out.begin(), out.end(), Index3Less());
+  return out;
+}
+
+void HitLayer::clear() {
+  blocks_.clear();
+  frame_ = 0;
+}
+
+std::vector<BlockIndex> HitLayer::integrate(const DepthFrame& f,
+                                            std::span<const BlockIndex> seen_blocks) {
+  ++frame_;
+  if (frame_ == 0) ++frame_;  // 0 means "never hit"
+  const double v = layer_->voxelSize();
+  const double inv_v = 1.0 / v;
+  const CameraIntrinsics& k = f.intrinsics;
+  const Eigen::Matrix3d R = f.T_W_C.linear();
+  const Eigen::Vector3d o_W = f.T_W_C.translation();
+  const double max_len = config_.max_ray_length > 0.0 ? config_.max_ray_length
+                                                      : std::numeric_limits<double>::infinity();
+  std::vector<BlockIndex> flipped;
+
+  // --- Hit votes: every return in range, one vote per voxel and frame. ---------------------
+  // Consecutive pixels mostly end in the same voxel, and voxels of a row in the same block:
+  // both are remembered so most pixels cost a projection and a compare.
+  Index3 last_voxel(std::numeric_limits<int>::min(), 0, 0);
+  BlockIndex cached_index(0, 0, 0);
+  HitBlock* cached = nullptr;
+  for (int row = 0; row < f.height; ++row) {
+    const double y = (static_cast<double>(row) - k.cy) / k.fy;
+    for (int u = 0; u < f.width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(row) * static_cast<std::size_t>(f.width) +
+                            static_cast<std::size_t>(u);
+      const double d = depthAt(f, i);
+      if (!(d >= k.min_range) || !(d > 0.0) || d > k.max_range) continue;
+      const Eigen::Vector3d p_C(((static_cast<double>(u) - k.cx) / k.fx) * d, y * d, d);
+      if (p_C.squaredNorm() > max_len * max_len) continue;
+      const Eigen::Vector3d p_W = R * p_C + o_W;
+      const Index3 g(fastFloor(p_W.x() * inv_v), fastFloor(p_W.y() * inv_v),
+                     fastFloor(p_W.z() * inv_v));
+      if (g == last_voxel) continue;
+      last_voxel = g;
+      const BlockIndex b = TsdfLayer::blockOf(g);
+      if (cached == nullptr || b != cached_index) {
+        cached = &allocate(b);
+        cached_index = b;
+      }
+      const Index3 l = TsdfLayer::localOf(g);
+      HitVoxel& hv =
+          cached->voxels[static_cast<std::size_t>(TsdfBlock::linearIndex(l.x(), l.y(), l.z()))];
+      if (hv.last_hit_frame == frame_) continue;
+      const bool before = isObstacle(hv);
+      hv.last_hit_frame = frame_;
+      ++hv.hits;
+      saturate(&hv);
+      if (isObstacle(hv) != before) flipped.push_back(b);
+    }
+  }
+
+  // --- Miss votes: voxels with evidence that this frame saw through. -----------------------
+  const Eigen::Matrix3d R_C_W = R.transpose();
+  const double margin = config_.miss_margin_voxels * v;
+  for (const BlockIndex& b : seen_blocks) {
+    const auto it = blocks_.find(b);
+    if (it == blocks_.end()) continue;
+    HitBlock& blk = *it->second;
+    for (int z = 0; z < kBlockSide; ++z)
+      for (int yy = 0; yy < kBlockSide; ++yy)
+        for (int x = 0; x < kBlockSide; ++x) {
+          HitVoxel& hv = blk.voxels[static_cast<std::size_t>(TsdfBlock::linearIndex(x, yy, z))];
+          if (hv.hits == 0 || hv.last_hit_frame == frame_) continue;
+          const Eigen::Vector3d c_C =
+              R_C_W * (layer_->voxelCenter(TsdfLayer::globalOf(b, x, yy, z)) - o_W);
+          const double zc = c_C.z();
+          if (!(zc >= k.min_range) || c_C.norm() > max_len) continue;
+          const double pu = k.fx * c_C.x() / zc + k.cx, pv = k.fy * c_C.y() / zc + k.cy;
+          if (!(pu >= 0.0 && pv >= 0.0 && pu < f.width && pv < f.height)) continue;
+          const std::size_t i = static_cast<std::size_t>(pv) * static_cast<std::size_t>(f.width) +
+                                static_cast<std::size_t>(pu);
+          const double d = depthAt(f, i);
+          const bool no_return = !(d > 0.0) || d > k.max_range;
+          const bool seen_through = no_return ? zc + margin <= k.max_range : d >= zc + margin;
+          if (!seen_through) continue;
+          const bool before = isObstacle(hv);
+          ++hv.misses;
+          saturate(&hv);
+          if (isObstacle(hv) != before) flipped.push_back(b);
+        }
+  }
+  std::sort(flipped.begin(), flipped.end(), Index3Less());
+  flipped.erase(std::unique(flipped.begin(), flipped.end()), flipped.end());
+  return flipped;
+}
+
+}  // namespace gs::mapping
