@@ -17,6 +17,7 @@ set(GS_PLANNER_SOURCES
   src/allocation/tsga_allocator.cpp
   src/allocation/nnb_allocator.cpp
   src/allocation/replan_policy.cpp
+  src/separation/separation.cpp
 )
 
 gs_add_library(gs_planner SOURCES ${GS_PLANNER_SOURCES}

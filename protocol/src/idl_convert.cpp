@@ -93,7 +93,7 @@ void encode(const PathAssignment& m, Encoded<PathAssignment>& out) {
   out.waypoints.reserve(m.waypoints.size());
   for (const Waypoint& w : m.waypoints) {
     out.waypoints.push_back(
-        {w.position_W.x(), w.position_W.y(), w.position_W.z(), w.yaw_rad, w.capture});
+        {w.position_W.x(), w.position_W.y(), w.position_W.z(), w.yaw_rad, w.capture, w.hold_s});
   }
   gs_idl_PathAssignment& s = out.sample;
   s.uav_id = m.uav_id;
@@ -183,7 +183,7 @@ Result<PathAssignment> decode(const gs_idl_PathAssignment& s) {
   m.waypoints.reserve(s.waypoints._length);
   for (uint32_t i = 0; i < s.waypoints._length; ++i) {
     const gs_idl_Waypoint& w = s.waypoints._buffer[i];
-    m.waypoints.push_back({Eigen::Vector3d(w.x, w.y, w.z), w.yaw, w.capture});
+    m.waypoints.push_back({Eigen::Vector3d(w.x, w.y, w.z), w.yaw, w.capture, w.hold_s});
   }
   return m;
 }

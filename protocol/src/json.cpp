@@ -136,6 +136,7 @@ void readWaypoint(const json& j, const std::string& path, Waypoint& w, Status* e
   r.number("z", w.position_W.z());
   r.number("yaw", w.yaw_rad);
   r.boolean("capture", w.capture);
+  r.number("hold_s", w.hold_s);
 }
 
 template <typename T>
@@ -193,11 +194,8 @@ json toJson(const UavState& m) {
 }
 
 json toJson(const Waypoint& m) {
-  return {{"x", m.position_W.x()},
-          {"y", m.position_W.y()},
-          {"z", m.position_W.z()},
-          {"yaw", m.yaw_rad},
-          {"capture", m.capture}};
+  return {{"x", m.position_W.x()}, {"y", m.position_W.y()}, {"z", m.position_W.z()},
+          {"yaw", m.yaw_rad},      {"capture", m.capture},  {"hold_s", m.hold_s}};
 }
 
 json toJson(const PathAssignment& m) {

@@ -180,6 +180,12 @@ Status validate(const PathAssignment& m, const ValidationLimits& limits) {
     const std::string f = "waypoints[" + std::to_string(i) + "]";
     if (auto e = validatePosition(m.waypoints[i].position_W, f, limits)) return e;
     if (auto e = checkFinite(m.waypoints[i].yaw_rad, f + ".yaw")) return e;
+    const double hold = m.waypoints[i].hold_s;
+    if (!(hold >= 0.0 && hold <= limits.max_hold_s)) {
+      return makeError(f + ".hold_s", "hold of " + std::to_string(hold) +
+                                          " s, must be finite and in [0, " +
+                                          std::to_string(limits.max_hold_s) + "]");
+    }
   }
   return std::nullopt;
 }

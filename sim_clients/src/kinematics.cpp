@@ -105,15 +105,15 @@ std::vector<CaptureEvent> UavKinematics::step(double dt) {
     if (tau >= remaining - kEps) {
       pose_.position = w.position;
       pose_.yaw = w.yaw;
+      // Sensing and the hold are one hover phase.
+      const double hold = std::isfinite(w.hold_s) ? std::max(w.hold_s, 0.0) : 0.0;
       if (w.capture) {
         events.push_back({time_, pose_, next_, false});
         since_capture_m_ = 0.0;
-        sensing_ = config_.sensing_time > 0.0;
-        sense_left_ = config_.sensing_time;
-        if (!sensing_) ++next_;
-      } else {
-        ++next_;
       }
+      sense_left_ = (w.capture ? config_.sensing_time : 0.0) + hold;
+      sensing_ = sense_left_ > 0.0;
+      if (!sensing_) ++next_;
     }
   }
   // Idle time still passes on the mission clock.

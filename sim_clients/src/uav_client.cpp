@@ -121,7 +121,8 @@ int UavClient::run() {
     for (const auto& pa : batch.messages) {
       if (pa.uav_id != id || pa.plan_id <= plan_id) continue;
       std::vector<Waypoint> path;
-      for (const auto& w : pa.waypoints) path.push_back({w.position_W, w.yaw_rad, w.capture});
+      for (const auto& w : pa.waypoints)
+        path.push_back({w.position_W, w.yaw_rad, w.capture, w.hold_s});
       kin.setPath(std::move(path));
       plan_id = pa.plan_id;
       spdlog::debug("UAV {}: plan {} with {} waypoints", id, plan_id, pa.waypoints.size());

@@ -69,7 +69,7 @@ inline PathAssignment samplePath(size_t n = 5) {
   p.plan_id = 9;
   for (size_t i = 0; i < n; ++i) {
     p.waypoints.push_back(
-        {Eigen::Vector3d(0.1 * i, -2.0 - i, 2.5 + 0.01 * i), -1.5 + 0.3 * i, i % 2 == 0});
+        {Eigen::Vector3d(0.1 * i, -2.0 - i, 2.5 + 0.01 * i), -1.5 + 0.3 * i, i % 2 == 0, 0.5 * i});
   }
   return p;
 }

@@ -101,14 +101,15 @@ TEST(IdlConvert, DdsAllocatedSequencesDecodeAndFree) {
   s->waypoints._length = s->waypoints._maximum = 2;
   s->waypoints._buffer = dds_sequence_gs_idl_Waypoint_allocbuf(2);
   s->waypoints._release = true;
-  s->waypoints._buffer[0] = {1, 2, 3, 0.5, true};
-  s->waypoints._buffer[1] = {4, 5, 6, -0.5, false};
+  s->waypoints._buffer[0] = {1, 2, 3, 0.5, true, 0.0};
+  s->waypoints._buffer[1] = {4, 5, 6, -0.5, false, 2.5};
   Result<PathAssignment> r = idl::decode(*s);
   dds_sample_free(s, &gs_idl_PathAssignment_desc, DDS_FREE_ALL);
   ASSERT_TRUE(r.ok());
   ASSERT_EQ(r->waypoints.size(), 2u);
   EXPECT_EQ(r->waypoints[1].position_W, Eigen::Vector3d(4, 5, 6));
   EXPECT_TRUE(r->waypoints[0].capture);
+  EXPECT_EQ(r->waypoints[1].hold_s, 2.5);
 }
 
 }  // namespace

@@ -43,6 +43,9 @@ TEST(Json, WrongTypesAreNamed) {
   json j = toJson(samplePath());
   j["waypoints"][1]["capture"] = "yes";
   expectJsonError<PathAssignment>(j, "waypoints[1].capture");
+  j = toJson(samplePath(3));
+  j["waypoints"][0].erase("hold_s");
+  expectJsonError<PathAssignment>(j, "waypoints[0].hold_s");
   j = toJson(samplePath());
   j["waypoints"][0]["x"] = nullptr;  // how NaN comes out of nlohmann
   expectJsonError<PathAssignment>(j, "waypoints[0].x");

@@ -183,6 +183,14 @@ TEST(Validation, WaypointFieldsFiniteAndBounded) {
   p = samplePath(4);
   p.waypoints[3].position_W.x() = kInf;
   expectField(p, "waypoints[3].x");
+  for (double bad : {-0.5, kNaN, kInf, 1e6}) {
+    p = samplePath(4);
+    p.waypoints[1].hold_s = bad;
+    expectField(p, "waypoints[1].hold_s");
+  }
+  p = samplePath(4);
+  p.waypoints[1].hold_s = 12.5;
+  EXPECT_FALSE(validate(p, ValidationLimits()));
 }
 
 TEST(Validation, UavIdRange) {

@@ -95,3 +95,24 @@ TEST(Kinematics, NewPathReplacesTheRest) {
   EXPECT_NEAR(uav.distanceFlown(), 5.0, 1e-9);
   EXPECT_TRUE(uav.pose().position.isApprox(Eigen::Vector3d(1.2, 1.6, 3)));
 }
+
+// Holds (the station's separation waits) add hover after the sensing time: a 3 s hold at the
+// first capture and a 2.5 s hold at the non-capture waypoint make the polyline 5.5 s longer,
+// and the UAV stays put during them.
+TEST(Kinematics, HoldsHoverAfterSensing) {
+  std::vector<Waypoint> path = polyline();
+  path[0].hold_s = 3.0;
+  path[1].hold_s = 2.5;
+  UavKinematics uav(config(), gs::sim::UavPose{});
+  uav.setPath(path);
+  uav.step(12.5);  // captured at 10, sensing to 11, holding to 14
+  EXPECT_NEAR((uav.pose().position - Eigen::Vector3d(3, 4, 0)).norm(), 0.0, 1e-12);
+  EXPECT_EQ(uav.nextWaypoint(), 0u);
+  uav.step(1.5);
+  EXPECT_EQ(uav.nextWaypoint(), 1u);
+  const auto events = uav.runToEnd();
+  EXPECT_NEAR(uav.simTime(), 25.5, 1e-9);
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_NEAR(events[0].time, 24.5, 1e-9);  // the second capture, 5.5 s later than without
+  EXPECT_NEAR(uav.distanceFlown(), 7.0, 1e-9);
+}

@@ -73,6 +73,7 @@ struct PlannedWaypoint {
   Eigen::Vector3d position_W = Eigen::Vector3d::Zero();
   double yaw = 0.0;
   bool capture = false;  // a viewpoint: take a depth frame on arrival
+  double hold_s = 0.0;   // [s] hover on arrival (after sensing): a separation wait (separation.h)
 };
 
 struct UavPlanningInput {

@@ -80,6 +80,9 @@ struct Waypoint {
   Eigen::Vector3d position_W = Eigen::Vector3d::Zero();
   double yaw_rad = 0.0;
   bool capture = false;  // take a depth frame on arrival
+  // [s] hover this long on arrival, after sensing for a capture: the station's wait that keeps
+  // UAVs apart in time (planner/deconfliction.h). 0 for most waypoints.
+  double hold_s = 0.0;
   friend bool operator==(const Waypoint&, const Waypoint&) = default;
 };
 

@@ -17,6 +17,7 @@ struct ValidationLimits {
   double max_speed_mps = 100.0;         // |velocity| components
   double quaternion_tolerance = 1e-3;   // | |q| - 1 |
   size_t max_waypoints = 100000;        // matches the IDL bound
+  double max_hold_s = 3600.0;           // [s] longest hover a waypoint may ask for
   uint32_t max_uav_id = 255;            // ids are 0..max_uav_id
   double max_distance_flown_m = 1e7;
 };

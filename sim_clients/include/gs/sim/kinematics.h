@@ -1,11 +1,12 @@
 #pragma once
 // 4-DoF UAV kinematics on the sim clock: straight legs between waypoints at nominal speed,
 // yaw turning toward each waypoint's yaw at a limited rate while flying, a fixed sensing time
-// (hovering) per capture waypoint. Time only moves when step() is called: no sleeping, no
+// (hovering) per capture waypoint, then the waypoint's hold (a wait the station asks for). Time only moves when step() is called: no sleeping, no
 // wall clock.
 //
 // Timing of one leg: max(length / speed, |yaw change| / yaw_rate); then, for a capture
-// waypoint, a capture event at arrival followed by sensing_time of hover. Optional extra
+// waypoint, a capture event at arrival followed by sensing_time of hover; then hold_s of hover
+// (planner/deconfliction.h predicts exactly this timing). Optional extra
 // captures every D metres of flight are taken on the move, without stopping.
 
 #include <cstddef>
@@ -21,6 +22,7 @@ struct Waypoint {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // m, world
   double yaw = 0.0;                                    // rad
   bool capture = false;
+  double hold_s = 0.0;  // s of hover on arrival, after the sensing time of a capture
 };
 
 struct KinematicsConfig {
