@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <istream>
+#include <iterator>
 #include <map>
 #include <string>
 
@@ -85,9 +86,92 @@ PathClearance pathClearance(const RaycastScene& ground_truth, std::span<const Pa
     ray.origin = p;
     ray.direction = leg / length;
     ray.t_far = length;
-    if (ground_truth.occluded(ray)) ++c.surface_crossings;
+    const RayHit hit = ground_truth.intersect(ray);
+    if (!hit.hit()) continue;
+    ++c.surface_crossings;
+    const double f = static_cast<double>(hit.t) / length;
+    const double t_hit = s.t_s + f * (n.t_s - s.t_s);
+    if (c.first_crossing_uav < 0 || t_hit < c.first_crossing_t_s) {
+      c.first_crossing_uav = s.uav;
+      c.first_crossing_t_s = t_hit;
+      c.first_crossing_W = s.position_W + f * (n.position_W - s.position_W);
+    }
   }
   return c;
+}
+
+namespace {
+
+// One UAV's samples in time order.
+struct Track {
+  std::vector<double> t;
+  std::vector<Eigen::Vector3d> p;
+
+  Eigen::Vector3d lerp(std::size_t i, double at) const {
+    const double f = (at - t[i]) / (t[i + 1] - t[i]);
+    return p[i] + f * (p[i + 1] - p[i]);
+  }
+  // Position just after `at` (the later sample when several share a time).
+  Eigen::Vector3d right(double at) const {
+    const auto it = std::upper_bound(t.begin(), t.end(), at);
+    if (it == t.begin()) return p.front();
+    const std::size_t i = static_cast<std::size_t>(it - t.begin()) - 1;
+    return i + 1 == t.size() ? p.back() : lerp(i, at);
+  }
+  // Position just before `at` (the earlier sample when several share a time).
+  Eigen::Vector3d left(double at) const {
+    const auto it = std::lower_bound(t.begin(), t.end(), at);
+    if (it == t.end()) return p.back();
+    if (it == t.begin()) return p.front();
+    return lerp(static_cast<std::size_t>(it - t.begin()) - 1, at);
+  }
+};
+
+}  // namespace
+
+PathSeparation pathSeparation(std::span<const PathSample> samples) {
+  std::map<int, std::vector<const PathSample*>> by_uav;
+  for (const PathSample& s : samples) by_uav[s.uav].push_back(&s);
+  std::vector<std::pair<int, Track>> tracks;
+  for (auto& [uav, list] : by_uav) {
+    std::stable_sort(list.begin(), list.end(),
+                     [](const PathSample* a, const PathSample* b) { return a->t_s < b->t_s; });
+    Track tr;
+    for (const PathSample* s : list) {
+      tr.t.push_back(s->t_s);
+      tr.p.push_back(s->position_W);
+    }
+    tracks.emplace_back(uav, std::move(tr));
+  }
+  PathSeparation best;
+  auto consider = [&](int a, int b, double t, const Eigen::Vector3d& pa,
+                      const Eigen::Vector3d& pb) {
+    const double d = (pb - pa).norm();
+    if (d < best.min_separation_m) best = {d, a, b, t, pa, pb};
+  };
+  for (std::size_t i = 0; i < tracks.size(); ++i) {
+    for (std::size_t j = i + 1; j < tracks.size(); ++j) {
+      const auto& [ua, A] = tracks[i];
+      const auto& [ub, B] = tracks[j];
+      std::vector<double> times;
+      std::merge(A.t.begin(), A.t.end(), B.t.begin(), B.t.end(), std::back_inserter(times));
+      times.erase(std::unique(times.begin(), times.end()), times.end());
+      for (std::size_t k = 0; k < times.size(); ++k) {
+        const double t0 = times[k];
+        const Eigen::Vector3d a0 = A.right(t0), b0 = B.right(t0);
+        consider(ua, ub, t0, a0, b0);
+        if (k + 1 == times.size()) break;
+        // Both move linearly on (t0, t1): the relative position is d0 + s (d1 - d0).
+        const double t1 = times[k + 1];
+        const Eigen::Vector3d a1 = A.left(t1), b1 = B.left(t1);
+        const Eigen::Vector3d d0 = b0 - a0, dd = (b1 - a1) - d0;
+        const double dd2 = dd.squaredNorm();
+        const double s = dd2 > 0.0 ? std::clamp(-d0.dot(dd) / dd2, 0.0, 1.0) : 0.0;
+        if (s > 0.0) consider(ua, ub, t0 + s * (t1 - t0), a0 + s * (a1 - a0), b0 + s * (b1 - b0));
+      }
+    }
+  }
+  return best;
 }
 
 }  // namespace gs::sim

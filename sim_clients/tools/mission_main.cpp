@@ -7,6 +7,8 @@
 #include "gs/sim/mesh_io.h"
 #include "gs/sim/path_clearance.h"
 #include "gs/sim/scenes.h"
+#include "gs/sim/start_sampler.h"
+#include "mission_safety.h"
 #include "mission_sweep.h"
 
 #include <fcntl.h>
@@ -25,8 +27,10 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <random>
 #include <regex>
+#include <sstream>
 #include <thread>
 
 extern char** environ;
@@ -163,27 +167,39 @@ void writeCoverageSeries(const gs::sim::EvalReference& ref, const fs::path& out,
   fs::remove_all(out / "meshes", ec);
 }
 
-// The flown paths' clearance to the ground truth (OUT/paths.csv from gsd) into the metrics: the
-// check that navigation kept the UAVs off the surface it could not see.
-void writeClearance(const gs::sim::RaycastScene& gt, const fs::path& out, double radius,
-                    json& metrics) {
-  std::ifstream in(out / "paths.csv");
-  if (!in) return;  // gsd wrote no paths: nothing flown to check
-  auto samples = gs::sim::parsePaths(in);
-  if (!samples) {
-    std::cerr << "mission: clearance skipped: " << samples.error().message() << "\n";
-    return;
+// Start set K: the fleet's starts drawn from K on the ground truth, written into
+// OUT/scenario.yaml (a copy of the scenario with those starts and an absolute mesh path) that
+// gsd and every uav-sim then read. Returns that file, or "" after printing the error.
+std::string writeStartSet(const gs::protocol::Scenario& scenario, const std::string& file,
+                          const gs::sim::TriangleMesh& gt, const std::string& scene_dir,
+                          uint64_t start_set, int uavs, const fs::path& out,
+                          std::vector<gs::protocol::UavStartSpec>& starts) {
+  auto sampler = gs::sim::StartSampler::build(gt, gs::sim::startSetConfigFor(scenario));
+  auto drawn = sampler
+                   ? sampler->draw(start_set, uavs)
+                   : gs::protocol::Result<std::vector<gs::protocol::UavStartSpec>>(sampler.error());
+  if (!drawn) {
+    std::cerr << "mission: " << drawn.error().message() << "\n";
+    return "";
   }
-  const gs::sim::PathClearance c = gs::sim::pathClearance(gt, *samples, radius);
-  metrics["min_clearance_m"] =
-      std::isfinite(c.min_clearance_m) ? json(c.min_clearance_m) : json(nullptr);
-  if (c.min_uav >= 0) {
-    const Eigen::Vector3d& p = c.min_position_W;
-    metrics["min_clearance_at"] = {
-        {"uav", c.min_uav}, {"t_s", c.min_t_s}, {"position", {p.x(), p.y(), p.z()}}};
+  starts = *drawn;
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  auto yaml = gs::sim::scenarioWithStarts(text.str(), scenario, starts, scene_dir);
+  if (!yaml) {
+    std::cerr << "mission: " << yaml.error().message() << "\n";
+    return "";
   }
-  metrics["time_within_collision_radius_s"] = c.time_within_radius_s;
-  metrics["surface_crossings"] = c.surface_crossings;
+  const fs::path copy = out / "scenario.yaml";
+  std::ofstream(copy) << "# " << scenario.name << " with start set " << start_set
+                      << " (written by mission run)\n"
+                      << *yaml;
+  if (!gs::protocol::loadScenario(copy)) {
+    std::cerr << "mission: cannot write " << copy << "\n";
+    return "";
+  }
+  return copy.string();
 }
 
 }  // namespace
@@ -194,7 +210,7 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "start gsd and N uav-sim, wait for completion, evaluate");
   std::string scenario_file, planner = "tsga", out_dir, scene_dir, http = "127.0.0.1:0";
   int uavs = 3;
-  uint64_t seed = 1;
+  uint64_t seed = 1, start_set = 0;
   double timeout = 3600.0, linger = 0.0, step = 0.2, coverage_every = 0.0;
   bool no_eval = false, free_running = false, charge = false;
   run->add_option("--scenario", scenario_file, "scenario YAML")
@@ -205,6 +221,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"tsga", "nnb"}))
       ->capture_default_str();
   run->add_option("--seed", seed, "seed of the whole run")->capture_default_str();
+  run->add_option("--start-set", start_set,
+                  "draw the UAVs' starts from this set (0: the scenario's own starts)")
+      ->capture_default_str();
   run->add_option("--out", out_dir, "output directory")->required();
   run->add_option("--scene-dir", scene_dir, "directory of real scene meshes (else GS_SCENE_DIR)");
   run->add_option("--timeout", timeout, "wall-clock limit (s)")->capture_default_str();
@@ -229,6 +248,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   sweep->add_option("--trials", sweep_opt.trials, "runs per cell (seeds 1000, 1001, ...)")
       ->capture_default_str();
+  sweep
+      ->add_option("--start-sets", sweep_opt.start_sets,
+                   "randomized start sets per trial, run besides the scenario's own starts")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100));
   sweep->add_option("--jobs", sweep_opt.jobs, "runs at once")->capture_default_str();
   sweep->add_option("--out", sweep_out, "output directory")->required();
   sweep->add_option("--scene-dir", sweep_opt.scene_dir, "directory of real scene meshes");
@@ -258,9 +282,9 @@ int main(int argc, char** argv) {
     std::cerr << "mission: --uavs must be in [1, 64]\n";
     return 2;
   }
-  if (static_cast<size_t>(uavs) > scenario->uavs.size()) {
+  if (start_set == 0 && static_cast<size_t>(uavs) > scenario->uavs.size()) {
     std::cerr << "mission: the scenario has " << scenario->uavs.size() << " UAV starts, " << uavs
-              << " requested\n";
+              << " requested (or draw them: --start-set K)\n";
     return 2;
   }
   const fs::path out = fs::absolute(out_dir);
@@ -283,7 +307,26 @@ int main(int argc, char** argv) {
   const uint32_t domain = 1 + (static_cast<uint32_t>(getpid()) ^ rd()) % 230;
   const std::string partition = "mission-" + std::to_string(getpid()) + "-" + randomHex(6);
   const std::string token = randomHex(24);
-  const std::string scen_abs = fs::absolute(scenario_file).string();
+  std::string scen_abs = fs::absolute(scenario_file).string();
+  // The ground truth, loaded before the mission only when the starts are drawn on it.
+  std::optional<gs::sim::TriangleMesh> gt_mesh;
+  std::vector<gs::protocol::UavStartSpec> starts(
+      scenario->uavs.begin(),
+      scenario->uavs.begin() + std::min<size_t>(uavs, scenario->uavs.size()));
+  if (start_set > 0) {
+    auto gt = gs::sim::loadScene(*scenario, scene_dir);
+    if (!gt) {
+      std::cerr << "mission: --start-set needs the ground truth: " << gt.error().message() << "\n";
+      return 2;
+    }
+    gt_mesh = std::move(gt).value();
+    scen_abs =
+        writeStartSet(*scenario, scenario_file, *gt_mesh, scene_dir, start_set, uavs, out, starts);
+    if (scen_abs.empty()) return 2;
+    std::cout << "mission: start set " << start_set << " in " << scen_abs << std::endl;
+  } else {
+    fs::remove(out / "scenario.yaml", ec);  // a start set's copy from an earlier run here
+  }
 
   std::vector<Child> children;
   children.push_back({"gsd"});
@@ -408,7 +451,8 @@ int main(int argc, char** argv) {
     return rc ? rc : 1;
   }
   if (!no_eval) {
-    auto gt = gs::sim::loadScene(*scenario, scene_dir);
+    auto gt = gt_mesh ? gs::protocol::Result<gs::sim::TriangleMesh>(std::move(*gt_mesh))
+                      : gs::sim::loadScene(*scenario, scene_dir);
     auto rec = gs::sim::loadMesh(out / "mesh.ply");
     // gsd writes a valid PLY with no faces when nothing was reconstructed; Assimp refuses to
     // read those, and the honest evaluation of nothing is an empty mesh.
@@ -436,9 +480,13 @@ int main(int argc, char** argv) {
         metrics["eval_wall_time_s"] = r->wall_time_s;
         std::ofstream(out / "eval.json") << gs::sim::evalResultJson(*r) << "\n";
       }
-      if (ref) writeClearance(ref->groundTruth(), out, scenario->uav.collision_radius, metrics);
+      if (ref) {
+        gs::sim::writeClearance(ref->groundTruth(), out, scenario->uav.collision_radius, metrics);
+      }
     }
   }
+  gs::sim::writeSeparation(out, metrics);
+  gs::sim::recordStarts(metrics, start_set, starts);
   metrics["scenario"] = scenario->name;
   metrics["mission_wall_time_s"] = std::chrono::duration<double>(Clock::now() - t0).count();
   std::ofstream(out / "metrics.json") << metrics.dump(2) << "\n";
@@ -447,9 +495,11 @@ int main(int argc, char** argv) {
     return metrics.contains(key) && metrics[key].is_number() ? fmt(metrics[key].get<double>(), prec)
                                                              : std::string("-");
   };
-  std::cout << "mission " << metrics.value("state", "?") << ": " << scenario->name << ", " << uavs
-            << " UAVs, " << planner << "\n"
-            << "  completion time      " << num("completion_time_s") << " s (sim)\n"
+  const std::string unsafe = gs::sim::unsafeLine(metrics);
+  std::cout << "mission " << metrics.value("state", "?") << (unsafe.empty() ? "" : " (UNSAFE)")
+            << ": " << scenario->name << ", " << uavs << " UAVs, " << planner << "\n"
+            << gs::sim::startLine(metrics) << "  completion time      " << num("completion_time_s")
+            << " s (sim)\n"
             << "  path length          " << num("path_length_m") << " m total\n"
             << "  coverage             " << num("coverage_pct", 2) << " %\n"
             << "  error mean / std     " << num("error_mean_cm", 2) << " / "
@@ -457,6 +507,7 @@ int main(int argc, char** argv) {
             << "  RMSE                 " << num("rmse_cm", 2) << " cm\n"
             << "  closest approach     " << num("min_clearance_m", 2) << " m ("
             << metrics.value("surface_crossings", 0) << " surface crossings)\n"
+            << gs::sim::separationLine(metrics, scenario->uav.collision_radius)
             << "  frames, replans      " << metrics.value("frames", 0) << ", "
             << metrics.value("replans", 0) << "\n"
             << "  ISEs left / given up " << metrics.value("ises_remaining", 0) << " / "
@@ -464,6 +515,6 @@ int main(int argc, char** argv) {
             << "  wall time            " << num("mission_wall_time_s") << " s\n"
             << "  mesh                 " << (out / "mesh.ply").string() << "\n"
             << "  metrics              " << (out / "metrics.json").string() << std::endl;
-  if (rc == 0 && metrics.value("state", "") != "complete") rc = 3;
-  return rc;
+  if (!unsafe.empty()) std::cout << "mission " << unsafe << std::flush;
+  return gs::sim::missionExitCode(rc, metrics);
 }

@@ -1,9 +1,9 @@
-// `mission sweep`: the experiment grid (scenarios × fleet sizes × planners × trials) as
-// `mission run` child processes, at most J at once, resumable, then aggregated into the
-// paper's Table II / III layout (mean ± std) and a CSV of every run.
-#include "mission_sweep.h"
-
-#include "gs/sim/coverage_curve.h"
+// `mission sweep`: the experiment grid (scenarios × fleet sizes × planners × trials, each
+// trial with the scenario's own starts and optionally randomized start sets) as `mission run`
+// child processes, at most J at once, resumable, then aggregated (mission_sweep_tables.cpp)
+// into the paper's Table II / III layout (mean ± std) and a CSV of every run.
+#include "mission_safety.h"
+#include "mission_sweep_internal.h"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -33,15 +33,6 @@ using nlohmann::json;
 // Trial t runs with seed kFirstSeed + t; the oracle is flown with the first trial's seed.
 constexpr int kFirstSeed = 1000;
 
-struct Cell {
-  std::string scenario;  // path as given
-  std::string label;     // file stem
-  int uavs = 1;
-  std::string planner;
-  int trial = 0;
-  fs::path dir;
-};
-
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream ss(s);
@@ -67,50 +58,17 @@ bool finished(const fs::path& dir) {
   return true;
 }
 
-struct Stat {
-  double mean = 0, std = 0;
-  int n = 0;
-};
-
-Stat stat(const std::vector<double>& v) {
-  Stat s;
-  s.n = static_cast<int>(v.size());
-  if (v.empty()) return s;
-  for (double x : v) s.mean += x;
-  s.mean /= s.n;
-  for (double x : v) s.std += (x - s.mean) * (x - s.mean);
-  s.std = s.n > 1 ? std::sqrt(s.std / (s.n - 1)) : 0.0;
-  return s;
-}
-
-std::string pm(const Stat& s, int prec = 1) {
-  if (s.n == 0) return "—";
-  std::ostringstream o;
-  o.setf(std::ios::fixed);
-  o.precision(prec);
-  o << s.mean << " ± " << s.std;
-  return o.str();
-}
-
-std::string minutes(const Stat& s) {
-  if (s.n == 0) return "—";
-  const int total = static_cast<int>(std::lround(s.mean));
-  std::ostringstream o;
-  o << total / 60 << "'" << (total % 60 < 10 ? "0" : "") << total % 60 << "'' ± "
-    << std::lround(s.std) << " s";
-  return o.str();
-}
-
 // PNG plots with gnuplot (Debian gnuplot-nox), when it is installed: ISEs left against sim
 // time for every fleet size and planner (first trial), and top views of the flown paths.
-void writePlots(const fs::path& out, const std::vector<Cell>& cells) {
+void writePlots(const fs::path& out, const std::vector<SweepCell>& cells) {
   if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) {
     std::cout << "sweep: gnuplot not found, no plots (apt-get install gnuplot-nox)" << std::endl;
     return;
   }
-  std::map<std::string, std::vector<const Cell*>> by_scenario;
+  std::map<std::string, std::vector<const SweepCell*>> by_scenario;
   for (const auto& c : cells) {
-    if (c.trial == 0 && fs::exists(c.dir / "timeline.csv")) by_scenario[c.label].push_back(&c);
+    if (c.trial == 0 && c.start_set == 0 && fs::exists(c.dir / "timeline.csv"))
+      by_scenario[c.label].push_back(&c);
   }
   for (const auto& [label, runs] : by_scenario) {
     std::ofstream gp(out / (label + "_plots.gp"));
@@ -130,7 +88,7 @@ void writePlots(const fs::path& out, const std::vector<Cell>& cells) {
        << "set title 'Surface coverage against sim time: " << label << "'\n"
        << "set xlabel 'sim time [s]'\nset ylabel 'coverage [%]'\nset yrange [0:100]\nplot ";
     bool first = true;
-    for (const Cell* c : runs) {
+    for (const SweepCell* c : runs) {
       if (!fs::exists(c->dir / "coverage.csv")) continue;
       gp << (first ? "" : ", ") << "'" << (c->dir / "coverage.csv").string()
          << "' using 1:2 with linespoints lw 2 title '" << c->uavs << " UAV " << c->planner << "'";
@@ -138,7 +96,7 @@ void writePlots(const fs::path& out, const std::vector<Cell>& cells) {
     }
     if (first) gp << "NaN notitle";
     gp << "\nset autoscale y\n";
-    for (const Cell* c : runs) {
+    for (const SweepCell* c : runs) {
       if (c->uavs < 2 || !fs::exists(c->dir / "paths.csv")) continue;
       gp << "set output '"
          << (out / (label + "_paths_n" + std::to_string(c->uavs) + "_" + c->planner + ".png"))
@@ -169,7 +127,8 @@ fs::path oracleFile(const fs::path& out, const std::string& label) {
 }
 
 // Runs the jobs, at most `parallel` at once; returns how many failed. `mission run` exit 3
-// (the mission ended without completing) is a result, not a failure.
+// (the mission ended without completing) and 5 (a UAV flew through the ground truth) are
+// results, not failures.
 size_t runJobs(std::vector<Job>& jobs, int parallel) {
   std::vector<std::pair<pid_t, const Job*>> running;
   size_t next = 0, failed = 0;
@@ -183,12 +142,16 @@ size_t runJobs(std::vector<Job>& jobs, int parallel) {
     }
     for (auto it = running.begin(); it != running.end(); ++it) {
       if (it->first != r) continue;
-      const bool ok = WIFEXITED(st) && (WEXITSTATUS(st) == 0 || WEXITSTATUS(st) == 3);
+      const int code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+      const bool ok = code == 0 || code == 3 || code == kExitUnsafe;
       if (ok && !it->second->keep_as.empty()) {
         std::error_code ec;
         fs::rename(it->second->log, it->second->keep_as, ec);
       }
-      std::cout << "sweep: " << it->second->name << (ok ? " done" : " FAILED") << std::endl;
+      std::cout << "sweep: " << it->second->name
+                << (code == kExitUnsafe ? " done, UNSAFE (surface crossings)"
+                                        : (ok ? " done" : " FAILED"))
+                << std::endl;
       failed += ok ? 0 : 1;
       running.erase(it);
       return;
@@ -220,22 +183,8 @@ size_t runJobs(std::vector<Job>& jobs, int parallel) {
   return failed;
 }
 
-// A scenario's oracle, if its JSON is there: completion time and path length per fleet size,
-// the share of the coverable surface its viewpoints cover by its own count (95 % without a
-// JSON), and the coverage the mission evaluation gives its viewpoints flown (gs-oracle --fly;
-// NaN if not flown).
-struct Oracle {
-  std::map<int, std::pair<double, double>> fleets;
-  double coverage_pct = 95.0;
-  double flown_coverage_pct = NAN;
-  // The level a mission's coverage curve is compared at: the same evaluation when flown.
-  double threshold_pct() const {
-    return std::isfinite(flown_coverage_pct) ? flown_coverage_pct : coverage_pct;
-  }
-};
-
-Oracle loadOracle(const fs::path& file) {
-  Oracle out;
+SweepOracle loadOracle(const fs::path& file) {
+  SweepOracle out;
   std::ifstream in(file);
   const json j = in ? json::parse(in, nullptr, false) : json();
   if (j.is_discarded() || !j.is_object() || !j.contains("fleets")) return out;
@@ -255,28 +204,6 @@ Oracle loadOracle(const fs::path& file) {
     }
   }
   return out;
-}
-
-// When the run's coverage curve first reached level_pct; NaN without a curve or if never.
-double timeToCoverageOf(const fs::path& run_dir, double level_pct) {
-  std::ifstream in(run_dir / "coverage.csv");
-  if (!in) return NAN;
-  const auto curve = parseCoverageCurve(in);
-  if (!curve.ok()) {
-    std::cerr << "sweep: " << (run_dir / "coverage.csv").string() << ": " << curve.error().message()
-              << '\n';
-    return NAN;
-  }
-  return timeToCoverage(*curve, level_pct).value_or(NAN);
-}
-
-std::string ratio(double a, double b) {
-  if (!(b > 0.0) || !std::isfinite(a)) return "—";
-  std::ostringstream o;
-  o.setf(std::ios::fixed);
-  o.precision(2);
-  o << a / b;
-  return o.str();
 }
 
 }  // namespace
@@ -303,7 +230,11 @@ int runSweep(const SweepOptions& opt) {
     std::cerr << "mission sweep: empty grid\n";
     return 2;
   }
-  std::vector<Cell> cells;
+  if (opt.start_sets < 0) {
+    std::cerr << "mission sweep: --start-sets must be >= 0\n";
+    return 2;
+  }
+  std::vector<SweepCell> cells;
   for (const auto& s : scenarios) {
     if (!fs::exists(s)) {
       std::cerr << "mission sweep: scenario " << s << " not found\n";
@@ -315,9 +246,18 @@ int runSweep(const SweepOptions& opt) {
         if (n == 1 && p != planners.front()) continue;
         for (int t = 0; t < opt.trials; ++t) {
           const std::string label = fs::path(s).stem().string();
-          cells.push_back({s, label, n, n == 1 ? "tsga" : p, t,
-                           opt.out / (label + "-n" + std::to_string(n) + "-" +
-                                      (n == 1 ? "tsga" : p) + "-t" + std::to_string(t))});
+          const std::string planner = n == 1 ? "tsga" : p;
+          const std::string name =
+              label + "-n" + std::to_string(n) + "-" + planner + "-t" + std::to_string(t);
+          // The scenario's own starts (the run directory of sweeps without start sets), then
+          // the trial's randomized start sets: seed * K + j, each seed its own.
+          cells.push_back({s, label, n, planner, t, 0, opt.out / name});
+          for (int j = 0; j < opt.start_sets; ++j) {
+            const std::uint64_t set =
+                static_cast<std::uint64_t>(kFirstSeed + t) * opt.start_sets + j;
+            cells.push_back(
+                {s, label, n, planner, t, set, opt.out / (name + "-s" + std::to_string(set))});
+          }
         }
       }
     }
@@ -358,6 +298,7 @@ int runSweep(const SweepOptions& opt) {
                                      c.dir.string(),
                                      "--coverage-every",
                                      std::to_string(opt.coverage_every)};
+    if (c.start_set > 0) args.insert(args.end(), {"--start-set", std::to_string(c.start_set)});
     if (!opt.scene_dir.empty()) args.insert(args.end(), {"--scene-dir", opt.scene_dir});
     fs::create_directories(c.dir);
     jobs.push_back({c.dir.filename().string(), args, c.dir / "mission.log", {}});
@@ -367,135 +308,25 @@ int runSweep(const SweepOptions& opt) {
             << " jobs failed)" << std::endl;
 
   // Aggregate.
-  std::map<std::string, Oracle> oracles;
+  std::map<std::string, SweepOracle> oracles;
   for (const auto& s : scenarios) {
     const std::string label = fs::path(s).stem().string();
     oracles[label] = loadOracle(oracleFile(opt.out, label));
   }
-  std::ofstream csv(opt.out / "runs.csv");
-  csv << "scenario,uavs,planner,trial,state,completion_time_s,path_length_m,coverage_pct,"
-         "error_mean_cm,error_std_cm,rmse_cm,frames,replans,wall_time_s,"
-         "time_to_oracle_coverage_s,min_clearance_m,surface_crossings\n";
-  using Key = std::tuple<std::string, int, std::string>;
-  std::map<Key, std::map<std::string, std::vector<double>>> values;
-  const char* keys[] = {"completion_time_s", "path_length_m", "coverage_pct",
-                        "error_mean_cm",     "error_std_cm",  "rmse_cm"};
-  for (const auto& c : cells) {
-    std::ifstream in(c.dir / "metrics.json");
-    const json m = in ? json::parse(in, nullptr, false) : json();
-    if (m.is_discarded() || !m.is_object()) continue;
-    auto num = [&](const char* k) {
-      return m.contains(k) && m[k].is_number() ? m[k].get<double>() : NAN;
-    };
-    csv << c.label << ',' << c.uavs << ',' << c.planner << ',' << c.trial << ','
-        << m.value("state", "?");
-    for (const char* k : keys) csv << ',' << num(k);
-    // The time the run reached the coverage the oracle's viewpoints give (flown and evaluated
-    // like the run when the oracle JSON says so): the like-for-like comparison with it (a
-    // mission goes on until no ISE is left).
-    const double t_oracle_cov = timeToCoverageOf(c.dir, oracles[c.label].threshold_pct());
-    csv << ',' << num("frames") << ',' << num("replans") << ',' << num("mission_wall_time_s") << ','
-        << t_oracle_cov << ',' << num("min_clearance_m") << ',' << num("surface_crossings") << '\n';
-    if (m.value("state", "") != "complete") continue;  // tables average completed runs only
-    auto& cell_values = values[{c.label, c.uavs, c.planner}];
-    for (const char* k : keys) {
-      if (std::isfinite(num(k))) cell_values[k].push_back(num(k));
-    }
-    // Averaged only when every completed run of the cell reached it (NaN marks one that did
-    // not, so the mean is not taken over the fast ones alone).
-    cell_values["time_to_oracle_coverage_s"].push_back(t_oracle_cov);
-  }
-
-  std::ofstream t2(opt.out / "table2.md");
-  t2 << "# Table II (measured): mean ± std over completed runs\n\n"
-     << "| scenario | UAVs | planner | runs | path length [m] | completion time | time gain vs 1 "
-        "UAV [%] | coverage [%] | error mean [cm] | error std [cm] | RMSE [cm] | time ÷ oracle "
-        "| path ÷ oracle | time to the oracle's coverage [s] | that time ÷ oracle |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& [key, v] : values) {
-    const auto& [label, n, planner] = key;
-    const Stat t = stat(v.at("completion_time_s"));
-    std::string gain = "—";
-    const auto single = values.find({label, 1, "tsga"});
-    if (n > 1 && single != values.end()) {
-      const double t1 = stat(single->second.at("completion_time_s")).mean;
-      std::ostringstream o;
-      o.setf(std::ios::fixed);
-      o.precision(1);
-      o << 100.0 * (t1 - t.mean) / t1;
-      gain = o.str();
-    }
-    auto get = [&](const char* k) { return v.count(k) ? stat(v.at(k)) : Stat{}; };
-    t2 << "| " << label << " | " << n << " | " << (n == 1 ? "single" : planner) << " | " << t.n
-       << " | " << pm(get("path_length_m")) << " | " << minutes(t) << " | " << gain << " | "
-       << pm(get("coverage_pct")) << " | " << pm(get("error_mean_cm"), 2) << " | "
-       << pm(get("error_std_cm"), 2) << " | " << pm(get("rmse_cm"), 2) << " | ";
-    const std::vector<double>& reach = v.at("time_to_oracle_coverage_s");
-    const bool all_reached =
-        std::all_of(reach.begin(), reach.end(), [](double x) { return std::isfinite(x); });
-    const Stat r = all_reached ? stat(reach) : Stat{};
-    const auto& fleets = oracles[label].fleets;
-    const auto o = fleets.find(n);
-    if (o == fleets.end()) {
-      t2 << "— | — | " << (r.n ? pm(r, 0) : "—") << " | — |\n";
-    } else {
-      t2 << ratio(t.mean, o->second.first) << " | "
-         << ratio(get("path_length_m").mean, o->second.second) << " | " << (r.n ? pm(r, 0) : "—")
-         << " | " << (r.n ? ratio(r.mean, o->second.first) : "—") << " |\n";
-    }
-  }
-  std::ofstream t3(opt.out / "table3.md");
-  t3 << "# Table III (measured): TSGA vs NNB gains, (NNB − TSGA) / NNB\n\n"
-     << "| scenario | UAVs | path-length gain [%] | completion-time gain [%] "
-        "|\n|---|---|---|---|\n";
-  for (const auto& [key, v] : values) {
-    const auto& [label, n, planner] = key;
-    if (planner != "tsga" || n == 1) continue;
-    const auto nnb = values.find({label, n, "nnb"});
-    if (nnb == values.end()) continue;
-    auto gain = [&](const char* k) {
-      const double a = stat(v.at(k)).mean, b = stat(nnb->second.at(k)).mean;
-      std::ostringstream o;
-      o.setf(std::ios::fixed);
-      o.precision(1);
-      o << 100.0 * (b - a) / b;
-      return o.str();
-    };
-    t3 << "| " << label << " | " << n << " | " << gain("path_length_m") << " | "
-       << gain("completion_time_s") << " |\n";
-  }
-  t2 << "\nOracle (known map: greedy viewpoint set cover, LK tour split over the fleet; the "
-        "share of the coverable surface it covers by its own count";
-  bool any_flown = false;
-  for (const auto& [label, oracle] : oracles) {
-    t2 << (label == oracles.begin()->first ? ": " : ", ") << label << " " << std::fixed
-       << std::setprecision(1) << oracle.coverage_pct << " %" << std::defaultfloat;
-    any_flown = any_flown || std::isfinite(oracle.flown_coverage_pct);
-  }
-  if (any_flown) {
-    t2 << "; its viewpoints flown, mapped and evaluated as a mission, the level the time to "
-          "the oracle's coverage is taken at";
-    bool first = true;
-    for (const auto& [label, oracle] : oracles) {
-      if (!std::isfinite(oracle.flown_coverage_pct)) continue;
-      t2 << (first ? ": " : ", ") << label << " " << std::fixed << std::setprecision(1)
-         << oracle.flown_coverage_pct << " %" << std::defaultfloat;
-      first = false;
-    }
-  }
-  t2 << "):\n\n"
-     << "| scenario | UAVs | completion time [s] | path length [m] |\n|---|---|---|---|\n";
-  for (const auto& [label, oracle] : oracles) {
-    for (const auto& [n, tp] : oracle.fleets) {
-      t2 << "| " << label << " | " << n << " | " << std::lround(tp.first) << " | "
-         << std::lround(tp.second) << " |\n";
-    }
-  }
+  const std::vector<std::string> unsafe = writeSweepTables(opt, cells, oracles);
   writePlots(opt.out, cells);
   std::cout << "sweep: tables in " << (opt.out / "table2.md").string() << ", "
             << (opt.out / "table3.md").string() << ", every run in "
             << (opt.out / "runs.csv").string() << std::endl;
-  return failed == 0 ? 0 : 1;
+  // Runs in which a UAV flew through the ground truth are results, but never clean ones.
+  if (!unsafe.empty()) {
+    std::cout << "sweep: UNSAFE, " << unsafe.size() << " of " << cells.size()
+              << " runs flew through the ground truth:";
+    for (const auto& r : unsafe) std::cout << "\n  " << r;
+    std::cout << std::endl;
+  }
+  if (failed > 0) return 1;
+  return unsafe.empty() ? 0 : kExitUnsafe;
 }
 
 }  // namespace gs::sim

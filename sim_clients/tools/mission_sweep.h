@@ -1,6 +1,7 @@
 #pragma once
 // `mission sweep`: the experiment grid of `mission run`s and its Table II / III aggregation.
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -11,6 +12,9 @@ struct SweepOptions {
   std::string uavs = "1,3,5";
   std::string planners = "tsga,nnb";
   int trials = 1;
+  // Randomized start sets per trial, each run besides the scenario's own starts: trial t
+  // (seed 1000 + t) flies start sets seed * K + j, j = 0..K-1 (K = 1: the seed itself).
+  int start_sets = 0;
   int jobs = 1;
   std::filesystem::path out;
   std::string scene_dir;
@@ -20,7 +24,8 @@ struct SweepOptions {
 };
 
 // Runs the unfinished cells (a cell is finished when its metrics.json exists), then writes
-// OUT/table2.md, OUT/table3.md and OUT/runs.csv. Returns 0 when no run failed.
+// OUT/table2.md, OUT/table3.md and OUT/runs.csv. Returns 0 when no run failed and every run
+// was safe, 1 when a run failed, else 5 (kExitUnsafe) when a UAV flew through the ground truth.
 int runSweep(const SweepOptions& options);
 
 }  // namespace gs::sim

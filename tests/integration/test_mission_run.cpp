@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <regex>
@@ -18,6 +19,33 @@ namespace {
 
 using nlohmann::json;
 namespace fs = std::filesystem;
+
+// The cells of a Markdown table row "| a | b |" -> {"a", "b"}.
+std::vector<std::string> cellsOf(const std::string& row) {
+  std::vector<std::string> out;
+  std::size_t start = row.find('|');
+  while (start != std::string::npos) {
+    const std::size_t end = row.find('|', start + 1);
+    if (end == std::string::npos) break;
+    std::string c = row.substr(start + 1, end - start - 1);
+    c.erase(0, c.find_first_not_of(' '));
+    c.erase(c.find_last_not_of(' ') + 1);
+    out.push_back(c);
+    start = end;
+  }
+  return out;
+}
+
+// The table2.md rows of `scenario`, as cells.
+std::vector<std::vector<std::string>> tableRows(const std::string& table,
+                                                const std::string& scenario) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(table);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("| " + scenario + " |", 0) == 0) rows.push_back(cellsOf(line));
+  }
+  return rows;
+}
 
 json runMission(const fs::path& out, uint64_t seed, int uavs = 2,
                 std::vector<std::string> extra = {}) {
@@ -70,7 +98,14 @@ TEST(MissionRun, TwoUavsCompleteASmallSceneWithEveryMetric) {
   EXPECT_GT(m["min_clearance_m"].get<double>(), 0.8 * 0.5);
   EXPECT_LT(m["min_clearance_m"].get<double>(), 20.0);
   EXPECT_EQ(m["surface_crossings"], 0);
+  EXPECT_EQ(m["safe"], true);
   EXPECT_GE(m["time_within_collision_radius_s"].get<double>(), 0.0);
+  // The two UAVs' closest approach at equal time, and the scenario's own starts.
+  ASSERT_TRUE(m["min_separation_m"].is_number());
+  EXPECT_GT(m["min_separation_m"].get<double>(), 0.0);
+  EXPECT_EQ(m["min_separation_at"]["uavs"], json::array({0, 1}));
+  EXPECT_EQ(m["start_set"], 0);
+  EXPECT_EQ(m["starts"], json::parse("[[-5.5, -5.5, 1.5, 45.0], [-4.5, -5.5, 1.5, 45.0]]"));
   // The other outputs exist and the trajectory has both UAVs.
   EXPECT_TRUE(fs::exists(dir / "run" / "mesh.ply"));
   EXPECT_TRUE(fs::exists(dir / "run" / "map.gsmap"));
@@ -155,10 +190,11 @@ TEST(MissionSweep, RunsTheGridResumesAndWritesTheTables) {
   ASSERT_TRUE(first.start(args, dir / "first.log"));
   ASSERT_EQ(first.wait(std::chrono::seconds(400)), 0) << first.log();
   const std::string table2 = readFile(dir / "sweep" / "table2.md");
-  EXPECT_NE(table2.find("| box_small | 1 | single | 1 |"), std::string::npos) << table2;
-  EXPECT_NE(table2.find("| box_small | 2 | tsga | 1 |"), std::string::npos) << table2;
-  EXPECT_NE(table2.find("| box_small | 2 | nnb | 1 |"), std::string::npos) << table2;
-  EXPECT_NE(readFile(dir / "sweep" / "table3.md").find("| box_small | 2 |"), std::string::npos);
+  EXPECT_NE(table2.find("| box_small | 1 | single | own | 1 |"), std::string::npos) << table2;
+  EXPECT_NE(table2.find("| box_small | 2 | tsga | own | 1 |"), std::string::npos) << table2;
+  EXPECT_NE(table2.find("| box_small | 2 | nnb | own | 1 |"), std::string::npos) << table2;
+  EXPECT_NE(readFile(dir / "sweep" / "table3.md").find("| box_small | 2 | own |"),
+            std::string::npos);
   // The oracle ran once for the scenario; every row has a finite mission ÷ oracle ratio > 0.
   ASSERT_TRUE(fs::exists(dir / "sweep" / "box_small-oracle.json"));
   // ...and was flown: the time to its coverage is taken at the level the evaluation gives it.
@@ -168,23 +204,32 @@ TEST(MissionSweep, RunsTheGridResumesAndWritesTheTables) {
   EXPECT_TRUE(fs::exists(dir / "sweep" / "box_small-oracle" / "mesh.ply"));
   EXPECT_NE(table2.find("flown, mapped and evaluated as a mission"), std::string::npos) << table2;
   EXPECT_NE(table2.find("time ÷ oracle"), std::string::npos);
-  EXPECT_NE(table2.find("time to the oracle's coverage [s] | that time ÷ oracle |"),
+  EXPECT_NE(table2.find("time to the oracle's coverage [s] | that time ÷ oracle | closest "
+                        "approach [m] | min separation [m] | runs with crossings |"),
             std::string::npos)
       << table2;
-  const std::regex row(R"(\| box_small \| \d \| \w+ \| 1 \|.*\| (\d+\.\d\d) \| (\d+\.\d\d) \|)");
-  int ratio_rows = 0;
-  for (auto it = std::sregex_iterator(table2.begin(), table2.end(), row);
-       it != std::sregex_iterator(); ++it) {
-    EXPECT_GT(std::stod((*it)[1]), 0.0);
-    EXPECT_GT(std::stod((*it)[2]), 0.0);
-    ++ratio_rows;
+  // Every row: finite mission ÷ oracle ratios > 0, and the cell's safety over its runs.
+  const auto table_rows = tableRows(table2, "box_small");
+  ASSERT_EQ(table_rows.size(), 3u) << table2;
+  for (const auto& r : table_rows) {
+    ASSERT_EQ(r.size(), 19u) << table2;
+    EXPECT_GT(std::stod(r[12]), 0.0) << table2;
+    EXPECT_GT(std::stod(r[13]), 0.0) << table2;
+    EXPECT_GT(std::stod(r[16]), 0.0) << table2;  // closest approach to the box
+    if (r[1] == "1") {
+      EXPECT_EQ(r[17], "—") << table2;  // one UAV: no separation
+    } else {
+      EXPECT_GT(std::stod(r[17]), 0.0) << table2;
+    }
+    EXPECT_EQ(r[18], "0 of 1") << table2;
   }
-  EXPECT_EQ(ratio_rows, 3) << table2;
   EXPECT_NE(table2.find("| box_small | 2 |"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "sweep" / "box_small-n2-tsga-t0" / "coverage.csv"));
   const std::string csv = readFile(dir / "sweep" / "runs.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);  // header + 3 runs (one single-UAV)
-  EXPECT_NE(csv.find(",wall_time_s,time_to_oracle_coverage_s,min_clearance_m,surface_crossings\n"),
+  EXPECT_EQ(csv.rfind("scenario,uavs,planner,trial,start_set,state,", 0), 0u) << csv;
+  EXPECT_NE(csv.find(",wall_time_s,time_to_oracle_coverage_s,min_clearance_m,surface_crossings,"
+                     "min_separation_m,safe\n"),
             std::string::npos)
       << csv;
   // Each run reached the oracle's coverage no later than it completed, or never ("nan"), and
@@ -196,12 +241,19 @@ TEST(MissionSweep, RunsTheGridResumesAndWritesTheTables) {
     std::vector<std::string> f;
     std::istringstream cols(line);
     for (std::string c; std::getline(cols, c, ',');) f.push_back(c);
-    ASSERT_EQ(f.size(), 17u) << line;
-    EXPECT_GT(std::stod(f[15]), 0.0) << line;
-    EXPECT_EQ(f[16], "0") << line;
-    if (f[14] == "nan") continue;
-    EXPECT_GE(std::stod(f[14]), 0.0) << line;
-    EXPECT_LE(std::stod(f[14]), std::stod(f[5]) + 1e-6) << line;
+    ASSERT_EQ(f.size(), 20u) << line;
+    EXPECT_EQ(f[4], "0") << line;  // the scenario's own starts
+    EXPECT_GT(std::stod(f[16]), 0.0) << line;
+    EXPECT_EQ(f[17], "0") << line;
+    EXPECT_EQ(f[19], "1") << line;  // safe
+    if (f[1] == "1") {
+      EXPECT_EQ(f[18], "nan") << line;
+    } else {
+      EXPECT_GT(std::stod(f[18]), 0.0) << line;
+    }
+    if (f[15] == "nan") continue;
+    EXPECT_GE(std::stod(f[15]), 0.0) << line;
+    EXPECT_LE(std::stod(f[15]), std::stod(f[6]) + 1e-6) << line;
   }
   if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
     EXPECT_TRUE(fs::exists(dir / "sweep" / "box_small_ises.png"));
@@ -239,6 +291,108 @@ TEST(MissionSweep, RunsTheGridResumesAndWritesTheTables) {
   const json evaluated = json::parse(readFile(unevaluated), nullptr, false);
   ASSERT_FALSE(evaluated.is_discarded());
   EXPECT_TRUE(evaluated.contains("coverage_pct")) << evaluated.dump();
+
+  // The start-set axis: the scenario's own starts (the run above, done) plus trial 0's own
+  // randomized start set, seed 1000 x 1 + 0.
+  std::vector<std::string> with_starts = {(binDir() / "mission").string(),
+                                          "sweep",
+                                          "--scenarios",
+                                          scenario,
+                                          "--uavs",
+                                          "2",
+                                          "--planners",
+                                          "tsga",
+                                          "--start-sets",
+                                          "1",
+                                          "--coverage-every",
+                                          "20",
+                                          "--out",
+                                          (dir / "sweep").string()};
+  Process fourth;
+  ASSERT_TRUE(fourth.start(with_starts, dir / "fourth.log"));
+  ASSERT_EQ(fourth.wait(std::chrono::seconds(300)), 0) << fourth.log();
+  EXPECT_NE(fourth.log().find("2 runs (1 already done"), std::string::npos) << fourth.log();
+  const fs::path random_run = dir / "sweep" / "box_small-n2-tsga-t0-s1000";
+  const json r = json::parse(readFile(random_run / "metrics.json"), nullptr, false);
+  ASSERT_FALSE(r.is_discarded()) << fourth.log();
+  EXPECT_EQ(r["start_set"], 1000);
+  EXPECT_EQ(r["starts"].size(), 2u);
+  EXPECT_TRUE(fs::exists(random_run / "scenario.yaml"));
+  const auto random_rows = tableRows(readFile(dir / "sweep" / "table2.md"), "box_small");
+  ASSERT_EQ(random_rows.size(), 2u);
+  EXPECT_EQ(random_rows[0][3], "own");
+  EXPECT_EQ(random_rows[1][3], "random");
+  EXPECT_EQ(random_rows[1][4], r["state"] == "complete" ? "1" : "0");
+  const std::string csv2 = readFile(dir / "sweep" / "runs.csv");
+  EXPECT_NE(csv2.find("\nbox_small,2,tsga,0,1000,"), std::string::npos) << csv2;
+
+  // A run that flew through the ground truth is listed, counted per cell and in runs.csv,
+  // and makes the sweep's exit code 5.
+  json bad = json::parse(readFile(random_run / "metrics.json"), nullptr, false);
+  bad["surface_crossings"] = 2;
+  bad["safe"] = false;
+  std::ofstream(random_run / "metrics.json") << bad.dump(2);
+  Process fifth;
+  ASSERT_TRUE(fifth.start(with_starts, dir / "fifth.log"));
+  EXPECT_EQ(fifth.wait(std::chrono::seconds(60)), 5) << fifth.log();
+  EXPECT_NE(fifth.log().find("UNSAFE, 1 of 2 runs flew through the ground truth:\n  "
+                             "box_small-n2-tsga-t0-s1000 (2 crossings)"),
+            std::string::npos)
+      << fifth.log();
+  const auto unsafe_rows = tableRows(readFile(dir / "sweep" / "table2.md"), "box_small");
+  ASSERT_EQ(unsafe_rows.size(), 2u);
+  EXPECT_EQ(unsafe_rows[0][18], "0 of 1");
+  EXPECT_EQ(unsafe_rows[1][18], "1 of 1");
+  std::istringstream csv3(readFile(dir / "sweep" / "runs.csv"));
+  bool listed = false;
+  for (std::string row; std::getline(csv3, row);) {
+    if (row.rfind("box_small,2,tsga,0,1000,", 0) != 0) continue;
+    std::vector<std::string> f;
+    std::istringstream cols(row);
+    for (std::string c; std::getline(cols, c, ',');) f.push_back(c);
+    ASSERT_EQ(f.size(), 20u) << row;
+    EXPECT_EQ(f[17], "2") << row;
+    EXPECT_EQ(f[19], "0") << row;
+    listed = true;
+  }
+  EXPECT_TRUE(listed);
+  fs::remove_all(dir);
+}
+
+// `--start-set K`: the starts drawn from K go into OUT/scenario.yaml, which gsd and the
+// UAVs fly from, and into metrics.json; each UAV's first recorded pose is its start.
+TEST(MissionRun, RandomizedStartSetIsFlownAndRecorded) {
+  const auto dir = tempDir("mission_starts");
+  const json m = runMission(dir / "run", 2, 2, {"--start-set", "3"});
+  ASSERT_FALSE(m.is_discarded());
+  EXPECT_EQ(m["state"], "complete");
+  EXPECT_EQ(m["start_set"], 3);
+  ASSERT_EQ(m["starts"].size(), 2u);
+  const std::string yaml = readFile(dir / "run" / "scenario.yaml");
+  for (const auto& s : m["starts"]) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "{start: [%.3f, %.3f, %.3f, %.2f]}", s[0].get<double>(),
+                  s[1].get<double>(), s[2].get<double>(), s[3].get<double>());
+    EXPECT_NE(yaml.find(buf), std::string::npos) << buf << "\n" << yaml;
+  }
+  EXPECT_NE(m["starts"][0], json::parse("[-5.5, -5.5, 1.5, 45.0]"));
+  std::istringstream paths(readFile(dir / "run" / "paths.csv"));
+  std::string line;
+  std::getline(paths, line);
+  std::vector<bool> seen(2, false);
+  while (std::getline(paths, line)) {
+    std::vector<double> f;
+    std::istringstream cols(line);
+    for (std::string c; std::getline(cols, c, ',');) f.push_back(std::stod(c));
+    ASSERT_EQ(f.size(), 6u) << line;
+    const int uav = static_cast<int>(f[0]);
+    if (uav > 1 || seen[uav]) continue;
+    seen[uav] = true;
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(f[2 + k], m["starts"][uav][k].get<double>(), 1e-3);
+  }
+  EXPECT_TRUE(seen[0] && seen[1]);
+  EXPECT_TRUE(m["min_separation_m"].is_number());
+  EXPECT_EQ(m["safe"], true);
   fs::remove_all(dir);
 }
 

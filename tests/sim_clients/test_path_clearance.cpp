@@ -72,11 +72,80 @@ TEST(PathClearance, ClosestApproachTimeNearAndCrossingsOfTheSurface) {
   // sample, 0.5 m away, has no next sample.
   EXPECT_NEAR(c.time_within_radius_s, 1.5, 1e-9);
   EXPECT_EQ(c.surface_crossings, 1u);
+  // UAV 1's first leg, (1, 1, -1) at 0 s to (1, 1, 3) at 0.5 s, meets the bottom face (z = 0)
+  // a quarter of the way.
+  EXPECT_EQ(c.first_crossing_uav, 1);
+  EXPECT_NEAR(c.first_crossing_t_s, 0.125, 1e-6);
+  EXPECT_NEAR((c.first_crossing_W - Eigen::Vector3d(1, 1, 0)).norm(), 0.0, 1e-5);
 
   const PathClearance none = pathClearance(*scene, std::span(samples).last(1), 1.0);
   EXPECT_TRUE(std::isinf(none.min_clearance_m));
   EXPECT_EQ(none.min_uav, -1);
   EXPECT_EQ(none.surface_crossings, 0u);
+  EXPECT_EQ(none.first_crossing_uav, -1);
+}
+
+// Two UAVs whose straight paths cross at the origin at t = 5 s, sampled only at their ends:
+// the separation is the exact minimum between samples, not the smallest sampled distance.
+TEST(PathSeparation, CrossingPathsMeetBetweenSamples) {
+  const std::vector<PathSample> samples = {
+      {0, 0.0, {-5, 0, 0}}, {1, 0.0, {0, -5, 0}}, {0, 10.0, {5, 0, 0}}, {1, 10.0, {0, 5, 0}}};
+  const PathSeparation s = pathSeparation(samples);
+  EXPECT_DOUBLE_EQ(s.min_separation_m, 0.0);
+  EXPECT_EQ(s.uav_a, 0);
+  EXPECT_EQ(s.uav_b, 1);
+  EXPECT_DOUBLE_EQ(s.t_s, 5.0);
+  EXPECT_EQ(s.position_a, Eigen::Vector3d(0, 0, 0));
+  EXPECT_EQ(s.position_b, Eigen::Vector3d(0, 0, 0));
+}
+
+// Parallel paths 3 m apart at the same speed, sampled every 1 s and every 2.5 s: 3 m all
+// along, reported at the first time.
+TEST(PathSeparation, ParallelPathsAtDifferentRates) {
+  std::vector<PathSample> samples;
+  for (int i = 0; i <= 10; ++i) samples.push_back({0, double(i), {double(i), 0, 2}});
+  for (int i = 0; i <= 4; ++i) samples.push_back({1, 2.5 * i, {2.5 * i, 3, 2}});
+  const PathSeparation s = pathSeparation(samples);
+  EXPECT_DOUBLE_EQ(s.min_separation_m, 3.0);
+  EXPECT_EQ(s.uav_a, 0);
+  EXPECT_EQ(s.uav_b, 1);
+  EXPECT_DOUBLE_EQ(s.t_s, 0.0);
+  EXPECT_EQ(s.position_a, Eigen::Vector3d(0, 0, 2));
+  EXPECT_EQ(s.position_b, Eigen::Vector3d(0, 3, 2));
+}
+
+// UAV 0 hovers at the origin (samples at 0, 3, 10, 20 s); UAV 1 passes 2 m from it along
+// y = 2, x = t - 8, sampled at 0, 4 and 16 s, then stays at its last position. The closest
+// approach, 2 m at t = 8 s, falls on neither UAV's samples.
+TEST(PathSeparation, DifferentSampleTimesAndHoldingTheLastPosition) {
+  const std::vector<PathSample> samples = {
+      {0, 0.0, {0, 0, 0}},  {0, 3.0, {0, 0, 0}},  {0, 10.0, {0, 0, 0}}, {0, 20.0, {0, 0, 0}},
+      {1, 0.0, {-8, 2, 0}}, {1, 4.0, {-4, 2, 0}}, {1, 16.0, {8, 2, 0}}};
+  const PathSeparation s = pathSeparation(samples);
+  EXPECT_NEAR(s.min_separation_m, 2.0, 1e-12);
+  EXPECT_NEAR(s.t_s, 8.0, 1e-12);
+  EXPECT_EQ(s.position_a, Eigen::Vector3d(0, 0, 0));
+  EXPECT_NEAR((s.position_b - Eigen::Vector3d(0, 2, 0)).norm(), 0.0, 1e-12);
+
+  // A UAV that starts late waits at its first position; one that ends early stays at its
+  // last: UAV 2 appears at t = 30 s, 1 m from where UAV 0 hovers, after UAV 0's last sample.
+  std::vector<PathSample> late = samples;
+  late.push_back({2, 30.0, {1, 0, 0}});
+  late.push_back({2, 40.0, {50, 0, 0}});
+  const PathSeparation l = pathSeparation(late);
+  EXPECT_DOUBLE_EQ(l.min_separation_m, 1.0);
+  EXPECT_EQ(l.uav_a, 0);
+  EXPECT_EQ(l.uav_b, 2);
+  EXPECT_DOUBLE_EQ(l.t_s, 0.0);  // UAV 2 sat at (1, 0, 0) from the start
+  EXPECT_EQ(l.position_b, Eigen::Vector3d(1, 0, 0));
+}
+
+TEST(PathSeparation, OneUavHasNoSeparation) {
+  const std::vector<PathSample> samples = {{4, 0.0, {0, 0, 0}}, {4, 1.0, {1, 0, 0}}};
+  const PathSeparation s = pathSeparation(samples);
+  EXPECT_TRUE(std::isinf(s.min_separation_m));
+  EXPECT_EQ(s.uav_a, -1);
+  EXPECT_TRUE(std::isinf(pathSeparation({}).min_separation_m));
 }
 
 }  // namespace

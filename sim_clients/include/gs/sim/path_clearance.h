@@ -38,10 +38,29 @@ struct PathClearance {
   double time_within_radius_s = 0.0;
   // Legs between consecutive samples of one UAV that cut the surface: a collision.
   std::size_t surface_crossings = 0;
+  // The earliest crossing: its UAV (-1: none), when and where the leg met the surface.
+  int first_crossing_uav = -1;
+  double first_crossing_t_s = 0.0;
+  Eigen::Vector3d first_crossing_W = Eigen::Vector3d::Zero();
 };
 
 // Distances are searched up to `search_m` (farther counts as "nothing in reach").
 PathClearance pathClearance(const RaycastScene& ground_truth, std::span<const PathSample> samples,
                             double radius, double search_m = 20.0);
+
+// The smallest distance between two UAVs' centres at the same sim time. Each UAV's path is
+// its samples joined linearly in time; before its first sample a UAV is at its first
+// position, after its last at its last. Between consecutive sample times of a pair both move
+// linearly, so the minimum is exact (at a sample time or inside an interval), whatever the
+// sample rates. Ties keep the lowest pair (a, b), then the earliest time.
+struct PathSeparation {
+  double min_separation_m = std::numeric_limits<double>::infinity();  // inf: < 2 UAVs
+  int uav_a = -1, uav_b = -1;                                         // a < b
+  double t_s = 0.0;
+  Eigen::Vector3d position_a = Eigen::Vector3d::Zero();
+  Eigen::Vector3d position_b = Eigen::Vector3d::Zero();
+};
+
+PathSeparation pathSeparation(std::span<const PathSample> samples);
 
 }  // namespace gs::sim
