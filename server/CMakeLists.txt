@@ -12,6 +12,7 @@ gs_add_library(gs_server
     src/mission_queries.cpp
     src/mission_outputs.cpp
     src/dds_bridge.cpp
+    src/fleet_separation.cpp
   PUBLIC_LIBS gs_protocol gs_mapping gs_map_config gs_planner nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE_LIBS PkgConfig::HTTPLIB spdlog::spdlog opencv_core opencv_imgcodecs)
 

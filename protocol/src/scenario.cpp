@@ -121,12 +121,14 @@ void parseBounds(const YAML::Node& n, BoundsSpec& b) {
 
 void parseMap(const YAML::Node& n, MapSpec& m) {
   const std::string p = "map";
-  rejectUnknownKeys(n, p, {"voxel", "w_th", "truncation_voxels", "max_weight", "integration"});
+  rejectUnknownKeys(
+      n, p, {"voxel", "w_th", "truncation_voxels", "max_weight", "integration", "hit_obstacles"});
   optional(n, p, "voxel", m.voxel, readDouble);
   optional(n, p, "w_th", m.w_th, readDouble);
   optional(n, p, "truncation_voxels", m.truncation_voxels, readInt);
   optional(n, p, "max_weight", m.max_weight, readDouble);
   optional(n, p, "integration", m.integration, readString);
+  optional(n, p, "hit_obstacles", m.hit_obstacles, readBool);
 }
 
 void parseCamera(const YAML::Node& n, CameraSpec& c) {
@@ -160,7 +162,7 @@ void parseUav(const YAML::Node& n, UavSpec& u) {
   const std::string p = "uav";
   rejectUnknownKeys(n, p,
                     {"speed", "collision_radius", "sensing_time", "yaw_rate", "min_altitude",
-                     "capture_every", "unknown_clearance"});
+                     "capture_every", "unknown_clearance", "separation", "separation_margin"});
   optional(n, p, "speed", u.speed, readDouble);
   optional(n, p, "collision_radius", u.collision_radius, readDouble);
   optional(n, p, "sensing_time", u.sensing_time, readDouble);
@@ -168,6 +170,8 @@ void parseUav(const YAML::Node& n, UavSpec& u) {
   optional(n, p, "min_altitude", u.min_altitude, readDouble);
   optional(n, p, "capture_every", u.capture_every_m, readDouble);
   optional(n, p, "unknown_clearance", u.unknown_clearance, readDouble);
+  optional(n, p, "separation", u.separation, readBool);
+  optional(n, p, "separation_margin", u.separation_margin, readDouble);
 }
 
 void parsePlanner(const YAML::Node& n, PlannerSpec& pl) {
@@ -303,6 +307,9 @@ Status validateScenario(const Scenario& s) {
   if (s.uav.sensing_time < 0) return makeError("uav.sensing_time", "must be >= 0");
   if (auto e = positive(s.uav.yaw_rate_deg, "uav.yaw_rate")) return e;
   if (s.uav.capture_every_m < 0) return makeError("uav.capture_every", "must be >= 0");
+  if (!(s.uav.separation_margin >= 0 && s.uav.separation_margin <= 100)) {
+    return makeError("uav.separation_margin", "must be in [0, 100] m");
+  }
   if (s.uav.unknown_clearance &&
       !(*s.uav.unknown_clearance >= 0 && *s.uav.unknown_clearance <= s.uav.collision_radius)) {
     return makeError("uav.unknown_clearance", "must be in [0, collision_radius]");

@@ -18,6 +18,7 @@ mapping::Mapper::Config mapperConfig(const protocol::Scenario& s, int integratio
   // Clearance queries must answer for the collision radius plus a voxel diagonal.
   c.collision.max_distance = s.uav.collision_radius + 2.0 * s.map.voxel + 0.5;
   c.surface_collision = s.uav.unknownClearance() < s.uav.collision_radius;
+  c.hit_obstacles = s.map.hit_obstacles;
   c.mesh.min_corner_weight = static_cast<float>(s.map.w_th);
   return c;
 }

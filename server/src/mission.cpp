@@ -50,11 +50,6 @@ planner::MissionPlannerConfig plannerConfig(const MissionConfig& mc) {
   return c;
 }
 
-double yawOf(const Eigen::Quaterniond& q) {
-  const Eigen::Vector3d x = q * Eigen::Vector3d::UnitX();
-  return std::atan2(x.y(), x.x());
-}
-
 }  // namespace
 
 Mission::Mission(MissionConfig config, EventBus* events)
@@ -67,6 +62,11 @@ Mission::Mission(MissionConfig config, EventBus* events)
   pool_ = std::make_unique<ThreadPool>(std::max(1, config_.planner_threads));
   planner_ =
       std::make_unique<planner::MissionPlanner>(plannerConfig(config_), pool_->asParallelFor());
+  FleetSeparationConfig sep;
+  sep.enabled = config_.scenario.uav.separation;
+  sep.free_running = config_.clock == ClockMode::kFreeRunning;
+  sep.separation.min_separation = config_.scenario.uav.minSeparation();
+  separation_ = std::make_unique<FleetSeparation>(config_.scenario, sep);
   worker_ = std::thread([this] { integrationWorker(); });
 }
 
@@ -436,6 +436,10 @@ void Mission::runLockstep() {
     const bool complete = planStep(sim_time_s_);
     const double plan_s = std::chrono::duration<double>(Clock::now() - t0).count();
     hold_ns = config_.charge_planning_time ? protocol::secondsToNs(plan_s) : 0;
+    if (hold_ns > 0) {
+      std::lock_guard lock(mutex_);
+      separation_->delayAll(sim_time_s_, protocol::nsToSeconds(hold_ns));
+    }
     if (step_ % 25 == 0) publishMissionState();
     maybeWriteMeshSnapshot();
     if (complete) {

@@ -38,16 +38,25 @@ void Mission::publishPlans(const planner::FleetPlan& plan) {
     for (const auto& path : plan.paths) {
       auto* r = registry_.find(path.id);
       if (!r || r->lost) continue;
+      // Kept apart in time from the plans already sent; a plan that cannot be is not sent.
+      std::vector<planner::PlannedWaypoint> waypoints = path.waypoints;
+      bool shortened = false;
+      if (!separation_->deconflict(path.id, registry_, sim_time_s_, &waypoints, &shortened)) {
+        continue;
+      }
+      separation_->planSent(path.id, *r, sim_time_s_, waypoints);
       protocol::PathAssignment pa;
       pa.uav_id = path.id;
       pa.plan_id = next_plan_id_++;
-      for (const auto& w : path.waypoints) {
-        pa.waypoints.push_back({w.position_W, w.yaw, w.capture});
+      for (const auto& w : waypoints) {
+        pa.waypoints.push_back({w.position_W, w.yaw, w.capture, w.hold_s});
       }
       r->plan_id = pa.plan_id;
       r->plan = pa.waypoints;
       r->clusters = path.clusters;
-      r->scheduled_ises = path.scheduled_ises;
+      // A shortened plan does not fly to every viewpoint its ISEs were scheduled for; they must
+      // not count as visited when it ends (max_visits_per_ise), so it schedules none.
+      r->scheduled_ises = shortened ? std::vector<Eigen::Vector3i>{} : path.scheduled_ises;
       r->frames_at_plan = stats_.frames_integrated;
       plan_summary.push_back({{"uav", path.id},
                               {"plan_id", pa.plan_id},
@@ -224,7 +233,8 @@ json Mission::metricsLocked() const {
           {"ises_unreachable", ises_unreachable_},
           {"uavs", registry_.registeredCount()},
           {"planner", config_.planner},
-          {"seed", config_.seed}};
+          {"seed", config_.seed},
+          {"separation", separation_->statsJson()}};
 }
 
 json Mission::metrics() const {

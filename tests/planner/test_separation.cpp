@@ -43,6 +43,19 @@ TEST(Trajectory, PredictsTheSimulatorsTiming) {
   EXPECT_TRUE(h.at(113.5).isApprox(Eigen::Vector3d(3, 4, 0)));
 }
 
+// Planning time charged to the clock: every UAV hovers, so its trajectory is delayed.
+TEST(Trajectory, DelayedInsertsAHover) {
+  const Trajectory t = Trajectory::fromPlan({0, 0, 0}, 0.0, 0.0, {{{{4, 0, 0}, 0.0, false, 0}}},
+                                            model());  // 8 s
+  const Trajectory d = t.delayed(2.0, 3.0);
+  EXPECT_NEAR(d.endTime(), 11.0, 1e-12);
+  EXPECT_TRUE(d.at(1.0).isApprox(t.at(1.0)));
+  EXPECT_TRUE(d.at(4.0).isApprox(Eigen::Vector3d(1, 0, 0)));  // hovering at 1 m
+  EXPECT_TRUE(d.at(7.0).isApprox(t.at(4.0)));
+  EXPECT_TRUE(d.at(20.0).isApprox(Eigen::Vector3d(4, 0, 0)));
+  EXPECT_NEAR(t.delayed(9.0, 3.0).endTime(), 8.0, 1e-12);  // after its end: nothing to delay
+}
+
 TEST(ClosestApproach, CrossingPathsMeetAtTheCrossing) {
   const Trajectory a =
       Trajectory::fromPlan({-5, 0, 2}, 0.0, 0.0, {{{{5, 0, 2}, 0.0, false, 0}}}, model());

@@ -78,6 +78,25 @@ Eigen::Vector3d Trajectory::at(double t) const {
   return a.p_W + (b.p_W - a.p_W) * ((t - a.t) / dt);
 }
 
+Trajectory Trajectory::delayed(double t, double duration) const {
+  if (!(duration > 0.0) || t >= endTime()) return *this;
+  Trajectory out;
+  const Eigen::Vector3d p = at(t);
+  int waypoint = -1;
+  for (const Knot& k : knots_) {
+    if (k.t <= t) {
+      out.knots_.push_back(k);
+      waypoint = k.waypoint;
+    }
+  }
+  if (out.knots_.empty() || out.knots_.back().t < t) out.knots_.push_back({t, p, waypoint});
+  out.knots_.push_back({t + duration, p, waypoint});
+  for (const Knot& k : knots_) {
+    if (k.t > t) out.knots_.push_back({k.t + duration, k.p_W, k.waypoint});
+  }
+  return out;
+}
+
 Approach closestApproach(const Trajectory& a, const Trajectory& b, double t_from,
                          double threshold) {
   std::vector<double> times = {t_from};

@@ -46,6 +46,9 @@ class Trajectory {
                              std::span<const PlannedWaypoint> waypoints, const MotionModel& model);
 
   Eigen::Vector3d at(double t) const;
+  // The same trajectory with a hover of `duration` inserted at time t (everything after t
+  // happens `duration` later).
+  Trajectory delayed(double t, double duration) const;
   double startTime() const { return knots_.front().t; }
   double endTime() const { return knots_.back().t; }  // from here on it hovers
   const std::vector<Knot>& knots() const { return knots_; }

@@ -36,6 +36,9 @@ struct MapSpec {
   int truncation_voxels = 4;        // truncation distance in voxels
   double max_weight = 1e4;          // weights saturate here
   std::string integration = "ray";  // "ray" (ray casting) or "projective"
+  // Collision checks also take obstacles from hit evidence (mapping/hit_layer.h), which keeps
+  // surfaces thinner than a voxel; false: from the TSDF alone (comparisons only).
+  bool hit_obstacles = true;
 };
 
 struct CameraSpec {
@@ -67,6 +70,12 @@ struct UavSpec {
   // (optimistic navigation), and a UAV may then fly into surface nobody has seen.
   std::optional<double> unknown_clearance;
   double unknownClearance() const { return unknown_clearance.value_or(collision_radius); }
+  // UAVs kept apart in time: every new plan keeps 2 × collision_radius + separation_margin
+  // (m) from the other UAVs' predicted trajectories (server/fleet_separation.h). false: only
+  // a new path's first leg avoids the others' current positions (comparisons only).
+  bool separation = true;
+  double separation_margin = 0.5;
+  double minSeparation() const { return 2.0 * collision_radius + separation_margin; }
 };
 
 struct PlannerSpec {

@@ -27,6 +27,7 @@
 #include "gs/protocol/messages.h"
 #include "gs/server/event_bus.h"
 #include "gs/server/fleet_link.h"
+#include "gs/server/fleet_separation.h"
 #include "gs/server/mission_config.h"
 #include "gs/server/mission_service.h"
 #include "gs/server/thread_pool.h"
@@ -171,6 +172,7 @@ class Mission : public MissionService {
 
   std::unique_ptr<ThreadPool> pool_;
   std::unique_ptr<planner::MissionPlanner> planner_;
+  std::unique_ptr<FleetSeparation> separation_;  // guarded by mutex_
   nlohmann::json last_round_json_ = nlohmann::json::object();
   nlohmann::json plan_json_ = nlohmann::json::object();
   size_t ises_unreachable_ = 0;
