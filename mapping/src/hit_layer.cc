@@ -84,21 +84,33 @@ std::vector<BlockIndex> HitLayer::integrate(const DepthFrame& f,
   // --- Hit votes: every return in range, one vote per voxel and frame. ---------------------
   // Consecutive pixels mostly end in the same voxel, and voxels of a row in the same block:
   // both are remembered so most pixels cost a projection and a compare.
+  // The ray of pixel (u, v) in the world is R·(x_u, y_v, 1): per row a base, per pixel one
+  // multiply-add per axis, so the loop costs a few flops and a compare per pixel.
+  std::vector<double> x_of_u(static_cast<std::size_t>(f.width));
+  for (int u = 0; u < f.width; ++u) {
+    x_of_u[static_cast<std::size_t>(u)] = (static_cast<double>(u) - k.cx) / k.fx;
+  }
+  const Eigen::Vector3d r0 = R.col(0), r1 = R.col(1), r2 = R.col(2);
+  const double max_len2 = max_len * max_len;
+  const float* depth_m = f.depth_m.empty() ? nullptr : f.depth_m.data();
+  const std::uint16_t* depth_mm = f.depth_mm.empty() ? nullptr : f.depth_mm.data();
   Index3 last_voxel(std::numeric_limits<int>::min(), 0, 0);
   BlockIndex cached_index(0, 0, 0);
   HitBlock* cached = nullptr;
   for (int row = 0; row < f.height; ++row) {
     const double y = (static_cast<double>(row) - k.cy) / k.fy;
+    const Eigen::Vector3d base = y * r1 + r2;
+    const std::size_t row_start = static_cast<std::size_t>(row) * static_cast<std::size_t>(f.width);
     for (int u = 0; u < f.width; ++u) {
-      const std::size_t i = static_cast<std::size_t>(row) * static_cast<std::size_t>(f.width) +
-                            static_cast<std::size_t>(u);
-      const double d = depthAt(f, i);
+      const std::size_t i = row_start + static_cast<std::size_t>(u);
+      const double d = depth_mm != nullptr ? depth_mm[i] * 1e-3 : static_cast<double>(depth_m[i]);
       if (!(d >= k.min_range) || !(d > 0.0) || d > k.max_range) continue;
-      const Eigen::Vector3d p_C(((static_cast<double>(u) - k.cx) / k.fx) * d, y * d, d);
-      if (p_C.squaredNorm() > max_len * max_len) continue;
-      const Eigen::Vector3d p_W = R * p_C + o_W;
-      const Index3 g(fastFloor(p_W.x() * inv_v), fastFloor(p_W.y() * inv_v),
-                     fastFloor(p_W.z() * inv_v));
+      const double x = x_of_u[static_cast<std::size_t>(u)];
+      if (d * d * (x * x + y * y + 1.0) > max_len2) continue;
+      const double px = o_W.x() + d * (base.x() + x * r0.x());
+      const double py = o_W.y() + d * (base.y() + x * r0.y());
+      const double pz = o_W.z() + d * (base.z() + x * r0.z());
+      const Index3 g(fastFloor(px * inv_v), fastFloor(py * inv_v), fastFloor(pz * inv_v));
       if (g == last_voxel) continue;
       last_voxel = g;
       const BlockIndex b = TsdfLayer::blockOf(g);
