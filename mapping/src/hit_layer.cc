@@ -133,6 +133,34 @@ std::vector<BlockIndex> HitLayer::integrate(const DepthFrame& f,
   // --- Miss votes: voxels with evidence that this frame saw through. -----------------------
   const Eigen::Matrix3d R_C_W = R.transpose();
   const double margin = config_.miss_margin_voxels * v;
+  // The frame saw through point p_W: its pixel's return lies at least `margin` behind it, or
+  // it has no return and p_W is in range.
+  auto pointSeenThrough = [&](const Eigen::Vector3d& p_W) {
+    const Eigen::Vector3d p_C = R_C_W * (p_W - o_W);
+    const double zc = p_C.z();
+    if (!(zc >= k.min_range) || p_C.norm() > max_len) return false;
+    const double pu = k.fx * p_C.x() / zc + k.cx, pv = k.fy * p_C.y() / zc + k.cy;
+    if (!(pu >= 0.0 && pv >= 0.0 && pu < f.width && pv < f.height)) return false;
+    const std::size_t i = static_cast<std::size_t>(pv) * static_cast<std::size_t>(f.width) +
+                          static_cast<std::size_t>(pu);
+    const double d = depthAt(f, i);
+    const bool no_return = !(d > 0.0) || d > k.max_range;
+    const double m = margin + config_.miss_margin_per_z2 * zc * zc;
+    return no_return ? zc + m <= k.max_range : d >= zc + m;
+  };
+  // Strong evidence only: the frame saw through the voxel's centre and all eight corners. A
+  // surface in a corner of the voxel (a wall's top edge, a post beside the centre) is hit by
+  // some views and missed by rays through the centre of others; its corners' pixels see it.
+  const double h = 0.5 * v;
+  auto seenThrough = [&](const Eigen::Vector3d& c_W) {
+    if (!pointSeenThrough(c_W)) return false;
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d p(c_W.x() + ((corner & 1) ? h : -h), c_W.y() + ((corner & 2) ? h : -h),
+                              c_W.z() + ((corner & 4) ? h : -h));
+      if (!pointSeenThrough(p)) return false;
+    }
+    return true;
+  };
   for (const BlockIndex& b : seen_blocks) {
     const auto it = blocks_.find(b);
     if (it == blocks_.end()) continue;
@@ -142,18 +170,8 @@ std::vector<BlockIndex> HitLayer::integrate(const DepthFrame& f,
         for (int x = 0; x < kBlockSide; ++x) {
           HitVoxel& hv = blk.voxels[static_cast<std::size_t>(TsdfBlock::linearIndex(x, yy, z))];
           if (hv.hits == 0 || hv.last_hit_frame == frame_) continue;
-          const Eigen::Vector3d c_C =
-              R_C_W * (layer_->voxelCenter(TsdfLayer::globalOf(b, x, yy, z)) - o_W);
-          const double zc = c_C.z();
-          if (!(zc >= k.min_range) || c_C.norm() > max_len) continue;
-          const double pu = k.fx * c_C.x() / zc + k.cx, pv = k.fy * c_C.y() / zc + k.cy;
-          if (!(pu >= 0.0 && pv >= 0.0 && pu < f.width && pv < f.height)) continue;
-          const std::size_t i = static_cast<std::size_t>(pv) * static_cast<std::size_t>(f.width) +
-                                static_cast<std::size_t>(pu);
-          const double d = depthAt(f, i);
-          const bool no_return = !(d > 0.0) || d > k.max_range;
-          const bool seen_through = no_return ? zc + margin <= k.max_range : d >= zc + margin;
-          if (!seen_through) continue;
+          const Eigen::Vector3d c_W = layer_->voxelCenter(TsdfLayer::globalOf(b, x, yy, z));
+          if (!seenThrough(c_W)) continue;
           const bool before = isObstacle(hv);
           ++hv.misses;
           saturate(&hv);

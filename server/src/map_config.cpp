@@ -19,6 +19,9 @@ mapping::Mapper::Config mapperConfig(const protocol::Scenario& s, int integratio
   c.collision.max_distance = s.uav.collision_radius + 2.0 * s.map.voxel + 0.5;
   c.surface_collision = s.uav.unknownClearance() < s.uav.collision_radius;
   c.hit_obstacles = s.map.hit_obstacles;
+  // Depth noise must not clear a surface: 3 sigma of the stereo model (sigma = e_d z² / (f B)).
+  if (s.camera.noise)
+    c.hits.miss_margin_per_z2 = 3.0 * s.camera.e_d / (s.camera.fx * s.camera.baseline);
   c.mesh.min_corner_weight = static_cast<float>(s.map.w_th);
   return c;
 }

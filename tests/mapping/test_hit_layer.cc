@@ -33,9 +33,10 @@ AnalyticScene thinScene() {
 }
 
 // Stereo noise as the simulator's camera has it (sigma = e_d·z²/(f·B), e_d 0.1 px, f 376 px,
-// B 0.11 m), then a 3×3 mean over the valid neighbours that does not stop at depth edges: a
-// harsher filter than the simulator's, so depth edges leave stray returns in free space.
-void addStereoNoise(std::vector<float>* depth, std::mt19937_64* rng) {
+// B 0.11 m), then a 3×3 mean over the valid neighbours. The simulator leaves out neighbours
+// more than 5 % deeper or nearer; `bridge_edges` averages across depth edges too, a harsher
+// filter that leaves stray returns in free space.
+void addStereoNoise(std::vector<float>* depth, std::mt19937_64* rng, bool bridge_edges) {
   std::normal_distribution<double> n01(0.0, 1.0);
   for (float& z : *depth) {
     if (z > 0.0f) z = static_cast<float>(z + 0.1 * z * z / (376.0 * 0.11) * n01(*rng));
@@ -51,7 +52,8 @@ void addStereoNoise(std::vector<float>* depth, std::mt19937_64* rng) {
           const int uu = u + du, vv = v + dv;
           if (uu < 0 || vv < 0 || uu >= kWidth || vv >= kHeight) continue;
           const float z = in[static_cast<std::size_t>(vv * kWidth + uu)];
-          if (z > 0.0f) {
+          const float c = in[static_cast<std::size_t>(v * kWidth + u)];
+          if (z > 0.0f && (bridge_edges || std::abs(z - c) <= 0.05f * c)) {
             sum += z;
             ++n;
           }
@@ -70,12 +72,13 @@ Mapper::Config mapperConfig(double voxel, bool hit_obstacles, int threads = 1) {
   c.collision.max_distance = 1.0 + 2.0 * voxel + 0.5;
   c.surface_collision = true;  // obstacles without unknown space: the sharper test
   c.hit_obstacles = hit_obstacles;
+  c.hits.miss_margin_per_z2 = 3.0 * 0.1 / (376.0 * 0.11);  // as gsd sets it for this noise
   c.update_mesh = false;
   return c;
 }
 
 // Views of both sides of the plate and the post, 3 m and 5 m away, two heights.
-void mapBothSides(Mapper* mapper, std::uint64_t seed) {
+void mapBothSides(Mapper* mapper, std::uint64_t seed, bool bridge_edges = false) {
   const AnalyticScene scene = thinScene();
   const CameraIntrinsics k = testing::defaultIntrinsics(kWidth, kHeight, kFocal, 0.5, 8.0);
   std::mt19937_64 rng(seed);
@@ -87,7 +90,7 @@ void mapBothSides(Mapper* mapper, std::uint64_t seed) {
           const Eigen::Vector3d eye(side * dist, y + 0.3 * side, z);
           testing::render(scene, testing::lookAt(eye, Eigen::Vector3d(0.0, y, 1.5)), k, kWidth,
                           kHeight, &f);
-          addStereoNoise(&f.depth_m, &rng);
+          addStereoNoise(&f.depth_m, &rng, bridge_edges);
           f.frame.depth_m = f.depth_m;
           ASSERT_TRUE(mapper->integrate(f.frame).ok());
         }
@@ -138,12 +141,13 @@ TEST(ThinSurfacesTsdfOnly, PlateVanishesAtCoarseVoxels) {
 TEST_P(ThinSurfaces, StrayReturnsAreCleared) {
   const double voxel = GetParam();
   Mapper mapper(mapperConfig(voxel, true));
-  mapBothSides(&mapper, 11);
+  mapBothSides(&mapper, 11, /*bridge_edges=*/true);
   const AnalyticScene scene = thinScene();
   const HitLayer& hits = mapper.hits();
   std::size_t obstacles = 0, far = 0;
-  // Noise at 8 m is 0.15 m (1 sigma); 3 sigma plus the miss margin and a voxel diagonal.
-  const double far_m = 0.46 + (hits.config().miss_margin_voxels + 1.0) * voxel;
+  // Noise at 8 m is 0.15 m (1 sigma): 3 sigma of noise, 3 sigma of margin, and the miss
+  // margin and a voxel.
+  const double far_m = 2 * 0.46 + (hits.config().miss_margin_voxels + 1.0) * voxel;
   for (const BlockIndex& b : hits.blockIndices()) {
     const HitBlock* blk = hits.block(b);
     for (int z = 0; z < kBlockSide; ++z)

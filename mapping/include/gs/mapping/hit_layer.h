@@ -8,8 +8,9 @@
 //
 // Evidence is counted in frames, not pixels, so that a large surface and a thin one weigh the
 // same per view: per frame a voxel gets one hit vote when any return ends in it, otherwise one
-// miss vote when the frame saw through it (its centre projects onto a pixel whose return lies
-// at least miss_margin behind it, or onto a no-return pixel when the voxel is in range). A voxel
+// miss vote when the frame saw through all of it (its centre and its eight corners project onto
+// pixels whose returns lie at least miss_margin behind them, or onto no-return pixels while in
+// range: a surface in a corner of the voxel is seen by a corner's pixel). A voxel
 // is an obstacle while hits > 0 and misses < clear_ratio · hits: a real surface is hit by nearly
 // every frame that sees it, while a stray return (stereo noise, a smoothed depth edge) is hit
 // once and then seen through by the frames after it.
@@ -41,9 +42,12 @@ struct HitBlock {
 };
 
 struct HitLayerConfig {
-  // A frame votes "seen through" when the return at the voxel's pixel lies this many voxels
-  // behind the voxel's centre (stereo noise near a surface must not clear it).
-  double miss_margin_voxels = 2.0;
+  // A frame votes "seen through" when the returns at the pixels of the voxel's centre and
+  // corners lie at least miss_margin_voxels · r_v + miss_margin_per_z2 · z² behind them (z:
+  // their depth). The corners already keep a surface inside the voxel; the margin is for depth
+  // noise: gsd sets the second term to 3 sigma of the stereo model (3 e_d / (f B)).
+  double miss_margin_voxels = 1.0;
+  double miss_margin_per_z2 = 0.0;  // [1/m]
   // Obstacle while misses < clear_ratio · hits. Larger keeps more stray returns; smaller risks
   // clearing a surface that some views miss. Measured in tests/mapping/test_hit_layer.cc.
   double clear_ratio = 4.0;
