@@ -487,7 +487,9 @@ void Mission::runFreeRunning() {
 void Mission::recordSamples(double sim_time_s) {
   std::lock_guard lock(mutex_);
   for (uint32_t id : registry_.activeIds()) {
-    const auto& st = registry_.find(id)->state;
+    const UavRecord* r = registry_.find(id);
+    if (!r->state_received) continue;  // no pose yet: not at the origin
+    const auto& st = r->state;
     const auto& p = st.T_W_B.translation;
     samples_.push_back({id, sim_time_s, p.x(), p.y(), p.z(), yawOf(st.T_W_B.rotation)});
   }
