@@ -151,6 +151,31 @@ TEST(StartSampler, ConstraintsHoldOnThePowerPlant) {
   }
 }
 
+// The real power plant has no ground plane: starts are drawn all the same (skips without it).
+TEST(StartSampler, DrawsOnTheRealPowerPlant) {
+  const char* scenes = std::getenv("GS_SCENE_DIR");
+  if (scenes == nullptr || !fs::exists(fs::path(scenes) / "powerplant_65m.ply")) {
+    GTEST_SKIP() << "GS_SCENE_DIR lacks powerplant_65m.ply (../shared/scenes); skipping";
+  }
+  auto s = protocol::loadScenario(scenarioDir() / "S1_powerplant.yaml");
+  ASSERT_TRUE(s);
+  auto mesh = loadScene(*s, scenes);
+  ASSERT_TRUE(mesh) << mesh.error().message();
+  auto sampler = StartSampler::build(*mesh, startSetConfigFor(*s));
+  ASSERT_TRUE(sampler) << sampler.error().message();
+  auto full = RaycastScene::build(*mesh);
+  ASSERT_TRUE(full);
+  for (std::uint64_t k = 1; k <= 3; ++k) {
+    const auto set = sampler->draw(k, 5);
+    ASSERT_TRUE(set) << set.error().message();
+    for (const auto& start : *set) {
+      const ClosestPoint c = full->closestPoint(start.position.cast<float>());
+      EXPECT_GE(c.distance, 1.5) << k;
+      EXPECT_LE(c.distance, 7.0) << k;
+    }
+  }
+}
+
 TEST(StartSampler, RefusesInsideAClosedHallAndExplainsAFailure) {
   // A closed 12 x 12 x 20 m hall on a ground plane: its centre is 6 m from the walls (in
   // camera range, horizontal) and clear of every surface, but inside.
