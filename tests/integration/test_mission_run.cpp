@@ -36,12 +36,13 @@ std::vector<std::string> cellsOf(const std::string& row) {
   return out;
 }
 
-// The table2.md rows of `scenario`, as cells.
+// The Table II rows of `scenario` in table2.md, as cells (not the oracle's table below it).
 std::vector<std::vector<std::string>> tableRows(const std::string& table,
                                                 const std::string& scenario) {
   std::vector<std::vector<std::string>> rows;
   std::istringstream in(table);
   for (std::string line; std::getline(in, line);) {
+    if (line.rfind("Oracle (", 0) == 0) break;
     if (line.rfind("| " + scenario + " |", 0) == 0) rows.push_back(cellsOf(line));
   }
   return rows;
