@@ -20,8 +20,59 @@ bool isSegmentFree(const PlannerMap& map, const Eigen::Vector3d& a_W, const Eige
 }
 
 LayerMapView::LayerMapView(const mapping::TsdfLayer* layer, const mapping::CollisionMap* collision,
-                           const Config& config, const mapping::CollisionMap* surface)
-    : layer_(layer), collision_(collision), config_(config), surface_(surface) {}
+                           const Config& config, const mapping::CollisionMap* surface,
+                           const mapping::HitLayer* hits)
+    : layer_(layer), collision_(collision), config_(config), surface_(surface), hits_(hits) {}
+
+template <typename F>
+void LayerMapView::forSeenSurfaceNear(const Eigen::Vector3d& p_W, double max_m, F&& f) const {
+  const double v = layer_->voxelSize();
+  const mapping::GlobalVoxelIndex c = layer_->voxelIndexOf(p_W);
+  const int n = static_cast<int>(std::ceil(max_m / v)) + 1;
+  mapping::BlockIndex cached_index(0, 0, 0);
+  const mapping::TsdfBlock* cached = nullptr;
+  const mapping::HitBlock* cached_hits = nullptr;
+  bool have_cache = false;
+  for (int dz = -n; dz <= n; ++dz)
+    for (int dy = -n; dy <= n; ++dy)
+      for (int dx = -n; dx <= n; ++dx) {
+        const mapping::GlobalVoxelIndex g = c + mapping::Index3(dx, dy, dz);
+        const double d = (layer_->voxelCenter(g) - p_W).norm();
+        if (d >= max_m) continue;
+        const mapping::BlockIndex b = mapping::TsdfLayer::blockOf(g);
+        if (!have_cache || b != cached_index) {
+          cached_index = b;
+          cached = layer_->block(b);
+          cached_hits = hits_ != nullptr ? hits_->block(b) : nullptr;
+          have_cache = true;
+        }
+        const mapping::Index3 l = mapping::TsdfLayer::localOf(g);
+        const auto i =
+            static_cast<std::size_t>(mapping::TsdfBlock::linearIndex(l.x(), l.y(), l.z()));
+        const bool seen = (cached != nullptr &&
+                           layer_->stateOf(cached->voxels[i]) == mapping::VoxelState::kOccupied) ||
+                          (cached_hits != nullptr && hits_->isObstacle(cached_hits->voxels[i]));
+        if (seen && !f(d)) return;
+      }
+}
+
+bool LayerMapView::isClearOfSeenSurface(const Eigen::Vector3d& p_W, double radius) const {
+  if (!isFinite(p_W)) return false;
+  if (!(radius > 0.0)) return true;
+  bool clear = true;
+  forSeenSurfaceNear(p_W, radius, [&](double) { return clear = false; });
+  return clear;
+}
+
+double LayerMapView::seenSurfaceDistance(const Eigen::Vector3d& p_W, double max_m) const {
+  if (!isFinite(p_W)) return 0.0;
+  double best = max_m;
+  forSeenSurfaceNear(p_W, max_m, [&](double d) {
+    best = std::min(best, d);
+    return true;
+  });
+  return best;
+}
 
 bool LayerMapView::isPoseFree(const Eigen::Vector3d& p_W) const {
   if (!isFinite(p_W)) return false;

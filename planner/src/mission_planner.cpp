@@ -187,7 +187,8 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
     vc.unknown_clearance = config_.unknown_clearance;
     vc.min_altitude = config_.min_altitude;
     vc.bounds = config_.bounds;
-    st.view = std::make_unique<LayerMapView>(&layer, &map.collision(), vc, map.surfaceCollision());
+    st.view = std::make_unique<LayerMapView>(&layer, &map.collision(), vc, map.surfaceCollision(),
+                                             map.config().hit_obstacles ? &map.hits() : nullptr);
     st.round = std::make_unique<RoundPlanner>(st.view.get(), roundConfig(config_));
     st.mapper = &map;
     st.pending_changes.clear();
@@ -307,6 +308,16 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
           const Eigen::Vector3d to = p + step * dir;
           const Eigen::Vector3d from = p + std::min(step, blind + 0.5) * dir;
           if (st.swept.count(spotOf(to)) || !isSegmentFree(*st.view, from, to)) continue;
+          // The blind part keeps clear of surface already seen (no nearer than the UAV is).
+          const double need = std::min(config_.collision_radius,
+                                       st.view->seenSurfaceDistance(p, config_.collision_radius)) -
+                              1e-6;
+          bool near_clear = true;
+          const double res = st.view->motionResolution();
+          for (double s = 0.0; s < (from - p).norm() && near_clear; s += res) {
+            near_clear = st.view->isClearOfSeenSurface(p + s * dir, need);
+          }
+          if (!near_clear) continue;
           path.waypoints.push_back({to, uavs[k].pose.yaw, false});
           path.length_m += step;
           st.swept.insert(spotOf(to));

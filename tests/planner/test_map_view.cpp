@@ -58,5 +58,34 @@ TEST(LayerMapView, UnknownSpaceMayKeepLessClearanceThanSurface) {
   EXPECT_FALSE(viewWith(w, nullptr, 0.0).isPoseFree(below_unknown));
 }
 
+// Near a UAV (the roadmap's exempt ball) unknown space does not count, but seen surface does:
+// occupied voxels, and hit evidence when the view has it.
+TEST(LayerMapView, SeenSurfaceIsHeldAgainstPointsNearAUav) {
+  const test::TestWorld w = wallWorld();
+  const Eigen::Vector3d near_wall(2.5, 0.1, 3.1);  // a voxel centre; the wall's from x = 3.1
+  EXPECT_NEAR(w.view->seenSurfaceDistance(near_wall, 2.0), 0.6, 1e-9);
+  EXPECT_TRUE(w.view->isClearOfSeenSurface(near_wall, 0.55));
+  EXPECT_FALSE(w.view->isClearOfSeenSurface(near_wall, 1.0));
+  // Unknown space just above the known box is not seen surface.
+  EXPECT_TRUE(w.view->isClearOfSeenSurface({0, 0, 9.8}, 1.0));
+  EXPECT_FALSE(w.view->isPoseFree({0, 0, 9.8}));
+  EXPECT_EQ(w.view->seenSurfaceDistance({-2, 0, 3}, 1.0), 1.0);  // nothing within the cap
+  // A hit-evidence obstacle in known empty space counts too.
+  mapping::HitLayer hits(w.layer.get());
+  std::vector<float> depth(16 * 12, 2.0f);
+  mapping::DepthFrame f;
+  f.width = 16;
+  f.height = 12;
+  f.depth_m = depth;
+  f.intrinsics = {8.0, 8.0, 8.0, 6.0, 0.5, 8.0};
+  f.T_W_C = Eigen::Isometry3d::Identity();  // looking along +z: returns at z = 2, near x = y = 0
+  f.T_W_C.translation() = Eigen::Vector3d(0, 0, 1);
+  hits.integrate(f, {});
+  ASSERT_TRUE(hits.isObstacle(w.layer->voxelIndexOf({0.01, 0.01, 3.0})));
+  const LayerMapView with_hits(w.layer.get(), w.collision.get(), w.view->config(), nullptr, &hits);
+  EXPECT_FALSE(with_hits.isClearOfSeenSurface({0, 0, 3.5}, 1.0));
+  EXPECT_TRUE(w.view->isClearOfSeenSurface({0, 0, 3.5}, 1.0));
+}
+
 }  // namespace
 }  // namespace gs::planner

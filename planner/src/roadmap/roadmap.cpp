@@ -90,10 +90,24 @@ struct Roadmap::Impl {
     if (ra <= 0.0 && rb <= 0.0) return isSegmentFree(*map, pa, pb);
     const double length = (pb - pa).norm();
     const int n = std::max(1, static_cast<int>(std::ceil(length / map->motionResolution())));
+    // Near a UAV unknown space is not held against it, but surface it has seen is: the
+    // collision radius from it, or, for a UAV already nearer (the surface was seen late), no
+    // nearer than it is now.
+    const double r = map->collisionRadius();
+    const double clear_a = ra > 0.0 ? std::min(r, map->seenSurfaceDistance(pa, r)) - 1e-6 : r;
+    const double clear_b = rb > 0.0 ? std::min(r, map->seenSurfaceDistance(pb, r)) - 1e-6 : r;
     for (int i = 0; i <= n; ++i) {
       const double t = static_cast<double>(i) / n;
-      if (t * length < ra || (1.0 - t) * length < rb) continue;
-      if (!map->isPoseFree(pa + t * (pb - pa))) return false;
+      const Eigen::Vector3d p = pa + t * (pb - pa);
+      const bool near_a = t * length < ra, near_b = (1.0 - t) * length < rb;
+      if (near_a || near_b) {
+        const double need = near_a && near_b ? std::min(clear_a, clear_b)
+                            : near_a         ? clear_a
+                                             : clear_b;
+        if (!map->isClearOfSeenSurface(p, need)) return false;
+        continue;
+      }
+      if (!map->isPoseFree(p)) return false;
     }
     return true;
   }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "gs/mapping/collision_map.h"
+#include "gs/mapping/hit_layer.h"
 #include "gs/mapping/tsdf_layer.h"
 #include "gs/planner/common.h"
 
@@ -16,6 +17,19 @@ class PlannerMap {
   // A UAV may be at p_W: inside the mission bounds, above the minimum altitude, and the sphere
   // of the collision radius around p_W is known free space (unknown counts as occupied).
   virtual bool isPoseFree(const Eigen::Vector3d& p_W) const = 0;
+
+  // Near a UAV, where the map may not have seen (behind and just in front of its camera) and
+  // unknown space is therefore not held against it: no surface the map HAS seen (occupied, or
+  // hit evidence) lies within `radius` of p_W. Weaker than isPoseFree; the default (maps
+  // without such a distinction) is true.
+  virtual bool isClearOfSeenSurface(const Eigen::Vector3d& /*p_W*/, double /*radius*/) const {
+    return true;
+  }
+  // Distance [m] from p_W to the nearest seen surface voxel centre, capped at max_m.
+  virtual double seenSurfaceDistance(const Eigen::Vector3d& /*p_W*/, double max_m) const {
+    return max_m;
+  }
+  virtual double collisionRadius() const { return 0.0; }
 
   // Step [m] of discrete motion checks (<= r_v/2 so no voxel can slip between two checks).
   virtual double motionResolution() const = 0;
@@ -46,10 +60,15 @@ class LayerMapView final : public PlannerMap {
   // No pointer is owned; all must outlive the view and must not change while a planning round
   // reads them (hand the planner a snapshot). `collision` counts unknown space as obstacle;
   // `surface` (optional) only occupied voxels.
+  // `hits` (optional) adds the hit evidence to isClearOfSeenSurface.
   LayerMapView(const mapping::TsdfLayer* layer, const mapping::CollisionMap* collision,
-               const Config& config, const mapping::CollisionMap* surface = nullptr);
+               const Config& config, const mapping::CollisionMap* surface = nullptr,
+               const mapping::HitLayer* hits = nullptr);
 
   bool isPoseFree(const Eigen::Vector3d& p_W) const override;
+  bool isClearOfSeenSurface(const Eigen::Vector3d& p_W, double radius) const override;
+  double seenSurfaceDistance(const Eigen::Vector3d& p_W, double max_m) const override;
+  double collisionRadius() const override { return config_.collision_radius; }
   double motionResolution() const override { return 0.5 * layer_->voxelSize(); }
   bool isLineOfSightClear(const Eigen::Vector3d& from_W,
                           const mapping::GlobalVoxelIndex& target) const override;
@@ -64,6 +83,11 @@ class LayerMapView final : public PlannerMap {
   const mapping::CollisionMap* collision_;
   Config config_;
   const mapping::CollisionMap* surface_;
+  const mapping::HitLayer* hits_;
+  // Calls f(distance to a seen surface voxel centre) for those within max_m; f returns false
+  // to stop.
+  template <typename F>
+  void forSeenSurfaceNear(const Eigen::Vector3d& p_W, double max_m, F&& f) const;
 };
 
 }  // namespace gs::planner

@@ -99,7 +99,9 @@ class Roadmap {
   // Queries of the current round. addQuery fails (kBadArgument) for a non-finite point or one
   // outside the bounds, and (kBadPose) for a point that is not free, unless
   // options.exempt_radius > 0: a UAV's own position is physically free even where the map has
-  // not seen it (behind the camera), so checks skip points within exempt_radius of it.
+  // not seen it (behind the camera), so points within exempt_radius of it are not held to the
+  // unknown-space rule; they must still keep the collision radius from every surface the map
+  // has seen (PlannerMap::isClearOfSeenSurface), or no less than the UAV has now.
   struct QueryOptions {
     double exempt_radius = 0.0;  // [m]
   };
