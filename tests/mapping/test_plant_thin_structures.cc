@@ -114,8 +114,8 @@ TEST_F(PlantThinStructures, NoSegmentThroughTheGroundTruthIsFree) {
   mapping::Mapper tsdf_only(config);
   mapAroundPost(&tsdf_only);
   const Counts before = crossings(*tsdf_only.surfaceCollision());
-  std::printf("crossing segments free: TSDF only %d / %d, with hit evidence %d / %d\n",
-              before.free, before.crossing, surface.free, surface.crossing);
+  std::printf("crossing segments free: TSDF only %d / %d, with hit evidence %d / %d\n", before.free,
+              before.crossing, surface.free, surface.crossing);
 }
 
 }  // namespace
