@@ -1,8 +1,8 @@
 #pragma once
 // 4-DoF UAV kinematics on the sim clock: straight legs between waypoints at nominal speed,
 // yaw turning toward each waypoint's yaw at a limited rate while flying, a fixed sensing time
-// (hovering) per capture waypoint, then the waypoint's hold (a wait the station asks for). Time only moves when step() is called: no sleeping, no
-// wall clock.
+// (hovering) per capture waypoint, then the waypoint's hold (a wait the station asks for). Time
+// only moves when step() is called: no sleeping, no wall clock.
 //
 // Timing of one leg: max(length / speed, |yaw change| / yaw_rate); then, for a capture
 // waypoint, a capture event at arrival followed by sensing_time of hover; then hold_s of hover
