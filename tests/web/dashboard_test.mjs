@@ -21,10 +21,11 @@ const TOKEN = `web-test-${process.pid}`;
 const DOMAIN = 150 + (process.pid % 80);  // 150..229: clear of the other tests' defaults
 const PARTITION = `web-${process.pid}-${Date.now()}`;
 
-// playwright-core needs Node.js 20 and a Chromium to drive; without them the test is skipped
-// (ctest SKIP_RETURN_CODE 77) with the reason, rather than failing on a machine that lacks them.
-if (Number(process.versions.node.split('.')[0]) < 20) {
-  console.log(`SKIP: Node.js ${process.versions.node} is older than the 20 playwright-core needs`);
+// playwright-core (pinned to 1.49, which declares Node.js >= 18: Debian 12's nodejs is 18) needs
+// a Chromium to drive; without one the test is skipped (ctest SKIP_RETURN_CODE 77) with the
+// reason, rather than failing on a machine that lacks it.
+if (Number(process.versions.node.split('.')[0]) < 18) {
+  console.log(`SKIP: Node.js ${process.versions.node} is older than the 18 playwright-core needs`);
   process.exit(77);
 }
 if (!existsSync(chromiumPath)) {
