@@ -103,8 +103,13 @@ TEST(MissionRun, TwoUavsCompleteASmallSceneWithEveryMetric) {
   EXPECT_GE(m["time_within_collision_radius_s"].get<double>(), 0.0);
   // The two UAVs' closest approach at equal time, and the scenario's own starts.
   ASSERT_TRUE(m["min_separation_m"].is_number());
-  EXPECT_GT(m["min_separation_m"].get<double>(), 0.0);
+  // Kept apart in time: never nearer than 2 × collision radius (box_small: 0.5 m; its starts are
+  // exactly 1 m apart), and the station's separation step reports what it did.
+  EXPECT_GE(m["min_separation_m"].get<double>(), 1.0 - 1e-6);
   EXPECT_EQ(m["min_separation_at"]["uavs"], json::array({0, 1}));
+  EXPECT_EQ(m["separation"]["enabled"], true);
+  EXPECT_EQ(m["separation"]["min_separation_m"], 1.5);
+  EXPECT_GT(m["separation"]["plans_checked"].get<int>(), 0);
   EXPECT_EQ(m["start_set"], 0);
   EXPECT_EQ(m["starts"], json::parse("[[-5.5, -5.5, 1.5, 45.0], [-4.5, -5.5, 1.5, 45.0]]"));
   // The other outputs exist and the trajectory has both UAVs.
@@ -392,7 +397,8 @@ TEST(MissionRun, RandomizedStartSetIsFlownAndRecorded) {
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(f[2 + k], m["starts"][uav][k].get<double>(), 1e-3);
   }
   EXPECT_TRUE(seen[0] && seen[1]);
-  EXPECT_TRUE(m["min_separation_m"].is_number());
+  ASSERT_TRUE(m["min_separation_m"].is_number());
+  EXPECT_GE(m["min_separation_m"].get<double>(), 1.0 - 1e-6);  // 2 × collision radius
   EXPECT_EQ(m["safe"], true);
   fs::remove_all(dir);
 }
