@@ -54,6 +54,10 @@ TEST(ScenarioFiles, BoxSmall) { checkScenario("box_small.yaml", false); }
 TEST(ScenarioFiles, CourtyardSmall) { checkScenario("courtyard_small.yaml", false); }
 TEST(ScenarioFiles, S1Powerplant) { checkScenario("S1_powerplant.yaml", true); }
 TEST(ScenarioFiles, S2Liberty) { checkScenario("S2_liberty.yaml", true); }
+TEST(ScenarioFiles, S1PowerplantSouth) { checkScenario("S1_powerplant_south.yaml", true); }
+TEST(ScenarioFiles, S1PowerplantSouthTsdfOnly) {
+  checkScenario("S1_powerplant_south_tsdf_only.yaml", true);
+}
 
 TEST(ScenarioFiles, TableOneParameters) {
   auto s1 = gs::protocol::loadScenario(scenarioDir() / "S1_builtin.yaml");
