@@ -66,6 +66,7 @@ Mission::Mission(MissionConfig config, EventBus* events)
   sep.enabled = config_.scenario.uav.separation;
   sep.free_running = config_.clock == ClockMode::kFreeRunning;
   sep.separation.min_separation = config_.scenario.uav.minSeparation();
+  sep.separation.hard_separation = 2.0 * config_.scenario.uav.collision_radius;
   separation_ = std::make_unique<FleetSeparation>(config_.scenario, sep);
   worker_ = std::thread([this] { integrationWorker(); });
 }

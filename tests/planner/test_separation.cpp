@@ -126,6 +126,20 @@ TEST(Separate, CloseNeighboursMayOnlyMoveApart) {
   EXPECT_TRUE(closer.empty());  // stays where it is
 }
 
+// Neighbours 2.2 m apart (closer than the 2.5 m wanted): a plan may take them down to the
+// 2 m floor, not below, whichever of the pair plans.
+TEST(Separate, CloseNeighboursKeepTheHardFloor) {
+  const Trajectory other = Trajectory::hover({0, 0, 2}, 0.0);
+  SeparationConfig config;                                                // 2.5 m wanted, 2 m floor
+  std::vector<PlannedWaypoint> past = {{{-2.05, 3, 2}, 0.0, true, 0.0}};  // passes at 2.05 m
+  std::vector<PlannedWaypoint> too_near = {{{-1.5, 3, 2}, 0.0, true, 0.0}};
+  const Eigen::Vector3d start(-2.05, -1.0, 2);  // 2.28 m away
+  ASSERT_TRUE(separate(start, 0.0, 0.0, &past, {&other, 1}, model(), config).ok);
+  EXPECT_EQ(past.size(), 1u);
+  ASSERT_TRUE(separate(start, 0.0, 0.0, &too_near, {&other, 1}, model(), config).ok);
+  EXPECT_TRUE(too_near.empty());  // would pass at 1.5 m: stays
+}
+
 // No other UAV: the plan is returned as it came.
 TEST(Separate, AloneNothingChanges) {
   std::vector<PlannedWaypoint> wps = {{{1, 2, 3}, 0.5, true, 0.0}};

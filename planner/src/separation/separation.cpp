@@ -144,11 +144,14 @@ SeparationResult separate(const Eigen::Vector3d& start_W, double start_yaw, doub
                           std::span<const Trajectory> others, const MotionModel& model,
                           const SeparationConfig& config) {
   SeparationResult result;
-  // A pair already closer than the separation at t0 must not get closer than it is.
+  // A pair already closer than the separation at t0 keeps the hard floor; closer still, it must
+  // not get closer than it is.
   std::vector<double> threshold(others.size());
+  const double hard = std::min(config.hard_separation, config.min_separation);
   for (std::size_t j = 0; j < others.size(); ++j) {
     const double now = (others[j].at(t0) - start_W).norm();
-    threshold[j] = std::min(config.min_separation, now - 1e-3);
+    threshold[j] =
+        now >= config.min_separation ? config.min_separation : std::min(hard, now) - 1e-3;
   }
   std::vector<PlannedWaypoint> wps = *waypoints;
   double start_hold = 0.0;

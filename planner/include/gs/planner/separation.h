@@ -70,6 +70,10 @@ struct SeparationConfig {
   // [m] centre to centre. 2 × collision radius plus a margin for what the prediction cannot
   // know (a UAV receiving its plan a step late, free-running clocks).
   double min_separation = 2.5;
+  // [m] what must never be lost (2 × collision radius). A pair already closer than
+  // min_separation when a plan is made (neighbouring starts) is held to this instead, or to
+  // what it has if that is less: every plan of such a pair keeps the same floor, whoever plans.
+  double hard_separation = 2.0;
   double wait_step = 1.0;        // [s] a hold grows by this much per conflict found
   double max_total_wait = 90.0;  // [s] beyond this the plan is shortened instead
   int max_iterations = 400;      // checks per plan (each costs µs)
@@ -85,7 +89,8 @@ struct SeparationResult {
 
 // Adds holds to `waypoints` (and drops trailing ones when waiting is not enough) so that the
 // UAV flying them from (start_W, start_yaw) at t0 keeps config.min_separation from every
-// trajectory of `others`. A pair already closer than that at t0 must not get closer. On
+// trajectory of `others`. A pair already closer than that at t0 keeps hard_separation (or, if
+// closer still, must not get closer). On
 // failure (ok = false) `waypoints` is left unchanged: the caller keeps the UAV's previous plan,
 // which the other plans were checked against.
 SeparationResult separate(const Eigen::Vector3d& start_W, double start_yaw, double t0,
