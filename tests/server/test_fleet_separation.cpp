@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "registry_fixtures.h"
+
 #include <numbers>
 
 namespace gs::server {
@@ -12,18 +14,7 @@ namespace {
 using planner::PlannedWaypoint;
 using planner::Trajectory;
 
-protocol::UavHello hello(uint32_t id) {
-  protocol::UavHello h;
-  h.uav_id = id;
-  h.camera.width = 8;
-  h.camera.height = 6;
-  h.camera.fx = h.camera.fy = 4;
-  h.camera.cx = 3.5;
-  h.camera.cy = 2.5;
-  h.camera.min_range_m = 0.5;
-  h.camera.max_range_m = 8;
-  return h;
-}
+using test::hello;
 
 void report(UavRegistry* reg, uint32_t id, const Eigen::Vector3d& p, double yaw,
             uint64_t plan_id = 0, uint32_t next_waypoint = 0) {

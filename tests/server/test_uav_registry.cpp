@@ -2,21 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include "registry_fixtures.h"
+
 namespace gs::server {
 namespace {
 
-protocol::UavHello hello(uint32_t id) {
-  protocol::UavHello h;
-  h.uav_id = id;
-  h.camera.width = 8;
-  h.camera.height = 6;
-  h.camera.fx = h.camera.fy = 4;
-  h.camera.cx = 3.5;
-  h.camera.cy = 2.5;
-  h.camera.min_range_m = 0.5;
-  h.camera.max_range_m = 8;
-  return h;
-}
+using test::hello;
 
 protocol::DepthFrame frame(uint32_t id, uint64_t seq) {
   protocol::DepthFrame f;
