@@ -44,8 +44,7 @@ void Mission::publishPlans(const planner::FleetPlan& plan) {
       if (!separation_->deconflict(path.id, registry_, sim_time_s_, &waypoints, &shortened)) {
         // Kept its previous plan. If that plan is finished, this round counted its visits:
         // they must not be counted again at the next round (max_visits_per_ise).
-        const bool finished = r->state_received &&
-                              r->state.status == protocol::UavStatus::kIdle &&
+        const bool finished = r->state_received && r->state.status == protocol::UavStatus::kIdle &&
                               r->state.plan_id == r->plan_id;
         if (finished) r->scheduled_ises.clear();
         continue;
