@@ -7,10 +7,15 @@ gs_add_library(gs_server
     src/event_bus.cpp
     src/http_api.cpp
     src/uav_registry.cpp
+    src/fleet_registry.cpp
     src/thread_pool.cpp
-    src/mission.cpp
-    src/mission_queries.cpp
+    src/map_pipeline.cpp
+    src/mission_clock.cpp
+    src/planning_step.cpp
+    src/mission_view.cpp
     src/mission_outputs.cpp
+    src/frame_upload.cpp
+    src/mission.cpp
     src/dds_bridge.cpp
     src/fleet_separation.cpp
   PUBLIC_LIBS gs_protocol gs_mapping gs_map_config gs_planner nlohmann_json::nlohmann_json Threads::Threads

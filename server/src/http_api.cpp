@@ -6,6 +6,8 @@
 #include <functional>
 #include <vector>
 
+#include "gs/server/frame_upload.h"
+
 namespace gs::server {
 namespace {
 
@@ -267,8 +269,14 @@ void HttpApi::registerRoutes() {
              const auto depth = req.get_file_value("depth");
              up.depth_bytes = depth.content;
              up.depth_is_png = depth.content_type != "application/octet-stream";
+             protocol::CameraModel camera;
+             if (auto e = mission_->uploadCamera(*id, &camera)) return sendError(res, *e);
+             protocol::DepthFrame frame;
+             if (auto e = decodeFrameUpload(up, camera, &frame)) return sendError(res, *e);
              json summary;
-             if (auto e = mission_->submitFrame(up, &summary)) return sendError(res, *e);
+             if (auto e = mission_->submitFrame(std::move(frame), &summary)) {
+               return sendError(res, *e);
+             }
              sendJson(res, summary);
            });
 

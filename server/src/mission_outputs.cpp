@@ -1,4 +1,4 @@
-// Mission: the files a finished mission leaves in --out.
+// MissionView: the files a finished mission leaves in --out.
 #include <spdlog/spdlog.h>
 
 #include <cmath>
@@ -7,53 +7,51 @@
 #include <iomanip>
 
 #include "gs/mapping/serialization.h"
-#include "gs/server/mission.h"
+#include "gs/server/mission_view.h"
 
 namespace gs::server {
 
-void Mission::maybeWriteMeshSnapshot() {
+void MissionView::maybeWriteMeshSnapshot(double sim_time_s) {
   if (!(config_.mesh_every_s > 0.0) || config_.out_dir.empty()) return;
-  double t = 0.0;
   {
-    std::lock_guard lock(mutex_);
-    if (sim_time_s_ < next_mesh_snapshot_s_) return;
-    t = sim_time_s_;
-    while (next_mesh_snapshot_s_ <= t) next_mesh_snapshot_s_ += config_.mesh_every_s;
+    std::lock_guard lock(history_mutex_);
+    if (sim_time_s < next_mesh_snapshot_s_) return;
+    while (next_mesh_snapshot_s_ <= sim_time_s) next_mesh_snapshot_s_ += config_.mesh_every_s;
   }
   const auto dir = config_.out_dir / "meshes";
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   char name[32];
-  std::snprintf(name, sizeof name, "mesh_t%06ld.ply", std::lround(t));
-  std::shared_lock map_lock(map_mutex_);
-  if (auto s = mapping::writePly(mapper_->mesh().extract(), (dir / name).string()); !s.ok()) {
+  std::snprintf(name, sizeof name, "mesh_t%06ld.ply", std::lround(sim_time_s));
+  const auto mesh = map_->read([](const mapping::Mapper& m) { return m.mesh().extract(); });
+  if (auto s = mapping::writePly(mesh, (dir / name).string()); !s.ok()) {
     spdlog::warn("mesh snapshot {}: {}", name, s.message);
   }
 }
 
-protocol::Status Mission::writeOutputs(const std::filesystem::path& dir) const {
+protocol::Status MissionView::writeOutputs(const std::filesystem::path& dir) const {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) return protocol::makeError("out", "cannot create " + dir.string() + ": " + ec.message());
-  {
-    std::shared_lock map_lock(map_mutex_);
-    const auto mesh = mapper_->mesh().extract();
-    if (auto s = mapping::writePly(mesh, (dir / "mesh.ply").string()); !s.ok()) {
+  auto map_files = map_->read([&](const mapping::Mapper& m) -> protocol::Status {
+    if (auto s = mapping::writePly(m.mesh().extract(), (dir / "mesh.ply").string()); !s.ok()) {
       return protocol::makeError("mesh.ply", s.message);
     }
-    if (auto s = mapping::saveLayer(mapper_->layer(), (dir / "map.gsmap").string()); !s.ok()) {
+    if (auto s = mapping::saveLayer(m.layer(), (dir / "map.gsmap").string()); !s.ok()) {
       return protocol::makeError("map.gsmap", s.message);
     }
-    if (auto s = mapping::exportOctomap(mapper_->layer(), (dir / "map.bt").string()); !s.ok()) {
+    if (auto s = mapping::exportOctomap(m.layer(), (dir / "map.bt").string()); !s.ok()) {
       return protocol::makeError("map.bt", s.message);
     }
-  }
-  std::lock_guard lock(mutex_);
+    return std::nullopt;
+  });
+  if (map_files) return map_files;
   {
     std::ofstream out(dir / "metrics.json");
-    out << std::setw(2) << metricsLocked() << '\n';
+    out << std::setw(2) << metrics() << '\n';
     if (!out) return protocol::makeError("metrics.json", "write failed");
   }
+  std::lock_guard lock(history_mutex_);
   {
     std::ofstream out(dir / "timeline.csv");
     out << "t,ises,ises_unreachable,frames,replans,path_length_m\n"

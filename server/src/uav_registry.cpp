@@ -29,6 +29,7 @@ Status UavRegistry::registerUav(const protocol::UavHello& hello) {
   r.lost = false;
   ++r.registrations;
   r.last_frame_seq_announced = 0;
+  r.last_frame_seq_seen = 0;
   sequences_.reset(hello.uav_id);
   return std::nullopt;
 }

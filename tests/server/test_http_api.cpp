@@ -39,12 +39,19 @@ class RecordingService : public MissionService {
     started = false;
     return std::nullopt;
   }
-  std::optional<ApiError> submitFrame(const FrameUpload& f, json* summary) override {
-    if (f.uav_id != 1) return ApiError{404, "id", "no UAV"};
-    auto meta = json::parse(f.meta_json, nullptr, false);
-    if (meta.is_discarded()) return ApiError{400, "meta", "malformed JSON"};
+  // UAV 1 has a 10 x 5 camera (raw uploads are 100 bytes).
+  std::optional<ApiError> uploadCamera(int id, protocol::CameraModel* camera) const override {
+    if (id != 1) return ApiError{404, "id", "no UAV"};
+    camera->width = 10;
+    camera->height = 5;
+    camera->fx = camera->fy = 5;
+    camera->cx = 5;
+    camera->cy = 2.5;
+    return std::nullopt;
+  }
+  std::optional<ApiError> submitFrame(protocol::DepthFrame f, json* summary) override {
     ++frames;
-    *summary = {{"bytes", f.depth_bytes.size()}, {"png", f.depth_is_png}};
+    *summary = {{"seq", f.seq}, {"pixels", f.image.depth_mm.size()}};
     return std::nullopt;
   }
   std::atomic<bool> started{false};
@@ -122,14 +129,31 @@ TEST_F(HttpApiTest, UnknownUavAndRouteAre404WithJson) {
   EXPECT_TRUE(json::parse(route->body).contains("error"));
 }
 
+constexpr const char* kMeta =
+    R"({"seq": 1, "T_W_B": {"translation": [0, 0, 2],
+        "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}})";
+
 TEST_F(HttpApiTest, FrameUploadValidatesParts) {
   httplib::MultipartFormDataItems items = {
-      {"meta", R"({"seq": 1})", "", "application/json"},
+      {"meta", kMeta, "", "application/json"},
       {"depth", std::string(100, '\0'), "d.raw", "application/octet-stream"}};
   auto ok = client->Post("/api/v1/uavs/1/frames", auth(), items);
   ASSERT_TRUE(ok);
   EXPECT_EQ(ok->status, 200) << ok->body;
-  EXPECT_EQ(json::parse(ok->body)["png"], false);
+  EXPECT_EQ(json::parse(ok->body)["pixels"], 50);
+  EXPECT_EQ(service.frames, 1);
+
+  // Decoded in the HTTP layer: a wrong raw size or an unknown UAV never reaches the mission.
+  httplib::MultipartFormDataItems short_raw = {
+      {"meta", kMeta, "", "application/json"},
+      {"depth", std::string(99, '\0'), "d.raw", "application/octet-stream"}};
+  auto s = client->Post("/api/v1/uavs/1/frames", auth(), short_raw);
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->status, 400);
+  EXPECT_EQ(json::parse(s->body)["field"], "depth");
+  auto unknown = client->Post("/api/v1/uavs/7/frames", auth(), items);
+  ASSERT_TRUE(unknown);
+  EXPECT_EQ(unknown->status, 404);
   EXPECT_EQ(service.frames, 1);
 
   httplib::MultipartFormDataItems missing = {{"meta", "{}", "", "application/json"}};

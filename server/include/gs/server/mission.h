@@ -1,57 +1,35 @@
 #pragma once
-// Mission: the ground station's pipeline and state machine.
+// Mission: the ground station's mission, a thin facade over the parts that each do one job
+// (DESIGN.md "Inside the station"):
 //
-//   transport thread(s) ──onHello/onFrame/onState/onStepDone──▶ validate (protocol/)
-//        frames ──▶ bounded queue ──▶ integration worker ──▶ Mapper (TSDF, ISEs, mesh, ESDF)
-//   run() loop: clock tick ─▶ wait for the fleet's step ─▶ replanning policy ─▶ planner on the
-//        settled map ─▶ PathAssignments through the FleetLink ─▶ next tick
+//   transport ──onHello/onState/onStepDone──▶ FleetRegistry (who is who, loss)
+//             ──onFrame──▶ FleetRegistry (check) ──▶ MapPipeline (queue, worker, Mapper)
+//   run(): MissionClock (phases, ticks, outcome) ─ each tick ─▶ MapPipeline settles,
+//          PlanningStep plans on the map and sends deconflicted plans through the FleetLink,
+//          MissionView records the history
+//   REST / SSE / Prometheus ──▶ MissionView (read-only), MissionClock (start/stop)
 //
 // States: waiting (for the expected fleet, or mission/start) → running → complete (no
 // reachable ISE left and every UAV idle) or aborted (stop, sim timeout, every UAV lost).
 // Every input is validated before it touches state; bad input is logged naming the UAV and
 // field and changes nothing.
 
-#include <atomic>
-#include <chrono>
-#include <condition_variable>
-#include <deque>
-#include <memory>
-#include <mutex>
+#include <filesystem>
 #include <optional>
-#include <shared_mutex>
 #include <string>
-#include <thread>
-#include <vector>
 
-#include "gs/mapping/mapper.h"
 #include "gs/protocol/messages.h"
 #include "gs/server/event_bus.h"
 #include "gs/server/fleet_link.h"
-#include "gs/server/fleet_separation.h"
+#include "gs/server/fleet_registry.h"
+#include "gs/server/map_pipeline.h"
+#include "gs/server/mission_clock.h"
 #include "gs/server/mission_config.h"
 #include "gs/server/mission_service.h"
-#include "gs/server/thread_pool.h"
-#include "gs/server/uav_registry.h"
-
-namespace gs::planner {
-class MissionPlanner;
-struct FleetPlan;
-}  // namespace gs::planner
+#include "gs/server/mission_view.h"
+#include "gs/server/planning_step.h"
 
 namespace gs::server {
-
-struct PathSample {
-  uint32_t uav = 0;
-  double t = 0, x = 0, y = 0, z = 0, yaw = 0;
-};
-
-// How the mission converges: one row every few sim seconds (timeline.csv).
-struct TimelineSample {
-  double t = 0;
-  size_t ises = 0, ises_unreachable = 0;
-  uint64_t frames = 0, replans = 0;
-  double path_length_m = 0;
-};
 
 class Mission : public MissionService {
  public:
@@ -60,7 +38,7 @@ class Mission : public MissionService {
   Mission(const Mission&) = delete;
   Mission& operator=(const Mission&) = delete;
 
-  void setFleetLink(FleetLink* link) { link_ = link; }
+  void setFleetLink(FleetLink* link);
   const MissionConfig& config() const { return config_; }
 
   // ---- inputs from the transport (any thread) ----
@@ -74,109 +52,46 @@ class Mission : public MissionService {
 
   // Drives the mission to its end (blocking) and writes the outputs; returns the final phase.
   protocol::MissionPhase run();
-  void requestStop(const std::string& reason);
-  protocol::MissionPhase phase() const;
+  void requestStop(const std::string& reason) { clock_.requestStop(reason); }
+  protocol::MissionPhase phase() const { return clock_.phase(); }
 
   // ---- MissionService (REST) ----
-  nlohmann::json status() const override;
-  nlohmann::json uavs() const override;
-  std::optional<nlohmann::json> uav(int id) const override;
-  nlohmann::json ises() const override;
-  nlohmann::json viewpoints() const override;
-  nlohmann::json clusters() const override;
-  nlohmann::json plan() const override;
-  nlohmann::json metrics() const override;
-  std::string prometheusMetrics() const override;
-  std::string meshPly() const override;
-  std::string octomapBt() const override;
-  std::string mapSnapshot() const override;
-  std::optional<ApiError> startMission() override;
+  nlohmann::json status() const override { return view_.status(); }
+  nlohmann::json uavs() const override { return view_.uavs(); }
+  std::optional<nlohmann::json> uav(int id) const override { return view_.uav(id); }
+  nlohmann::json ises() const override { return view_.ises(); }
+  nlohmann::json viewpoints() const override { return view_.viewpoints(); }
+  nlohmann::json clusters() const override { return view_.clusters(); }
+  nlohmann::json plan() const override { return view_.plan(); }
+  nlohmann::json metrics() const override { return view_.metrics(); }
+  std::string prometheusMetrics() const override { return view_.prometheusMetrics(); }
+  std::string meshPly() const override { return view_.meshPly(); }
+  std::string octomapBt() const override { return view_.octomapBt(); }
+  std::string mapSnapshot() const override { return view_.mapSnapshot(); }
+  std::optional<ApiError> startMission() override { return clock_.requestStart(); }
   std::optional<ApiError> stopMission() override;
-  std::optional<ApiError> submitFrame(const FrameUpload& frame, nlohmann::json* summary) override;
+  std::optional<ApiError> uploadCamera(int uav_id, protocol::CameraModel* camera) const override;
+  std::optional<ApiError> submitFrame(protocol::DepthFrame frame, nlohmann::json* summary) override;
 
-  // Writes mesh.ply, metrics.json, paths.csv and map.gsmap to `dir`.
-  protocol::Status writeOutputs(const std::filesystem::path& dir) const;
+  // Writes mesh.ply, metrics.json, paths.csv, timeline.csv and map.gsmap to `dir`.
+  protocol::Status writeOutputs(const std::filesystem::path& dir) const {
+    return view_.writeOutputs(dir);
+  }
 
  private:
-  struct QueuedFrame {
-    protocol::DepthFrame frame;
-    protocol::CameraModel camera;
-  };
-  struct Stats {
-    uint64_t frames_received = 0, frames_integrated = 0, frames_dropped = 0, frames_rejected = 0;
-    uint64_t replans = 0;
-    std::vector<double> planning_ms;
-    std::vector<double> integration_ms;
-  };
-
-  void integrationWorker();
-  void setPhase(protocol::MissionPhase phase, const std::string& reason);
-  bool waitForFleet();
-  // Ends the mission (aborted) on a stop request, a lost fleet or the sim-time limit.
-  bool abortIfOverLocked();
-  // Marks a UAV lost, announces the clusters it held and returns them to the pool.
-  void markLostLocked(uint32_t uav_id, const std::string& why);
-  void runLockstep();
-  void runFreeRunning();
-  // Waits until every active UAV acknowledged `step` and its frames are integrated; marks
-  // UAVs silent for longer than lost_timeout_s as lost.
-  void waitForStep(uint64_t step);
-  void waitForIntegrationIdle();
-  // Lockstep: frames wait in held_frames_ until their step is complete.
-  void releaseHeldFrames();
-  // Replanning policy + planner; returns true when the mission is complete.
-  bool planStep(double sim_time_s);
-  void publishPlans(const planner::FleetPlan& plan);
-  void recordSamples(double sim_time_s);
+  // The mission state to the fleet (DDS) and the dashboard (SSE), and a timeline row.
   void publishMissionState();
-  void maybeWriteMeshSnapshot();
-  nlohmann::json metricsLocked() const;
 
   MissionConfig config_;
   EventBus* events_;
   FleetLink* link_ = nullptr;
-  std::chrono::steady_clock::time_point wall_start_;
 
-  // Fleet, phase and bookkeeping.
-  mutable std::mutex mutex_;
-  std::condition_variable cv_;
-  UavRegistry registry_;
-  protocol::MissionPhase phase_ = protocol::MissionPhase::kWaiting;
-  std::string end_reason_;
-  bool start_requested_ = false;
-  bool stop_requested_ = false;
-  double sim_time_s_ = 0.0;
-  double completion_time_s_ = -1.0;
-  double next_mesh_snapshot_s_ = 0.0;
-  uint64_t step_ = 0;
-  uint64_t next_plan_id_ = 1;
-  Stats stats_;
-  std::vector<PathSample> samples_;
-  std::vector<TimelineSample> timeline_;
-  std::map<uint32_t, std::chrono::steady_clock::time_point> last_heard_;
-  std::map<uint32_t, uint64_t> last_seq_seen_;  // accepted or rejected, for step sync
-
-  // The map: written by the integration worker, read by planner and queries.
-  mutable std::shared_mutex map_mutex_;
-  std::unique_ptr<mapping::Mapper> mapper_;
-
-  mutable std::mutex queue_mutex_;
-  std::condition_variable queue_cv_;
-  std::deque<QueuedFrame> queue_;
-  std::deque<QueuedFrame> held_frames_;
-  bool hold_frames_ = false;
-  bool integrating_ = false;
-  std::vector<mapping::BlockIndex> changed_since_plan_;  // guarded by map_mutex_
-  bool shutdown_ = false;
-  std::thread worker_;
-
-  std::unique_ptr<ThreadPool> pool_;
-  std::unique_ptr<planner::MissionPlanner> planner_;
-  std::unique_ptr<FleetSeparation> separation_;  // guarded by mutex_
-  nlohmann::json last_round_json_ = nlohmann::json::object();
-  nlohmann::json plan_json_ = nlohmann::json::object();
-  size_t ises_unreachable_ = 0;
-  size_t ises_reachable_ = 0;
+  // Declared in dependency order: each part may point at the ones above it.
+  FleetRegistry fleet_;
+  MapPipeline map_;
+  PlanningStep planning_;
+  MissionClock clock_;
+  MissionView view_;
 };
 
 }  // namespace gs::server

@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "gs/protocol/messages.h"
+
 namespace gs::server {
 
 // An error for a client: the HTTP status to answer with and what was wrong.
@@ -16,15 +18,6 @@ struct ApiError {
   int http_status = 400;
   std::string field;
   std::string reason;
-};
-
-// A depth frame uploaded over REST (the way in for tools without DDS). Raw bytes as received;
-// the service decodes and validates them, and changes nothing when they are bad.
-struct FrameUpload {
-  int uav_id = -1;
-  std::string meta_json;    // pose, sequence number, stamp (see openapi.json)
-  std::string depth_bytes;  // 16-bit PNG, or raw little-endian uint16 of width*height
-  bool depth_is_png = true;
 };
 
 class MissionService {
@@ -46,8 +39,10 @@ class MissionService {
 
   virtual std::optional<ApiError> startMission() = 0;
   virtual std::optional<ApiError> stopMission() = 0;
-  // On success returns the frame's JSON summary (sequence, integrated blocks, ...).
-  virtual std::optional<ApiError> submitFrame(const FrameUpload& frame,
+  // The camera a REST upload for `uav_id` must match (404 unknown, 409 lost).
+  virtual std::optional<ApiError> uploadCamera(int uav_id, protocol::CameraModel* camera) const = 0;
+  // A decoded, validated frame (frame_upload.h); on success its JSON summary.
+  virtual std::optional<ApiError> submitFrame(protocol::DepthFrame frame,
                                               nlohmann::json* summary) = 0;
 };
 

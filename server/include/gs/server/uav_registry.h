@@ -1,7 +1,8 @@
 #pragma once
 // The station's view of its fleet: who registered with which camera, their last reported
-// state, the plan each was sent, and who is lost. Single-threaded: the mission guards it.
+// state, the plan each was sent, and who is lost. Single-threaded: FleetRegistry guards it.
 
+#include <chrono>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -31,6 +32,8 @@ struct UavRecord {
   uint64_t frames_at_plan = 0;                  // mission frames integrated when the plan was made
   uint64_t last_step_done = 0;
   uint64_t last_frame_seq_announced = 0;
+  uint64_t last_frame_seq_seen = 0;  // newest frame sequence offered, accepted or not (step sync)
+  std::chrono::steady_clock::time_point last_heard{};  // wall clock of the newest valid input
 };
 
 class UavRegistry {

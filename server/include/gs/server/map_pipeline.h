@@ -1,0 +1,103 @@
+#pragma once
+// MapPipeline: the station's map and the way frames get into it (DESIGN.md "Inside the
+// station"). A bounded queue feeds one integration worker that owns every write to the
+// `Mapper` (TSDF, hit evidence, ISEs, mesh); readers take a shared lock through read(), the
+// planning round an exclusive one through update(), which also hands over the blocks changed
+// since the last round (what incremental planning works from).
+//
+// Lockstep missions hold a step's frames until the step is complete (holdFrames), then
+// integrate them in (UAV, sequence) order: arrival order across UAVs depends on the network,
+// and integration order decides the exact floating-point map.
+//
+// Thread-safe. Knows nothing of the fleet, the clock or the transport.
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <shared_mutex>
+#include <thread>
+#include <vector>
+
+#include "gs/mapping/mapper.h"
+#include "gs/protocol/messages.h"
+#include "gs/protocol/result.h"
+#include "gs/server/event_bus.h"
+
+namespace gs::server {
+
+struct MapPipelineConfig {
+  size_t queue_capacity = 64;  // frames waiting (queued + held); beyond: dropped
+};
+
+// Frame accounting across the station (received counts every frame offered, valid or not).
+struct FrameCounts {
+  uint64_t received = 0, integrated = 0, dropped = 0, rejected = 0;
+};
+
+class MapPipeline {
+ public:
+  MapPipeline(const mapping::MapperConfig& mapper_config, MapPipelineConfig config,
+              EventBus* events);
+  ~MapPipeline();
+  MapPipeline(const MapPipeline&) = delete;
+  MapPipeline& operator=(const MapPipeline&) = delete;
+
+  // Queues a validated frame for integration (or holds it, see releaseHeld). Error "queue"
+  // when the queue is full: the frame is dropped and nothing else changes.
+  protocol::Status submit(protocol::DepthFrame frame, const protocol::CameraModel& camera,
+                          bool hold);
+  // Moves the held frames to the queue in (UAV, sequence) order.
+  void releaseHeld();
+  // Blocks until the queue is empty and no frame is being integrated.
+  void waitIdle();
+  size_t queued() const;
+
+  void countReceived() { received_.fetch_add(1, std::memory_order_relaxed); }
+  void countRejected() { rejected_.fetch_add(1, std::memory_order_relaxed); }
+  FrameCounts counts() const;
+  std::vector<double> integrationMs() const;
+
+  // f(const Mapper&) under a shared lock: REST views, exports, mission state.
+  template <class F>
+  decltype(auto) read(F&& f) const {
+    std::shared_lock lock(map_mutex_);
+    return f(static_cast<const mapping::Mapper&>(*mapper_));
+  }
+  // f(const Mapper&, changed blocks since the previous update) with integration paused.
+  template <class F>
+  decltype(auto) update(F&& f) {
+    std::unique_lock lock(map_mutex_);
+    std::vector<mapping::BlockIndex> changed;
+    changed.swap(changed_since_update_);
+    return f(static_cast<const mapping::Mapper&>(*mapper_), changed);
+  }
+
+ private:
+  struct QueuedFrame {
+    protocol::DepthFrame frame;
+    protocol::CameraModel camera;
+  };
+  void worker();
+  void integrate(const QueuedFrame& item);
+
+  MapPipelineConfig config_;
+  EventBus* events_;
+
+  mutable std::shared_mutex map_mutex_;
+  std::unique_ptr<mapping::Mapper> mapper_;
+  std::vector<mapping::BlockIndex> changed_since_update_;  // guarded by map_mutex_
+
+  mutable std::mutex queue_mutex_;
+  std::condition_variable queue_cv_;
+  std::deque<QueuedFrame> queue_, held_;
+  bool integrating_ = false;
+  bool shutdown_ = false;
+  std::vector<double> integration_ms_;  // guarded by queue_mutex_
+
+  std::atomic<uint64_t> received_{0}, integrated_{0}, dropped_{0}, rejected_{0};
+  std::thread worker_;
+};
+
+}  // namespace gs::server

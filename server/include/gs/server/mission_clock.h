@@ -1,0 +1,95 @@
+#pragma once
+// MissionClock: the mission's phases, its sim time and its outcome (DESIGN.md "Inside the
+// station"). It waits for the fleet, then ticks:
+//   lockstep      send ClockTick(step) ─▶ wait until every active UAV acknowledged it (UAVs
+//                 silent for lost_timeout_s are lost) ─▶ settle ─▶ plan ─▶ next tick; sim time
+//                 advances by step_s (plus the planning time when it is charged to the fleet).
+//   free-running  sim time = wall time × time_scale; the fleet is not waited for, so planning
+//                 time is spent by UAVs flying on, as in a real flight.
+// What a tick does (integration, planning, recording) is the mission's: MissionSteps.
+//
+// waiting → running → complete | aborted, with a reason for every end. Thread-safe.
+
+#include <atomic>
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "gs/protocol/messages.h"
+#include "gs/server/event_bus.h"
+#include "gs/server/fleet_link.h"
+#include "gs/server/fleet_registry.h"
+#include "gs/server/mission_config.h"
+#include "gs/server/mission_service.h"
+
+namespace gs::server {
+
+struct MissionClockConfig {
+  ClockMode mode = ClockMode::kLockstep;
+  double step_s = 0.2;                // sim seconds per tick
+  double time_scale = 10.0;           // free-running: sim seconds per wall second
+  bool charge_planning_time = false;  // lockstep: UAVs hover while the station plans
+  double lost_timeout_s = 10.0;       // wall seconds without any input before "lost"
+  double start_timeout_s = 120.0;     // wall seconds waiting for the fleet
+  double sim_timeout_s = 3600.0;      // sim seconds before "sim-time limit reached"
+  int expected_uavs = 1;              // the mission starts when this many registered
+
+  static MissionClockConfig from(const MissionConfig& mission);
+};
+
+// The mission's work inside a tick, in the order the clock calls it.
+struct MissionSteps {
+  std::function<void()> settle;                            // lockstep: integrate the step's frames
+  std::function<void(double t_s)> record;                  // sample poses
+  std::function<bool(double t_s)> plan;                    // plan and publish; true = nothing left
+  std::function<void(double t_s, double hold_s)> charged;  // planning time charged to the fleet
+  std::function<void(uint64_t step)> after;                // periodic outputs
+};
+
+class MissionClock {
+ public:
+  MissionClock(MissionClockConfig config, FleetRegistry* fleet, EventBus* events);
+
+  void setFleetLink(FleetLink* link) { link_ = link; }
+
+  // Waits for the fleet (or mission/start), then ticks until the mission ends.
+  protocol::MissionPhase run(const MissionSteps& steps);
+
+  std::optional<ApiError> requestStart();
+  void requestStop(const std::string& reason);
+
+  protocol::MissionPhase phase() const;
+  bool ended() const;
+  std::string endReason() const;
+  double simTime() const;
+  uint64_t step() const;
+  // Sim time at completion; while running (or after an abort) the current sim time.
+  double completionTime() const;
+
+ private:
+  bool waitForFleet();
+  void runLockstep(const MissionSteps& steps);
+  void runFreeRunning(const MissionSteps& steps);
+  void waitForStep(uint64_t step);
+  // Ends the mission (aborted) on a stop request, a lost fleet or the sim-time limit.
+  bool abortIfOver();
+  void setPhase(protocol::MissionPhase phase, const std::string& reason);
+  void sendTick(protocol::ClockTick tick);
+
+  MissionClockConfig config_;
+  FleetRegistry* fleet_;
+  EventBus* events_;
+  FleetLink* link_ = nullptr;
+
+  mutable std::mutex mutex_;
+  protocol::MissionPhase phase_ = protocol::MissionPhase::kWaiting;
+  std::string end_reason_;
+  double sim_time_s_ = 0.0;
+  double completion_time_s_ = -1.0;
+  uint64_t step_ = 0;
+  std::atomic<bool> start_requested_{false};
+  std::atomic<bool> stop_requested_{false};
+};
+
+}  // namespace gs::server

@@ -1,0 +1,79 @@
+#pragma once
+// PlanningStep: when to plan, the planner on the map, and deconflicted plans out to the fleet
+// (DESIGN.md "Inside the station"). One call per clock tick:
+//   replanning policy (who is idle or drained, paper §IV-D) ─▶ MissionPlanner on the settled
+//   map with the blocks changed since the last round ─▶ FleetSeparation (issue 20) ─▶
+//   PathAssignments through the FleetLink, and the round kept for the views.
+//
+// step() runs on the clock's thread; the read accessors may be called from any thread.
+
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "gs/server/event_bus.h"
+#include "gs/server/fleet_link.h"
+#include "gs/server/fleet_registry.h"
+#include "gs/server/fleet_separation.h"
+#include "gs/server/map_pipeline.h"
+#include "gs/server/mission_config.h"
+#include "gs/server/thread_pool.h"
+
+namespace gs::planner {
+class MissionPlanner;
+struct FleetPlan;
+struct MissionPlannerConfig;
+}  // namespace gs::planner
+
+namespace gs::server {
+
+// The scenario's planner parameters as the planner's config (Table I names).
+planner::MissionPlannerConfig plannerConfig(const MissionConfig& mission);
+
+struct PlanningStats {
+  uint64_t replans = 0;
+  std::vector<double> planning_ms;
+  size_t ises_reachable = 0, ises_unreachable = 0;
+};
+
+class PlanningStep {
+ public:
+  PlanningStep(const MissionConfig& config, FleetRegistry* fleet, MapPipeline* map,
+               EventBus* events);
+  ~PlanningStep();
+  PlanningStep(const PlanningStep&) = delete;
+  PlanningStep& operator=(const PlanningStep&) = delete;
+
+  void setFleetLink(FleetLink* link) { link_ = link; }
+
+  // Plans for every UAV that needs it and sends the plans; true when the mission is complete
+  // (every UAV idle, nothing new mapped, no reachable ISE left).
+  bool step(double sim_time_s);
+  // Lockstep with planning time charged: every UAV hovered `hold_s` from `t_s`.
+  void delayAll(double t_s, double hold_s);
+
+  PlanningStats stats() const;
+  nlohmann::json lastRound() const;  // viewpoints, clusters, stage times of the newest round
+  nlohmann::json separationJson() const;
+
+ private:
+  void publish(const planner::FleetPlan& plan, double sim_time_s);
+
+  FleetRegistry* fleet_;
+  MapPipeline* map_;
+  EventBus* events_;
+  FleetLink* link_ = nullptr;
+
+  std::unique_ptr<ThreadPool> pool_;
+  std::unique_ptr<planner::MissionPlanner> planner_;
+
+  mutable std::mutex mutex_;  // guards what follows (taken before the fleet's lock)
+  std::unique_ptr<FleetSeparation> separation_;
+  PlanningStats stats_;
+  nlohmann::json last_round_ = nlohmann::json::object();
+  uint64_t next_plan_id_ = 1;
+};
+
+}  // namespace gs::server

@@ -1,0 +1,129 @@
+#include "gs/server/map_pipeline.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <tuple>
+
+namespace gs::server {
+
+MapPipeline::MapPipeline(const mapping::MapperConfig& mapper_config, MapPipelineConfig config,
+                         EventBus* events)
+    : config_(config),
+      events_(events),
+      mapper_(std::make_unique<mapping::Mapper>(mapper_config)),
+      worker_([this] { worker(); }) {}
+
+MapPipeline::~MapPipeline() {
+  {
+    std::lock_guard lock(queue_mutex_);
+    shutdown_ = true;
+  }
+  queue_cv_.notify_all();
+  if (worker_.joinable()) worker_.join();
+}
+
+protocol::Status MapPipeline::submit(protocol::DepthFrame frame,
+                                     const protocol::CameraModel& camera, bool hold) {
+  {
+    std::lock_guard lock(queue_mutex_);
+    if (queue_.size() + held_.size() >= config_.queue_capacity) {
+      dropped_.fetch_add(1, std::memory_order_relaxed);
+      spdlog::warn("integration behind: dropped frame {} of UAV {} ({} waiting)", frame.seq,
+                   frame.uav_id, queue_.size() + held_.size());
+      return protocol::makeError("queue", "integration is behind; frame dropped");
+    }
+    (hold ? held_ : queue_).push_back(QueuedFrame{std::move(frame), camera});
+  }
+  queue_cv_.notify_one();
+  return std::nullopt;
+}
+
+void MapPipeline::releaseHeld() {
+  {
+    std::lock_guard lock(queue_mutex_);
+    std::sort(held_.begin(), held_.end(), [](const QueuedFrame& a, const QueuedFrame& b) {
+      return std::tie(a.frame.uav_id, a.frame.seq) < std::tie(b.frame.uav_id, b.frame.seq);
+    });
+    for (auto& f : held_) queue_.push_back(std::move(f));
+    held_.clear();
+  }
+  queue_cv_.notify_all();
+}
+
+void MapPipeline::waitIdle() {
+  std::unique_lock lock(queue_mutex_);
+  queue_cv_.wait(lock, [&] { return shutdown_ || (queue_.empty() && !integrating_); });
+}
+
+size_t MapPipeline::queued() const {
+  std::lock_guard lock(queue_mutex_);
+  return queue_.size() + held_.size();
+}
+
+FrameCounts MapPipeline::counts() const {
+  return {received_.load(), integrated_.load(), dropped_.load(), rejected_.load()};
+}
+
+std::vector<double> MapPipeline::integrationMs() const {
+  std::lock_guard lock(queue_mutex_);
+  return integration_ms_;
+}
+
+void MapPipeline::worker() {
+  for (;;) {
+    QueuedFrame item;
+    {
+      std::unique_lock lock(queue_mutex_);
+      queue_cv_.wait(lock, [&] { return shutdown_ || !queue_.empty(); });
+      if (shutdown_) return;
+      item = std::move(queue_.front());
+      queue_.pop_front();
+      integrating_ = true;
+    }
+    integrate(item);
+    {
+      std::lock_guard lock(queue_mutex_);
+      integrating_ = false;
+    }
+    queue_cv_.notify_all();
+  }
+}
+
+void MapPipeline::integrate(const QueuedFrame& item) {
+  const auto& f = item.frame;
+  const auto& cam = item.camera;
+  mapping::DepthFrame df;
+  df.width = static_cast<int>(f.image.width);
+  df.height = static_cast<int>(f.image.height);
+  df.depth_mm = f.image.depth_mm;
+  df.intrinsics = {cam.fx, cam.fy, cam.cx, cam.cy, cam.min_range_m, cam.max_range_m};
+  df.T_W_C = f.T_W_B.isometry() * cam.T_B_C.isometry();
+  mapping::IntegrationResult result;
+  {
+    std::unique_lock map_lock(map_mutex_);
+    result = mapper_->integrate(df);
+    changed_since_update_.insert(changed_since_update_.end(), result.changed_blocks.begin(),
+                                 result.changed_blocks.end());
+  }
+  if (!result.ok()) {
+    rejected_.fetch_add(1, std::memory_order_relaxed);
+    spdlog::warn("frame {} of UAV {} refused by the map: {}", f.seq, f.uav_id,
+                 result.status.message);
+    return;
+  }
+  {
+    std::lock_guard lock(queue_mutex_);
+    integration_ms_.push_back(result.stats.milliseconds);
+  }
+  // Counted after the map changed: whoever sees the count sees the frame in the map.
+  integrated_.fetch_add(1, std::memory_order_release);
+  if (events_) {
+    events_->publish("frame", {{"uav", f.uav_id},
+                               {"seq", f.seq},
+                               {"blocks", result.changed_blocks.size()},
+                               {"ms", result.stats.milliseconds}});
+  }
+}
+
+}  // namespace gs::server

@@ -1,0 +1,243 @@
+#include "gs/server/mission_clock.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+
+namespace gs::server {
+namespace {
+
+using protocol::MissionPhase;
+using Clock = std::chrono::steady_clock;
+
+Clock::duration seconds(double s) {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+}
+
+}  // namespace
+
+MissionClockConfig MissionClockConfig::from(const MissionConfig& m) {
+  MissionClockConfig c;
+  c.mode = m.clock;
+  c.step_s = m.step_s;
+  c.time_scale = m.time_scale;
+  c.charge_planning_time = m.charge_planning_time;
+  c.lost_timeout_s = m.lost_timeout_s;
+  c.start_timeout_s = m.start_timeout_s;
+  c.sim_timeout_s = m.scenario.timeout_s;
+  c.expected_uavs = std::max(1, m.expected_uavs);
+  return c;
+}
+
+MissionClock::MissionClock(MissionClockConfig config, FleetRegistry* fleet, EventBus* events)
+    : config_(config), fleet_(fleet), events_(events) {}
+
+MissionPhase MissionClock::phase() const {
+  std::lock_guard lock(mutex_);
+  return phase_;
+}
+
+bool MissionClock::ended() const {
+  const auto p = phase();
+  return p == MissionPhase::kComplete || p == MissionPhase::kAborted;
+}
+
+std::string MissionClock::endReason() const {
+  std::lock_guard lock(mutex_);
+  return end_reason_;
+}
+
+double MissionClock::simTime() const {
+  std::lock_guard lock(mutex_);
+  return sim_time_s_;
+}
+
+uint64_t MissionClock::step() const {
+  std::lock_guard lock(mutex_);
+  return step_;
+}
+
+double MissionClock::completionTime() const {
+  std::lock_guard lock(mutex_);
+  return completion_time_s_ >= 0 ? completion_time_s_ : sim_time_s_;
+}
+
+void MissionClock::setPhase(MissionPhase phase, const std::string& reason) {
+  double t = 0.0;
+  {
+    std::lock_guard lock(mutex_);
+    if (phase_ == phase) return;
+    phase_ = phase;
+    if (!reason.empty()) end_reason_ = reason;
+    if (phase == MissionPhase::kComplete) completion_time_s_ = sim_time_s_;
+    t = sim_time_s_;
+  }
+  spdlog::info("mission {}{}", protocol::toString(phase), reason.empty() ? "" : ": " + reason);
+  if (events_) {
+    events_->publish("mission",
+                     {{"state", protocol::toString(phase)}, {"reason", reason}, {"t", t}});
+  }
+}
+
+std::optional<ApiError> MissionClock::requestStart() {
+  const auto p = phase();
+  if (p != MissionPhase::kWaiting) {
+    return ApiError{409, "state", "mission is already " + std::string(protocol::toString(p))};
+  }
+  if (fleet_->read([](const UavRegistry& r) { return r.activeCount(); }) == 0) {
+    return ApiError{409, "uavs", "no UAV has registered yet"};
+  }
+  start_requested_ = true;
+  fleet_->notify();
+  return std::nullopt;
+}
+
+void MissionClock::requestStop(const std::string& reason) {
+  {
+    std::lock_guard lock(mutex_);
+    if (end_reason_.empty()) end_reason_ = reason;
+  }
+  stop_requested_ = true;
+  fleet_->notify();
+}
+
+bool MissionClock::waitForFleet() {
+  const auto deadline = Clock::now() + seconds(config_.start_timeout_s);
+  const auto expected = static_cast<size_t>(config_.expected_uavs);
+  for (;;) {
+    const bool ready = fleet_->waitUntil(
+        [&](const UavRegistry& r) {
+          return stop_requested_ || start_requested_ || r.activeCount() >= expected;
+        },
+        deadline);
+    if (stop_requested_) break;
+    if (ready) {
+      setPhase(MissionPhase::kRunning, "");
+      return true;
+    }
+    if (Clock::now() >= deadline) {
+      const size_t came = fleet_->read([](const UavRegistry& r) { return r.activeCount(); });
+      setPhase(MissionPhase::kAborted, "timed out waiting for " + std::to_string(expected) +
+                                           " UAVs (" + std::to_string(came) + " came)");
+      return false;
+    }
+  }
+  const auto reason = endReason();
+  setPhase(MissionPhase::kAborted, reason.empty() ? "stopped" : reason);
+  return false;
+}
+
+MissionPhase MissionClock::run(const MissionSteps& steps) {
+  if (waitForFleet()) {
+    if (config_.mode == ClockMode::kLockstep) {
+      runLockstep(steps);
+    } else {
+      runFreeRunning(steps);
+    }
+  }
+  return phase();
+}
+
+bool MissionClock::abortIfOver() {
+  const size_t active = fleet_->read([](const UavRegistry& r) { return r.activeCount(); });
+  std::string reason;
+  if (stop_requested_) {
+    reason = endReason();
+    if (reason.empty()) reason = "stopped";
+  } else if (active == 0) {
+    reason = "every UAV was lost";
+  } else if (simTime() > config_.sim_timeout_s) {
+    reason = "sim-time limit reached";
+  } else {
+    return false;
+  }
+  setPhase(MissionPhase::kAborted, reason);
+  return true;
+}
+
+void MissionClock::sendTick(protocol::ClockTick tick) {
+  fleet_->read([&](const UavRegistry& r) {
+    for (uint32_t id : r.activeIds()) tick.plans.push_back({id, r.find(id)->plan_id});
+  });
+  if (!link_) return;
+  if (auto e = link_->sendTick(tick)) spdlog::error("clock tick: {}", e->message());
+}
+
+void MissionClock::waitForStep(uint64_t step) {
+  const auto lost_after = seconds(config_.lost_timeout_s);
+  const std::string why =
+      "silent for " + std::to_string(config_.lost_timeout_s) + " s at step " + std::to_string(step);
+  while (!stop_requested_) {
+    if (fleet_->stepComplete(step, lost_after, why)) return;
+    fleet_->waitUntil([&](const UavRegistry&) { return stop_requested_.load(); },
+                      Clock::now() + std::chrono::milliseconds(50));
+  }
+}
+
+void MissionClock::runLockstep(const MissionSteps& steps) {
+  const int64_t step_ns = protocol::secondsToNs(config_.step_s);
+  int64_t hold_ns = 0;
+  for (;;) {
+    if (abortIfOver()) return;
+    protocol::ClockTick tick;
+    {
+      std::lock_guard lock(mutex_);
+      ++step_;
+      sim_time_s_ += protocol::nsToSeconds(step_ns + hold_ns);
+      tick.step_id = step_;
+      tick.sim_time_ns = protocol::secondsToNs(sim_time_s_);
+    }
+    tick.step_ns = step_ns;
+    tick.hold_ns = hold_ns;
+    sendTick(tick);
+    waitForStep(tick.step_id);
+    const double t = protocol::nsToSeconds(tick.sim_time_ns);
+    if (steps.settle) steps.settle();
+    if (steps.record) steps.record(t);
+    const auto t0 = Clock::now();
+    const bool complete = steps.plan && steps.plan(t);
+    const double plan_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    hold_ns = config_.charge_planning_time ? protocol::secondsToNs(plan_s) : 0;
+    if (hold_ns > 0 && steps.charged) steps.charged(t, protocol::nsToSeconds(hold_ns));
+    if (steps.after) steps.after(tick.step_id);
+    if (complete) {
+      setPhase(MissionPhase::kComplete, "no reachable ISE left");
+      return;
+    }
+  }
+}
+
+void MissionClock::runFreeRunning(const MissionSteps& steps) {
+  const auto t_start = Clock::now();
+  const auto period = seconds(config_.step_s / config_.time_scale);
+  double last_sent = 0.0;
+  for (;;) {
+    fleet_->waitUntil([&](const UavRegistry&) { return stop_requested_.load(); },
+                      Clock::now() + period);
+    protocol::ClockTick tick;
+    double t = 0.0;
+    {
+      std::lock_guard lock(mutex_);
+      sim_time_s_ =
+          std::chrono::duration<double>(Clock::now() - t_start).count() * config_.time_scale;
+      t = sim_time_s_;
+    }
+    if (abortIfOver()) return;
+    {
+      std::lock_guard lock(mutex_);
+      tick.step_id = ++step_;
+    }
+    tick.sim_time_ns = protocol::secondsToNs(t);
+    tick.step_ns = protocol::secondsToNs(t - last_sent);
+    last_sent = t;
+    sendTick(tick);
+    if (steps.record) steps.record(t);
+    if (steps.plan && steps.plan(t)) {
+      setPhase(MissionPhase::kComplete, "no reachable ISE left");
+      return;
+    }
+    if (steps.after) steps.after(tick.step_id);
+  }
+}
+
+}  // namespace gs::server

@@ -1,0 +1,231 @@
+#include "gs/server/planning_step.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+
+#include "gs/planner/mission_planner.h"
+
+namespace gs::server {
+namespace {
+
+using nlohmann::json;
+
+json vec3(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+// A UAV is idle once it reports idle having received our newest plan for it (or finished its
+// start-up sweep before any plan).
+bool idleOnNewestPlan(const UavRecord& r) {
+  return r.state_received && r.state.status == protocol::UavStatus::kIdle &&
+         r.state.plan_id == r.plan_id;
+}
+
+json roundJson(const planner::FleetPlan& plan, double sim_time_s) {
+  json vps = json::array();
+  for (const auto& v : plan.viewpoints) {
+    vps.push_back({{"position", vec3(v.pose.position_W)},
+                   {"yaw", v.pose.yaw},
+                   {"cluster", v.cluster},
+                   {"ises_seen", v.ises_seen}});
+  }
+  json cls = json::array();
+  for (const auto& c : plan.clusters) {
+    cls.push_back({{"id", c.id}, {"gain", c.gain}, {"viewpoints", c.viewpoints}, {"uav", c.uav}});
+  }
+  json stages = json::object();
+  for (const auto& [name, ms] : plan.ms_by_stage) stages[name] = ms;
+  return {{"t", sim_time_s},      {"ises", plan.ises}, {"ises_unreachable", plan.ises_unreachable},
+          {"viewpoints", vps},    {"clusters", cls},   {"ms", plan.ms_total},
+          {"ms_by_stage", stages}};
+}
+
+}  // namespace
+
+planner::MissionPlannerConfig plannerConfig(const MissionConfig& mc) {
+  const auto& s = mc.scenario;
+  planner::MissionPlannerConfig c;
+  c.delta_pose = s.planner.delta_pose;
+  c.d_v = s.planner.d_v;
+  c.d_v_max = s.planner.d_v_max;
+  c.lambda_tc = s.planner.lambda_tc;
+  c.lambda_ic = s.planner.lambda_ic;
+  c.replan_fraction = s.planner.replan_fraction;
+  c.aggregation_eps = s.planner.aggregation_eps;
+  c.aggregation_angle_deg = s.planner.aggregation_angle_deg;
+  c.collision_radius = s.uav.collision_radius;
+  c.unknown_clearance = s.uav.unknownClearance();
+  c.min_altitude = s.bounds.min.z() + s.uav.min_altitude;
+  c.image_width = s.camera.width;
+  c.image_height = s.camera.height;
+  c.fx = s.camera.fx;
+  c.fy = s.camera.fy;
+  c.min_range = s.camera.min_range;
+  c.max_range = s.camera.max_range;
+  c.bounds.min = s.bounds.min;
+  c.bounds.max = s.bounds.max;
+  c.algorithm = mc.planner;
+  c.horizon_clusters = s.planner.horizon_clusters;
+  c.max_visits_per_ise = s.planner.max_visits_per_ise;
+  c.fleet_allocation = s.planner.fleet_allocation;
+  c.first_cluster = s.planner.first_cluster;
+  c.frontier_shift = s.planner.frontier_shift;
+  c.min_member_ises = s.planner.min_member_ises;
+  c.seed = mc.seed;
+  return c;
+}
+
+PlanningStep::PlanningStep(const MissionConfig& config, FleetRegistry* fleet, MapPipeline* map,
+                           EventBus* events)
+    : fleet_(fleet), map_(map), events_(events) {
+  pool_ = std::make_unique<ThreadPool>(std::max(1, config.planner_threads));
+  planner_ =
+      std::make_unique<planner::MissionPlanner>(plannerConfig(config), pool_->asParallelFor());
+  FleetSeparationConfig sep;
+  sep.enabled = config.scenario.uav.separation;
+  sep.free_running = config.clock == ClockMode::kFreeRunning;
+  sep.separation.min_separation = config.scenario.uav.minSeparation();
+  sep.separation.hard_separation = 2.0 * config.scenario.uav.collision_radius;
+  separation_ = std::make_unique<FleetSeparation>(config.scenario, sep);
+}
+
+PlanningStep::~PlanningStep() = default;
+
+bool PlanningStep::step(double sim_time_s) {
+  std::vector<planner::UavPlanningInput> inputs;
+  bool any_needs = false, all_idle = true, all_stale = true;
+  const uint64_t frames_integrated = map_->counts().integrated;
+  map_->read([&](const mapping::Mapper& mapper) {
+    fleet_->read([&](const UavRegistry& registry) {
+      for (uint32_t id : registry.activeIds()) {
+        const auto* r = registry.find(id);
+        planner::UavPlanningInput in;
+        in.id = id;
+        in.pose.position_W = r->state.T_W_B.translation;
+        in.pose.yaw = yawOf(r->state.T_W_B.rotation);
+        in.scheduled_ises = r->scheduled_ises;
+        const bool idle = idleOnNewestPlan(*r);
+        const bool drained =
+            !r->scheduled_ises.empty() && planner_->shouldReplan(r->scheduled_ises, mapper.ises());
+        // An idle UAV that was given nothing is asked again only once the map has changed.
+        const bool stale =
+            idle && r->plan_id != 0 && r->plan.empty() && frames_integrated == r->frames_at_plan;
+        in.needs_plan = (idle && !stale) || drained;
+        in.finished_plan = idle && r->plan_id != 0 && !r->plan.empty();
+        all_idle = all_idle && idle;
+        all_stale = all_stale && stale;
+        any_needs = any_needs || in.needs_plan;
+        inputs.push_back(std::move(in));
+      }
+    });
+  });
+  // Every UAV idle with nothing to do and nothing new mapped: no reachable work is left.
+  if (!any_needs) return all_idle && all_stale;
+
+  // Exclusive: the planner takes the changed-block list, and integration must not change the
+  // map under a running round.
+  const planner::FleetPlan plan =
+      map_->update([&](const mapping::Mapper& mapper, const auto& changed) {
+        planner_->mapChanged(changed);
+        return planner_->plan(mapper, inputs);
+      });
+  {
+    std::lock_guard lock(mutex_);
+    ++stats_.replans;
+    stats_.planning_ms.push_back(plan.ms_total);
+    stats_.ises_unreachable = plan.ises_unreachable;
+    stats_.ises_reachable = plan.ises - plan.ises_unreachable;
+  }
+  bool any_work = false;
+  std::string per_uav;
+  for (const auto& p : plan.paths) {
+    any_work = any_work || !p.waypoints.empty();
+    per_uav += " uav" + std::to_string(p.id) + ":" + std::to_string(p.clusters.size()) + "c/" +
+               std::to_string(p.waypoints.size()) + "w(a" + std::to_string(p.allocated_clusters) +
+               ",r" + std::to_string(p.reachable_clusters) + (p.blocked ? ",blocked" : "") +
+               (p.recovery_sweep ? ",sweep" : "") + ")";
+  }
+  const bool complete = all_idle && plan.nothing_left && !any_work;
+  if (!complete) publish(plan, sim_time_s);
+  spdlog::info(
+      "t={:.1f}s plan #{}: {} ISEs ({} unreachable: {} no pose, {} no path, {} given up; {} "
+      "held), {} viewpoints, {} clusters, {:.0f} ms;{}",
+      sim_time_s, stats().replans, plan.ises, plan.ises_unreachable, plan.ises_no_pose,
+      plan.ises_unreached, plan.ises_given_up, plan.ises_held, plan.viewpoints.size(),
+      plan.clusters.size(), plan.ms_total, per_uav);
+  return complete;
+}
+
+void PlanningStep::publish(const planner::FleetPlan& plan, double sim_time_s) {
+  json plan_summary = json::array();
+  std::vector<protocol::PathAssignment> out;
+  const uint64_t frames_integrated = map_->counts().integrated;
+  {
+    std::lock_guard lock(mutex_);
+    fleet_->write([&](UavRegistry& registry) {
+      for (const auto& path : plan.paths) {
+        auto* r = registry.find(path.id);
+        if (!r || r->lost) continue;
+        // Kept apart in time from the plans already sent; a plan that cannot be is not sent.
+        std::vector<planner::PlannedWaypoint> waypoints = path.waypoints;
+        bool shortened = false;
+        if (!separation_->deconflict(path.id, registry, sim_time_s, &waypoints, &shortened)) {
+          // Kept its previous plan. If that plan is finished, this round counted its visits:
+          // they must not be counted again at the next round (max_visits_per_ise).
+          if (idleOnNewestPlan(*r)) r->scheduled_ises.clear();
+          continue;
+        }
+        separation_->planSent(path.id, *r, sim_time_s, waypoints);
+        protocol::PathAssignment pa;
+        pa.uav_id = path.id;
+        pa.plan_id = next_plan_id_++;
+        for (const auto& w : waypoints) {
+          pa.waypoints.push_back({w.position_W, w.yaw, w.capture, w.hold_s});
+        }
+        r->plan_id = pa.plan_id;
+        r->plan = pa.waypoints;
+        r->clusters = path.clusters;
+        // A shortened plan does not fly to every viewpoint its ISEs were scheduled for; they
+        // must not count as visited when it ends (max_visits_per_ise), so it schedules none.
+        r->scheduled_ises = shortened ? std::vector<Eigen::Vector3i>{} : path.scheduled_ises;
+        r->frames_at_plan = frames_integrated;
+        plan_summary.push_back({{"uav", path.id},
+                                {"plan_id", pa.plan_id},
+                                {"clusters", path.clusters},
+                                {"waypoints", pa.waypoints.size()},
+                                {"length_m", path.length_m},
+                                {"utility", path.utility}});
+        out.push_back(std::move(pa));
+      }
+    });
+    last_round_ = roundJson(plan, sim_time_s);
+  }
+  for (const auto& pa : out) {
+    if (!link_) break;
+    if (auto e = link_->sendPlan(pa)) spdlog::error("plan for UAV {}: {}", pa.uav_id, e->message());
+  }
+  if (events_) {
+    events_->publish("plan", {{"t", sim_time_s}, {"uavs", plan_summary}, {"ms", plan.ms_total}});
+  }
+}
+
+void PlanningStep::delayAll(double t_s, double hold_s) {
+  std::lock_guard lock(mutex_);
+  separation_->delayAll(t_s, hold_s);
+}
+
+PlanningStats PlanningStep::stats() const {
+  std::lock_guard lock(mutex_);
+  return stats_;
+}
+
+json PlanningStep::lastRound() const {
+  std::lock_guard lock(mutex_);
+  return last_round_;
+}
+
+json PlanningStep::separationJson() const {
+  std::lock_guard lock(mutex_);
+  return separation_->statsJson();
+}
+
+}  // namespace gs::server
