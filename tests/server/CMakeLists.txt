@@ -3,3 +3,7 @@ gs_add_gtest(test_http_api SOURCES test_http_api.cpp LIBS gs_server PkgConfig::H
 gs_add_gtest(test_uav_registry SOURCES test_uav_registry.cpp LIBS gs_server)
 gs_add_gtest(test_map_config SOURCES test_map_config.cpp LIBS gs_map_config)
 gs_add_gtest(test_fleet_separation SOURCES test_fleet_separation.cpp LIBS gs_server)
+gs_add_gtest(test_map_pipeline SOURCES test_map_pipeline.cpp LIBS gs_server)
+gs_add_gtest(test_frame_upload SOURCES test_frame_upload.cpp LIBS gs_server opencv_core opencv_imgcodecs)
+gs_add_gtest(test_fleet_registry SOURCES test_fleet_registry.cpp LIBS gs_server)
+gs_add_gtest(test_mission_clock SOURCES test_mission_clock.cpp LIBS gs_server)

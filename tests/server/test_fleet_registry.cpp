@@ -1,0 +1,126 @@
+// FleetRegistry: validated inputs from many threads, step sync that counts refused frames,
+// silent UAVs lost with their clusters returned, and every refusal named and announced.
+#include "gs/server/fleet_registry.h"
+
+#include <gtest/gtest.h>
+
+#include "registry_fixtures.h"
+
+namespace gs::server {
+namespace {
+
+using test::hello;
+
+protocol::DepthFrame frame(uint32_t uav, uint64_t seq) {
+  protocol::DepthFrame f;
+  f.uav_id = uav;
+  f.seq = seq;
+  f.image.width = 8;
+  f.image.height = 6;
+  f.image.depth_mm.assign(48, 2000);
+  return f;
+}
+
+protocol::StepDone ack(uint32_t uav, uint64_t step, uint64_t last_frame_seq) {
+  protocol::StepDone d;
+  d.uav_id = uav;
+  d.step_id = step;
+  d.last_frame_seq = last_frame_seq;
+  d.state.uav_id = uav;
+  d.state.status = protocol::UavStatus::kIdle;
+  return d;
+}
+
+TEST(FleetRegistry, RefusedHelloIsAnnouncedAndRegistersNobody) {
+  EventBus events;
+  auto sub = events.subscribe();
+  FleetRegistry fleet(&events);
+  auto bad = hello(3);
+  bad.protocol_version = 999;
+  const auto e = fleet.hello(bad);
+  ASSERT_TRUE(e);
+  EXPECT_EQ(fleet.read([](const UavRegistry& r) { return r.registeredCount(); }), 0u);
+  Event ev;
+  ASSERT_TRUE(sub->next(ev, std::chrono::milliseconds(100)));
+  EXPECT_EQ(ev.type, "uav_refused");
+  EXPECT_EQ(nlohmann::json::parse(ev.data)["field"], e->field);
+  ASSERT_FALSE(fleet.hello(hello(3)));
+  EXPECT_EQ(fleet.read([](const UavRegistry& r) { return r.activeCount(); }), 1u);
+}
+
+TEST(FleetRegistry, FramesAreCheckedAgainstTheRegisteredCamera) {
+  FleetRegistry fleet(nullptr);
+  protocol::CameraModel cam;
+  EXPECT_EQ(fleet.acceptFrame(frame(1, 1), &cam)->field, "uav_id");  // never registered
+  ASSERT_FALSE(fleet.hello(hello(1)));
+  ASSERT_FALSE(fleet.acceptFrame(frame(1, 1), &cam));
+  EXPECT_EQ(cam, hello(1).camera);
+  auto wrong = frame(1, 2);
+  wrong.image.width = 9;
+  EXPECT_TRUE(fleet.acceptFrame(wrong, &cam));
+  EXPECT_TRUE(fleet.acceptFrame(frame(1, 1), &cam));  // sequence already seen
+}
+
+TEST(FleetRegistry, StepCompletesOnAcksAndFramesEvenRefusedOnes) {
+  FleetRegistry fleet(nullptr);
+  ASSERT_FALSE(fleet.hello(hello(0)));
+  ASSERT_FALSE(fleet.hello(hello(1)));
+  const auto never = std::chrono::hours(1);
+  EXPECT_FALSE(fleet.stepComplete(1, never, "x"));
+  ASSERT_FALSE(fleet.stepDone(ack(0, 1, 0)));
+  ASSERT_FALSE(fleet.stepDone(ack(1, 1, 2)));  // announces frames up to seq 2
+  EXPECT_FALSE(fleet.stepComplete(1, never, "x"));
+  protocol::CameraModel cam;
+  auto refused = frame(1, 2);
+  refused.image.height = 5;
+  EXPECT_TRUE(fleet.acceptFrame(refused, &cam));
+  // The announced frame arrived (and was refused): nothing is left to wait for.
+  EXPECT_TRUE(fleet.stepComplete(1, never, "x"));
+  EXPECT_FALSE(fleet.stepComplete(2, never, "x"));
+}
+
+TEST(FleetRegistry, SilentUavIsLostAndItsClustersReturnToThePool) {
+  EventBus events;
+  auto sub = events.subscribe();
+  FleetRegistry fleet(&events);
+  ASSERT_FALSE(fleet.hello(hello(0)));
+  ASSERT_FALSE(fleet.hello(hello(1)));
+  fleet.write([](UavRegistry& r) { r.find(1)->clusters = {4, 5}; });
+  ASSERT_FALSE(fleet.stepDone(ack(0, 1, 0)));
+  EXPECT_FALSE(fleet.stepComplete(1, std::chrono::nanoseconds(0), "silent at step 1"));
+  fleet.read([](const UavRegistry& r) {
+    EXPECT_FALSE(r.find(0)->lost);
+    EXPECT_TRUE(r.find(1)->lost);
+    EXPECT_TRUE(r.find(1)->clusters.empty());
+  });
+  bool announced = false;
+  Event ev;
+  while (sub->next(ev, std::chrono::milliseconds(50))) {
+    const auto data = nlohmann::json::parse(ev.data);
+    if (ev.type == "uav" && data["event"] == "lost") {
+      announced = true;
+      EXPECT_EQ(data["uav"], 1);
+      EXPECT_EQ(data["clusters"], nlohmann::json::array({4, 5}));
+      EXPECT_EQ(data["reason"], "silent at step 1");
+    }
+  }
+  EXPECT_TRUE(announced);
+  // The lost UAV's inputs change nothing until it says hello again.
+  EXPECT_TRUE(fleet.stepDone(ack(1, 2, 0)));
+  EXPECT_TRUE(fleet.stepComplete(1, std::chrono::hours(1), "x"));
+  ASSERT_FALSE(fleet.hello(hello(1)));
+  EXPECT_EQ(fleet.read([](const UavRegistry& r) { return r.activeCount(); }), 2u);
+}
+
+TEST(FleetRegistry, DoneAfterTheEndIsNotLost) {
+  FleetRegistry fleet(nullptr);
+  ASSERT_FALSE(fleet.hello(hello(0)));
+  fleet.markDone(0);
+  fleet.read([](const UavRegistry& r) {
+    EXPECT_FALSE(r.find(0)->lost);
+    EXPECT_EQ(r.find(0)->state.status, protocol::UavStatus::kDone);
+  });
+}
+
+}  // namespace
+}  // namespace gs::server
