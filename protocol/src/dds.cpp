@@ -281,6 +281,7 @@ Result<Reader<Msg>> Reader<Msg>::create(std::shared_ptr<Participant> participant
 template <typename Msg>
 Reader<Msg>::Reader(Reader&& other) noexcept
     : participant_(std::move(other.participant_)),
+      senders_(std::move(other.senders_)),
       reader_(other.reader_),
       waitset_(other.waitset_),
       condition_(other.condition_) {
@@ -292,6 +293,7 @@ Reader<Msg>& Reader<Msg>::operator=(Reader&& other) noexcept {
   if (this != &other) {
     close();
     participant_ = std::move(other.participant_);
+    senders_ = std::move(other.senders_);
     reader_ = other.reader_;
     waitset_ = other.waitset_;
     condition_ = other.condition_;
@@ -353,9 +355,27 @@ Batch<Msg> Reader<Msg>::take(size_t max_samples) {
       continue;
     }
     batch.messages.push_back(std::move(decoded).value());
+    batch.senders.push_back(senderOf(infos[i].publication_handle));
   }
   dds_return_loan(reader_, samples.data(), n);
   return batch;
+}
+
+template <typename Msg>
+std::string Reader<Msg>::senderOf(uint64_t publication_handle) {
+  if (auto it = senders_.find(publication_handle); it != senders_.end()) return it->second;
+  std::string guid;
+  if (dds_builtintopic_endpoint_t* ep =
+          dds_get_matched_publication_data(reader_, publication_handle)) {
+    static const char* kHex = "0123456789abcdef";
+    for (uint8_t b : ep->participant_key.v) {
+      guid.push_back(kHex[b >> 4]);
+      guid.push_back(kHex[b & 15]);
+    }
+    dds_builtintopic_free_endpoint(ep);
+    senders_[publication_handle] = guid;  // only known writers are cached
+  }
+  return guid;
 }
 
 template <typename Msg>

@@ -248,6 +248,13 @@ Status SequenceTracker::accept(uint32_t uav_id, uint64_t seq, const char* field)
                                 std::to_string(uav_id) + " not greater than the last one, " +
                                 std::to_string(it->second));
   }
+  const uint64_t last = it == last_.end() ? 0 : it->second;
+  if (seq - last > max_jump_) {
+    return makeError(field, "sequence number " + std::to_string(seq) + " from UAV " +
+                                std::to_string(uav_id) + " jumps " + std::to_string(seq - last) +
+                                " past the last one, " + std::to_string(last) + " (at most " +
+                                std::to_string(max_jump_) + ")");
+  }
   last_[uav_id] = seq;
   return std::nullopt;
 }

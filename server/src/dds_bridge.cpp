@@ -64,23 +64,31 @@ void DdsBridge::readLoop() {
     bool any = false;
     auto hellos = ep_->hellos.take();
     for (auto& e : hellos.rejected) mission_->onRejected("UavHello", e);
-    for (auto& m : hellos.messages) mission_->onHello(m);
+    for (size_t i = 0; i < hellos.messages.size(); ++i) {
+      mission_->onHello(hellos.messages[i], hellos.senders[i]);
+    }
     any = any || !hellos.empty();
 
     auto frames = ep_->frames.take(16);
     for (auto& e : frames.rejected) mission_->onRejected("DepthFrame", e);
-    for (auto& m : frames.messages) mission_->onFrame(std::move(m));
+    for (size_t i = 0; i < frames.messages.size(); ++i) {
+      mission_->onFrame(std::move(frames.messages[i]), frames.senders[i]);
+    }
     any = any || !frames.empty();
 
     auto states = ep_->states.take();
     for (auto& e : states.rejected) mission_->onRejected("UavState", e);
-    for (auto& m : states.messages) mission_->onState(m);
+    for (size_t i = 0; i < states.messages.size(); ++i) {
+      mission_->onState(states.messages[i], states.senders[i]);
+    }
     for (uint32_t id : states.gone) mission_->onUavGone(id);
     any = any || !states.empty();
 
     auto steps = ep_->steps.take();
     for (auto& e : steps.rejected) mission_->onRejected("StepDone", e);
-    for (auto& m : steps.messages) mission_->onStepDone(m);
+    for (size_t i = 0; i < steps.messages.size(); ++i) {
+      mission_->onStepDone(steps.messages[i], steps.senders[i]);
+    }
     any = any || !steps.empty();
 
     if (!any) ep_->frames.waitForData(std::chrono::milliseconds(2));

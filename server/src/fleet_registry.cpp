@@ -5,18 +5,52 @@
 #include <algorithm>
 
 namespace gs::server {
+namespace {
 
-protocol::Status FleetRegistry::hello(const protocol::UavHello& hello) {
+std::string uavName(uint32_t id) { return "UAV " + std::to_string(id); }
+
+std::string shortId(const std::string& sender) {
+  return sender.empty() ? "(none)" : sender.substr(0, 12);
+}
+
+}  // namespace
+
+protocol::Status FleetRegistry::hello(const protocol::UavHello& hello, const std::string& sender) {
   bool is_new = false;
   {
     std::lock_guard lock(mutex_);
-    is_new = registry_.find(hello.uav_id) == nullptr;
-    if (auto e = registry_.registerUav(hello)) {
+    auto refuse = [&](protocol::Status e) {
+      ++refusals_.hellos;
       spdlog::warn("UAV {} refused: {}", hello.uav_id, e->message());
       announce("uav_refused", {{"uav", hello.uav_id}, {"field", e->field}, {"reason", e->reason}});
       return e;
+    };
+    if (auto e = protocol::validate(hello)) return refuse(e);
+    if (fleet_size_ > 0 && hello.uav_id >= fleet_size_) {
+      return refuse(protocol::makeError("uav_id", uavName(hello.uav_id) +
+                                                      " is not in this mission's fleet (ids 0.." +
+                                                      std::to_string(fleet_size_ - 1) + ")"));
     }
-    registry_.find(hello.uav_id)->last_heard = Clock::now();
+    const UavRecord* before = registry_.find(hello.uav_id);
+    is_new = before == nullptr;
+    if (before && !before->lost && !before->identity.empty()) {
+      if (sender == before->identity) return std::nullopt;  // the holder repeating itself
+      return refuse(protocol::makeError(
+          "uav_id", uavName(hello.uav_id) + " is held by a live participant (" +
+                        shortId(before->identity) + "); " + shortId(sender) + " cannot claim it"));
+    }
+    if (auto e = registry_.registerUav(hello)) return refuse(e);
+    auto* r = registry_.find(hello.uav_id);
+    r->identity = sender;
+    r->last_heard = Clock::now();
+    // Frames this process numbered before it was admitted were refused and never come again:
+    // step sync must not wait for them.
+    if (auto it = refused_before_admission_.find({hello.uav_id, sender});
+        it != refused_before_admission_.end()) {
+      r->last_frame_seq_seen = it->second;
+    }
+    std::erase_if(refused_before_admission_,
+                  [&](const auto& kv) { return kv.first.first == hello.uav_id; });
   }
   spdlog::info("UAV {} {}", hello.uav_id, is_new ? "registered" : "is back (re-registered)");
   announce("uav", {{"uav", hello.uav_id}, {"event", is_new ? "registered" : "back"}});
@@ -24,11 +58,43 @@ protocol::Status FleetRegistry::hello(const protocol::UavHello& hello) {
   return std::nullopt;
 }
 
+protocol::Status FleetRegistry::checkSender(const UavRecord& r, const std::string& sender,
+                                            const char* what) {
+  if (sender.empty() || r.identity.empty() || sender == r.identity) return std::nullopt;
+  ++refusals_.identity;
+  // Counted every time, logged sparsely: an impostor writing at frame rate must not flood.
+  if ((refusals_.identity & (refusals_.identity - 1)) == 0) {
+    spdlog::warn("{} for UAV {} from participant {}, not its holder {} (refused, {} so far)", what,
+                 r.id, shortId(sender), shortId(r.identity), refusals_.identity);
+  }
+  return protocol::makeError("uav_id", std::string(what) + " for " + uavName(r.id) +
+                                           " from another participant than the registered one");
+}
+
+void FleetRegistry::readmitIfHolder(UavRecord* r, const std::string& sender) {
+  if (!r->lost || r->identity.empty() || sender != r->identity) return;
+  registry_.readmit(r->id);
+  spdlog::info("UAV {} is back (liveliness regained)", r->id);
+  announce("uav", {{"uav", r->id}, {"event", "back"}});
+}
+
 protocol::Status FleetRegistry::acceptFrame(const protocol::DepthFrame& frame,
-                                            protocol::CameraModel* camera) {
+                                            protocol::CameraModel* camera,
+                                            const std::string& sender) {
   std::lock_guard lock(mutex_);
-  if (auto* r = registry_.find(frame.uav_id)) {
-    r->last_frame_seq_seen = std::max(r->last_frame_seq_seen, frame.seq);
+  auto* holder = registry_.find(frame.uav_id);
+  const bool from_holder =
+      holder && (sender.empty() || holder->identity.empty() || sender == holder->identity);
+  if (!from_holder && !sender.empty()) {
+    // Remembered (bounded) in case this sender is admitted later: see hello().
+    if (refused_before_admission_.size() > 1024) refused_before_admission_.clear();
+    auto& seq = refused_before_admission_[{frame.uav_id, sender}];
+    seq = std::max(seq, frame.seq);
+  }
+  if (holder) {
+    if (auto e = checkSender(*holder, sender, "frame")) return e;
+    readmitIfHolder(holder, sender);
+    holder->last_frame_seq_seen = std::max(holder->last_frame_seq_seen, frame.seq);
   }
   if (auto e = registry_.acceptFrame(frame)) {
     spdlog::warn("frame from UAV {} refused: {}", frame.uav_id, e->message());
@@ -41,30 +107,30 @@ protocol::Status FleetRegistry::acceptFrame(const protocol::DepthFrame& frame,
   return std::nullopt;
 }
 
-protocol::Status FleetRegistry::state(const protocol::UavState& state) {
+protocol::Status FleetRegistry::state(const protocol::UavState& state, const std::string& sender) {
   std::lock_guard lock(mutex_);
   auto* r = registry_.find(state.uav_id);
-  if (!r)
-    return protocol::makeError("uav_id",
-                               "UAV " + std::to_string(state.uav_id) + " never registered");
-  if (r->lost)
-    return protocol::makeError("uav_id", "UAV " + std::to_string(state.uav_id) + " is lost");
+  if (!r) return protocol::makeError("uav_id", uavName(state.uav_id) + " never registered");
+  if (auto e = checkSender(*r, sender, "state")) return e;
+  readmitIfHolder(r, sender);
+  if (r->lost) return protocol::makeError("uav_id", uavName(state.uav_id) + " is lost");
   if (auto e = registry_.updateState(state)) {
     spdlog::warn("state from UAV {} refused: {}", state.uav_id, e->message());
     return e;
   }
   r->last_heard = Clock::now();
+  cv_.notify_all();
   return std::nullopt;
 }
 
-protocol::Status FleetRegistry::stepDone(const protocol::StepDone& done) {
+protocol::Status FleetRegistry::stepDone(const protocol::StepDone& done,
+                                         const std::string& sender) {
   std::lock_guard lock(mutex_);
   auto* r = registry_.find(done.uav_id);
-  if (!r)
-    return protocol::makeError("uav_id",
-                               "UAV " + std::to_string(done.uav_id) + " never registered");
-  if (r->lost)
-    return protocol::makeError("uav_id", "UAV " + std::to_string(done.uav_id) + " is lost");
+  if (!r) return protocol::makeError("uav_id", uavName(done.uav_id) + " never registered");
+  if (auto e = checkSender(*r, sender, "step ack")) return e;
+  readmitIfHolder(r, sender);
+  if (r->lost) return protocol::makeError("uav_id", uavName(done.uav_id) + " is lost");
   if (auto e = protocol::validate(done)) {
     spdlog::warn("step ack from UAV {} refused: {}", done.uav_id, e->message());
     return e;
@@ -105,7 +171,7 @@ void FleetRegistry::markDone(uint32_t id) {
   if (r && !r->lost) r->state.status = protocol::UavStatus::kDone;
 }
 
-bool FleetRegistry::stepComplete(uint64_t step, Clock::duration lost_after,
+bool FleetRegistry::stepComplete(uint64_t step, Clock::duration lost_after, Clock::time_point since,
                                  const std::string& lost_reason) {
   std::lock_guard lock(mutex_);
   bool all = true;
@@ -116,9 +182,20 @@ bool FleetRegistry::stepComplete(uint64_t step, Clock::duration lost_after,
       continue;
     }
     all = false;
-    if (now - r->last_heard > lost_after) markLostLocked(id, lost_reason);
+    if (now - std::max(r->last_heard, since) > lost_after) markLostLocked(id, lost_reason);
   }
   return all;
+}
+
+void FleetRegistry::heardAllNow() {
+  std::lock_guard lock(mutex_);
+  const auto now = Clock::now();
+  for (uint32_t id : registry_.activeIds()) registry_.find(id)->last_heard = now;
+}
+
+FleetRegistry::Refusals FleetRegistry::refusals() const {
+  std::lock_guard lock(mutex_);
+  return refusals_;
 }
 
 }  // namespace gs::server

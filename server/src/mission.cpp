@@ -12,7 +12,7 @@ using protocol::MissionPhase;
 Mission::Mission(MissionConfig config, EventBus* events)
     : config_(std::move(config)),
       events_(events),
-      fleet_(events),
+      fleet_(events, static_cast<uint32_t>(std::max(1, config_.expected_uavs))),
       map_(mapperConfig(config_.scenario, config_.integration_threads),
            MapPipelineConfig{config_.frame_queue}, events),
       planning_(config_, &fleet_, &map_, events),
@@ -29,12 +29,14 @@ void Mission::setFleetLink(FleetLink* link) {
 
 // ---------------------------------------------------------------- inputs
 
-void Mission::onHello(const protocol::UavHello& hello) { fleet_.hello(hello); }
+void Mission::onHello(const protocol::UavHello& hello, const std::string& sender) {
+  fleet_.hello(hello, sender);
+}
 
-protocol::Status Mission::onFrame(protocol::DepthFrame frame) {
+protocol::Status Mission::onFrame(protocol::DepthFrame frame, const std::string& sender) {
   map_.countReceived();
   protocol::CameraModel camera;
-  if (auto e = fleet_.acceptFrame(frame, &camera)) {
+  if (auto e = fleet_.acceptFrame(frame, &camera, sender)) {
     map_.countRejected();
     return e;
   }
@@ -44,9 +46,13 @@ protocol::Status Mission::onFrame(protocol::DepthFrame frame) {
   return map_.submit(std::move(frame), camera, hold);
 }
 
-void Mission::onState(const protocol::UavState& state) { fleet_.state(state); }
+void Mission::onState(const protocol::UavState& state, const std::string& sender) {
+  fleet_.state(state, sender);
+}
 
-void Mission::onStepDone(const protocol::StepDone& done) { fleet_.stepDone(done); }
+void Mission::onStepDone(const protocol::StepDone& done, const std::string& sender) {
+  fleet_.stepDone(done, sender);
+}
 
 void Mission::onUavGone(uint32_t uav_id) {
   // After the end, UAV processes leaving is how a mission finishes, not a loss.
@@ -106,7 +112,19 @@ MissionPhase Mission::run() {
     map_.waitIdle();
   };
   steps.record = [this](double t) { view_.recordPoses(t); };
-  steps.plan = [this](double t) { return planning_.step(t); };
+  steps.plan = [this](double t) -> std::optional<MissionEnd> {
+    if (!planning_.step(t)) return std::nullopt;
+    // Complete only if the fleet built a map: a fleet that saw no surface is not done.
+    const size_t triangles =
+        map_.read([](const mapping::Mapper& m) { return m.mesh().extract().triangles.size(); });
+    if (triangles == 0) {
+      return MissionEnd{MissionPhase::kAborted,
+                        "no surface found: " + std::to_string(map_.counts().integrated) +
+                            " frames integrated, no surface within camera range of the "
+                            "reachable space"};
+    }
+    return MissionEnd{MissionPhase::kComplete, "no reachable ISE left"};
+  };
   steps.charged = [this](double t, double hold_s) { planning_.delayAll(t, hold_s); };
   steps.after = [this](uint64_t step) {
     if (step % 25 == 0) publishMissionState();

@@ -24,6 +24,7 @@ MissionClockConfig MissionClockConfig::from(const MissionConfig& m) {
   c.charge_planning_time = m.charge_planning_time;
   c.lost_timeout_s = m.lost_timeout_s;
   c.start_timeout_s = m.start_timeout_s;
+  c.rejoin_timeout_s = m.rejoin_timeout_s;
   c.sim_timeout_s = m.scenario.timeout_s;
   c.expected_uavs = std::max(1, m.expected_uavs);
   return c;
@@ -112,6 +113,8 @@ bool MissionClock::waitForFleet() {
         deadline);
     if (stop_requested_) break;
     if (ready) {
+      // Silence counts from now: a UAV that registered long before the start is not silent.
+      fleet_->heardAllNow();
       setPhase(MissionPhase::kRunning, "");
       return true;
     }
@@ -138,14 +141,35 @@ MissionPhase MissionClock::run(const MissionSteps& steps) {
   return phase();
 }
 
+bool MissionClock::waitForRejoin() {
+  auto live = [](const UavRegistry& r) { return r.activeCount() > 0; };
+  if (fleet_->read(live)) return true;
+  spdlog::warn("no live UAV; waiting up to {:.0f} s for one to rejoin", config_.rejoin_timeout_s);
+  const auto deadline = Clock::now() + seconds(config_.rejoin_timeout_s);
+  while (!stop_requested_ && Clock::now() < deadline) {
+    if (fleet_->waitUntil(live,
+                          std::min(deadline, Clock::now() + std::chrono::milliseconds(200)))) {
+      spdlog::info("a UAV rejoined; the mission carries on");
+      return true;
+    }
+  }
+  return fleet_->read(live);
+}
+
+bool MissionClock::end(const std::optional<MissionEnd>& end) {
+  if (!end) return false;
+  setPhase(end->phase, end->reason);
+  return true;
+}
+
 bool MissionClock::abortIfOver() {
-  const size_t active = fleet_->read([](const UavRegistry& r) { return r.activeCount(); });
   std::string reason;
-  if (stop_requested_) {
+  if (!stop_requested_ && !waitForRejoin() && !stop_requested_) {
+    reason = "fleet lost: no live UAV for " +
+             std::to_string(static_cast<int>(config_.rejoin_timeout_s)) + " s";
+  } else if (stop_requested_) {
     reason = endReason();
     if (reason.empty()) reason = "stopped";
-  } else if (active == 0) {
-    reason = "every UAV was lost";
   } else if (simTime() > config_.sim_timeout_s) {
     reason = "sim-time limit reached";
   } else {
@@ -165,10 +189,18 @@ void MissionClock::sendTick(protocol::ClockTick tick) {
 
 void MissionClock::waitForStep(uint64_t step) {
   const auto lost_after = seconds(config_.lost_timeout_s);
-  const std::string why =
-      "silent for " + std::to_string(config_.lost_timeout_s) + " s at step " + std::to_string(step);
+  const std::string why = "held up step " + std::to_string(step) + " for " +
+                          std::to_string(static_cast<int>(config_.lost_timeout_s)) + " s";
+  // Silence is counted from when the station started waiting, and the station's own stalls
+  // (SIGSTOP, swapping, a debugger) are taken out of it: a UAV is never lost for the time the
+  // station was not listening.
+  auto since = Clock::now();
+  auto last_look = since;
   while (!stop_requested_) {
-    if (fleet_->stepComplete(step, lost_after, why)) return;
+    const auto now = Clock::now();
+    if (now - last_look > std::chrono::seconds(1)) since += now - last_look;
+    last_look = now;
+    if (fleet_->stepComplete(step, lost_after, since, why)) return;
     fleet_->waitUntil([&](const UavRegistry&) { return stop_requested_.load(); },
                       Clock::now() + std::chrono::milliseconds(50));
   }
@@ -195,15 +227,12 @@ void MissionClock::runLockstep(const MissionSteps& steps) {
     if (steps.settle) steps.settle();
     if (steps.record) steps.record(t);
     const auto t0 = Clock::now();
-    const bool complete = steps.plan && steps.plan(t);
+    const std::optional<MissionEnd> over = steps.plan ? steps.plan(t) : std::nullopt;
     const double plan_s = std::chrono::duration<double>(Clock::now() - t0).count();
     hold_ns = config_.charge_planning_time ? protocol::secondsToNs(plan_s) : 0;
     if (hold_ns > 0 && steps.charged) steps.charged(t, protocol::nsToSeconds(hold_ns));
     if (steps.after) steps.after(tick.step_id);
-    if (complete) {
-      setPhase(MissionPhase::kComplete, "no reachable ISE left");
-      return;
-    }
+    if (end(over)) return;
   }
 }
 
@@ -232,10 +261,7 @@ void MissionClock::runFreeRunning(const MissionSteps& steps) {
     last_sent = t;
     sendTick(tick);
     if (steps.record) steps.record(t);
-    if (steps.plan && steps.plan(t)) {
-      setPhase(MissionPhase::kComplete, "no reachable ISE left");
-      return;
-    }
+    if (steps.plan && end(steps.plan(t))) return;
     if (steps.after) steps.after(tick.step_id);
   }
 }

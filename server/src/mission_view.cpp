@@ -74,6 +74,7 @@ json MissionView::status() const {
     registered = r.registeredCount();
     active = r.activeCount();
   });
+  const auto refused = fleet_->refusals();
   return {
       {"state", protocol::toString(clock_->phase())},
       {"reason", clock_->endReason()},
@@ -87,6 +88,8 @@ json MissionView::status() const {
       {"frames_queued", map_->queued()},
       {"frames_dropped", frames.dropped},
       {"frames_rejected", frames.rejected},
+      {"hellos_refused", refused.hellos},
+      {"inputs_refused_identity", refused.identity},
       {"ises", ises},
       {"ises_reachable", plans.ises_reachable},
       {"ises_unreachable", plans.ises_unreachable},
@@ -168,6 +171,8 @@ json MissionView::metrics() const {
           {"frames", frames.integrated},
           {"frames_dropped", frames.dropped},
           {"frames_rejected", frames.rejected},
+          {"hellos_refused", fleet_->refusals().hellos},
+          {"inputs_refused_identity", fleet_->refusals().identity},
           {"replans", plans.replans},
           {"planning_ms", summary(plans.planning_ms)},
           {"integration_ms", summary(map_->integrationMs())},
@@ -196,6 +201,12 @@ std::string MissionView::prometheusMetrics() const {
   gauge("gs_frames_rejected_total", "Frames refused by validation",
         s["frames_rejected"].get<double>(), "counter");
   gauge("gs_frames_queued", "Frames waiting for integration", s["frames_queued"].get<double>());
+  gauge("gs_hellos_refused_total",
+        "Hellos refused: bad, outside the fleet, or for an id a live participant holds",
+        s["hellos_refused"].get<double>(), "counter");
+  gauge("gs_inputs_refused_identity_total",
+        "Frames, states and acks for a UAV from another participant than its holder",
+        s["inputs_refused_identity"].get<double>(), "counter");
   gauge("gs_ises", "Incomplete surface elements in the map", s["ises"].get<double>());
   gauge("gs_ises_unreachable", "ISEs without a valid viewpoint",
         s["ises_unreachable"].get<double>());

@@ -118,6 +118,8 @@ bool PlanningStep::step(double sim_time_s) {
       }
     });
   });
+  // No live UAV: nothing was done, so nothing is complete (the clock waits for a rejoin).
+  if (inputs.empty()) return false;
   // Every UAV idle with nothing to do and nothing new mapped: no reachable work is left.
   if (!any_needs) return all_idle && all_stale;
 
@@ -144,7 +146,7 @@ bool PlanningStep::step(double sim_time_s) {
                ",r" + std::to_string(p.reachable_clusters) + (p.blocked ? ",blocked" : "") +
                (p.recovery_sweep ? ",sweep" : "") + ")";
   }
-  const bool complete = all_idle && plan.nothing_left && !any_work;
+  const bool complete = all_idle && plan.nothing_left && !any_work && !inputs.empty();
   if (!complete) publish(plan, sim_time_s);
   spdlog::info(
       "t={:.1f}s plan #{}: {} ISEs ({} unreachable: {} no pose, {} no path, {} given up; {} "

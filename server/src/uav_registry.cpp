@@ -65,6 +65,13 @@ void UavRegistry::markLost(uint32_t id) {
   }
 }
 
+void UavRegistry::readmit(uint32_t id) {
+  if (auto* r = find(id)) {
+    r->lost = false;
+    ++r->registrations;
+  }
+}
+
 UavRecord* UavRegistry::find(uint32_t id) {
   auto it = uavs_.find(id);
   return it == uavs_.end() ? nullptr : &it->second;
@@ -93,6 +100,7 @@ nlohmann::json UavRegistry::toJson(const UavRecord& r) const {
   nlohmann::json j = protocol::toJson(r.state);
   j["id"] = r.id;
   j["lost"] = r.lost;
+  j["identity"] = r.identity;
   j["status"] = r.lost ? "lost" : std::string(protocol::toString(r.state.status));
   j["registrations"] = r.registrations;
   j["frames"] = r.frames;

@@ -58,6 +58,7 @@ int main(int argc, char** argv) {
   uint64_t seed = 1;
   bool free_running = false, charge_planning = false, no_http = false;
   double time_scale = 10.0, step = 0.2, lost_timeout = 10.0, start_timeout = 120.0, linger = 0.0;
+  double rejoin_timeout = 30.0;
   int threads = 2;
   app.add_option("--config", config_path, "Mission / scenario YAML (see sim_clients/scenarios)")
       ->required()
@@ -90,7 +91,13 @@ int main(int argc, char** argv) {
   app.add_option("--step", step, "Sim seconds per clock tick")->capture_default_str();
   app.add_flag("--charge-planning-time", charge_planning,
                "UAVs hover for the planner's wall time (machine-dependent; off by default)");
-  app.add_option("--lost-timeout", lost_timeout, "Wall seconds of silence before a UAV is lost")
+  app.add_option("--rejoin-timeout", rejoin_timeout,
+                 "Wall seconds to wait for a UAV to (re)join when none is live, then abort "
+                 "(fleet lost)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 86400.0));
+  app.add_option("--lost-timeout", lost_timeout,
+                 "Lockstep: wall seconds a UAV may hold up a step before it is lost")
       ->capture_default_str();
   app.add_option("--start-timeout", start_timeout, "Wall seconds to wait for the fleet")
       ->capture_default_str();
@@ -126,6 +133,7 @@ int main(int argc, char** argv) {
   mc.step_s = step;
   mc.charge_planning_time = charge_planning;
   mc.lost_timeout_s = lost_timeout;
+  mc.rejoin_timeout_s = rejoin_timeout;
   mc.start_timeout_s = start_timeout;
   mc.integration_threads = threads;
   mc.planner_threads = threads;

@@ -114,6 +114,7 @@ int UavClient::run() {
   double sim_time = 0.0;  // mission clock (kinematics time plus hover holds)
   double held = 0.0;      // sim seconds spent hovering while the station planned
   auto last_tick_wall = Clock::now();
+  Clock::time_point last_hello{};  // none re-sent yet
 
   auto takePlans = [&] {
     auto batch = plan_r->take();
@@ -173,8 +174,21 @@ int UavClient::run() {
 
     // Hold the plan the station says we have before simulating this step.
     uint64_t required = 0;
+    bool listed = false;
     for (const auto& ref : tick->plans) {
-      if (ref.uav_id == id) required = ref.plan_id;
+      if (ref.uav_id != id) continue;
+      required = ref.plan_id;
+      listed = true;
+    }
+    // Not in the station's fleet (its hello was refused while an earlier process of this id
+    // was still live, or the station restarted): say hello again, at most once a second.
+    if (!listed && Clock::now() - last_hello > std::chrono::seconds(1)) {
+      if (auto e = hello_w->write(hello)) spdlog::warn("UAV {}: hello: {}", id, e->message());
+      if (last_hello != Clock::time_point{}) {
+        spdlog::info("UAV {}: not in the station's fleet at step {}; hello again", id,
+                     tick->step_id);
+      }
+      last_hello = Clock::now();
     }
     const auto wait_until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                std::chrono::duration<double>(config_.plan_wait_s));

@@ -48,9 +48,10 @@ class GsdRest : public ::testing::Test {
     dir = tempDir("rest");
     gsd =
         std::make_unique<Gsd>(dir, (sourceDir() / "sim_clients/scenarios/box_small.yaml").string(),
-                              2, std::vector<std::string>{"--start-timeout", "120"});
+                              8, std::vector<std::string>{"--start-timeout", "120"});
     ASSERT_TRUE(gsd->ok()) << gsd->process.log();
-    // Register UAV 7 over DDS, as a UAV would; the mission keeps waiting for a second one.
+    // Register UAV 7 over DDS, as a UAV would (a fleet of 8: ids 0..7); the mission keeps
+    // waiting for the other seven.
     protocol::DdsConfig cfg;
     cfg.domain_id = gsd->domain();
     cfg.partition = gsd->partition();

@@ -4,9 +4,11 @@
 #include "gs/protocol/dds.h"
 
 #include <gtest/gtest.h>
+
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <map>
 
 #include <chrono>
 #include <thread>
@@ -43,6 +45,7 @@ Batch<Msg> receive(Reader<Msg>& reader, size_t count, std::chrono::milliseconds 
     reader.waitForData(50ms);
     Batch<Msg> b = reader.take();
     for (auto& m : b.messages) all.messages.push_back(std::move(m));
+    for (auto& w : b.senders) all.senders.push_back(std::move(w));
     for (auto& e : b.rejected) all.rejected.push_back(std::move(e));
     for (auto g : b.gone) all.gone.push_back(g);
   }
@@ -74,6 +77,33 @@ TEST(Dds, EveryTopicDeliversBetweenTwoParticipants) {
   expectDelivered(sampleMission());
   expectDelivered(sampleTick());
   expectDelivered(sampleStepDone());
+}
+
+TEST(Dds, EachMessageNamesTheParticipantThatWroteIt) {
+  auto a = participant();
+  auto b = participant();
+  auto c = participant();
+  ASSERT_TRUE(a && b && c);
+  auto reader = Reader<UavState>::create(c);
+  auto wa = Writer<UavState>::create(a);
+  auto wa2 = Writer<UavState>::create(a);  // a second writer of the same participant
+  auto wb = Writer<UavState>::create(b);
+  ASSERT_TRUE(reader.ok() && wa.ok() && wa2.ok() && wb.ok());
+  ASSERT_TRUE(wa->waitForReaders(1, 5s) && wa2->waitForReaders(1, 5s) && wb->waitForReaders(1, 5s));
+  UavState s = sampleState();
+  ASSERT_FALSE(wa->write(s));
+  s.uav_id = 2;
+  ASSERT_FALSE(wa2->write(s));
+  s.uav_id = 3;
+  ASSERT_FALSE(wb->write(s));
+  Batch<UavState> got = receive(*reader, 3, 5s);
+  ASSERT_EQ(got.messages.size(), 3u);
+  ASSERT_EQ(got.senders.size(), 3u);
+  std::map<uint32_t, std::string> by_uav;
+  for (size_t i = 0; i < 3; ++i) by_uav[got.messages[i].uav_id] = got.senders[i];
+  EXPECT_EQ(by_uav[1].size(), 32u);  // a 16-byte GUID in hex
+  EXPECT_EQ(by_uav[1], by_uav[2]);   // same participant, different writers
+  EXPECT_NE(by_uav[1], by_uav[3]);
 }
 
 TEST(Dds, WriterValidatesBeforeSending) {

@@ -166,6 +166,22 @@ TEST(Validation, SequenceNumbersStrictlyIncreasePerUav) {
   EXPECT_FALSE(tracker.accept(1, 1));
 }
 
+TEST(Validation, ASequenceNumberFarAheadIsRefusedAndBlocksNothing) {
+  SequenceTracker tracker(1000);
+  EXPECT_FALSE(tracker.accept(1, 10));
+  // One forged number near 2^63 would make every later genuine frame "not greater".
+  Status forged = tracker.accept(1, (uint64_t{1} << 63) - 1);
+  ASSERT_TRUE(forged);
+  EXPECT_EQ(forged->field, "seq");
+  EXPECT_NE(forged->reason.find("at most 1000"), std::string::npos) << forged->reason;
+  EXPECT_FALSE(tracker.accept(1, 11));
+  EXPECT_FALSE(tracker.accept(1, 1011));  // exactly the window
+  EXPECT_TRUE(tracker.accept(1, 2012));
+  EXPECT_TRUE(tracker.accept(2, 1001));  // a first number counts from 0
+  EXPECT_FALSE(tracker.accept(2, 1000));
+  EXPECT_EQ(SequenceTracker::kDefaultMaxJump, 100000u);
+}
+
 TEST(Validation, WaypointCountLimit) {
   ValidationLimits limits;
   limits.max_waypoints = 4;

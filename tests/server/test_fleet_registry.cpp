@@ -66,17 +66,17 @@ TEST(FleetRegistry, StepCompletesOnAcksAndFramesEvenRefusedOnes) {
   ASSERT_FALSE(fleet.hello(hello(0)));
   ASSERT_FALSE(fleet.hello(hello(1)));
   const auto never = std::chrono::hours(1);
-  EXPECT_FALSE(fleet.stepComplete(1, never, "x"));
+  EXPECT_FALSE(fleet.stepComplete(1, never, FleetRegistry::Clock::now(), "x"));
   ASSERT_FALSE(fleet.stepDone(ack(0, 1, 0)));
   ASSERT_FALSE(fleet.stepDone(ack(1, 1, 2)));  // announces frames up to seq 2
-  EXPECT_FALSE(fleet.stepComplete(1, never, "x"));
+  EXPECT_FALSE(fleet.stepComplete(1, never, FleetRegistry::Clock::now(), "x"));
   protocol::CameraModel cam;
   auto refused = frame(1, 2);
   refused.image.height = 5;
   EXPECT_TRUE(fleet.acceptFrame(refused, &cam));
   // The announced frame arrived (and was refused): nothing is left to wait for.
-  EXPECT_TRUE(fleet.stepComplete(1, never, "x"));
-  EXPECT_FALSE(fleet.stepComplete(2, never, "x"));
+  EXPECT_TRUE(fleet.stepComplete(1, never, FleetRegistry::Clock::now(), "x"));
+  EXPECT_FALSE(fleet.stepComplete(2, never, FleetRegistry::Clock::now(), "x"));
 }
 
 TEST(FleetRegistry, SilentUavIsLostAndItsClustersReturnToThePool) {
@@ -87,7 +87,13 @@ TEST(FleetRegistry, SilentUavIsLostAndItsClustersReturnToThePool) {
   ASSERT_FALSE(fleet.hello(hello(1)));
   fleet.write([](UavRegistry& r) { r.find(1)->clusters = {4, 5}; });
   ASSERT_FALSE(fleet.stepDone(ack(0, 1, 0)));
-  EXPECT_FALSE(fleet.stepComplete(1, std::chrono::nanoseconds(0), "silent at step 1"));
+  // Silence counts from the later of the UAV's last input and when the station started
+  // waiting: a UAV is never silent for time the station was not listening.
+  const auto later = FleetRegistry::Clock::now() + std::chrono::hours(1);
+  EXPECT_FALSE(fleet.stepComplete(1, std::chrono::nanoseconds(0), later, "x"));
+  EXPECT_FALSE(fleet.read([](const UavRegistry& r) { return r.find(1)->lost; }));
+  EXPECT_FALSE(fleet.stepComplete(1, std::chrono::nanoseconds(0), FleetRegistry::Clock::now(),
+                                  "silent at step 1"));
   fleet.read([](const UavRegistry& r) {
     EXPECT_FALSE(r.find(0)->lost);
     EXPECT_TRUE(r.find(1)->lost);
@@ -107,9 +113,80 @@ TEST(FleetRegistry, SilentUavIsLostAndItsClustersReturnToThePool) {
   EXPECT_TRUE(announced);
   // The lost UAV's inputs change nothing until it says hello again.
   EXPECT_TRUE(fleet.stepDone(ack(1, 2, 0)));
-  EXPECT_TRUE(fleet.stepComplete(1, std::chrono::hours(1), "x"));
+  EXPECT_TRUE(fleet.stepComplete(1, std::chrono::hours(1), FleetRegistry::Clock::now(), "x"));
   ASSERT_FALSE(fleet.hello(hello(1)));
   EXPECT_EQ(fleet.read([](const UavRegistry& r) { return r.activeCount(); }), 2u);
+}
+
+TEST(FleetRegistry, OnlyTheMissionsFleetRegisters) {
+  FleetRegistry fleet(nullptr, 2);
+  ASSERT_FALSE(fleet.hello(hello(1), "p1"));
+  const auto ghost = fleet.hello(hello(200), "p200");
+  ASSERT_TRUE(ghost);
+  EXPECT_EQ(ghost->field, "uav_id");
+  EXPECT_NE(ghost->reason.find("not in this mission's fleet"), std::string::npos);
+  EXPECT_EQ(fleet.refusals().hellos, 1u);
+  EXPECT_EQ(fleet.read([](const UavRegistry& r) { return r.registeredCount(); }), 1u);
+}
+
+TEST(FleetRegistry, ASecondParticipantCannotTakeALiveIdOrSpeakForIt) {
+  FleetRegistry fleet(nullptr, 1);
+  ASSERT_FALSE(fleet.hello(hello(0), "holder"));
+  protocol::CameraModel cam;
+  ASSERT_FALSE(fleet.acceptFrame(frame(0, 1), &cam, "holder"));
+  ASSERT_FALSE(fleet.stepDone(ack(0, 1, 1), "holder"));
+
+  // The impostor's hello is refused, and so is everything it sends for id 0.
+  const auto claim = fleet.hello(hello(0), "impostor");
+  ASSERT_TRUE(claim);
+  EXPECT_NE(claim->reason.find("held by a live participant"), std::string::npos);
+  EXPECT_TRUE(fleet.acceptFrame(frame(0, 2), &cam, "impostor"));
+  auto moved = ack(0, 2, 1000);
+  moved.state.T_W_B.translation = Eigen::Vector3d(9, 9, 9);
+  EXPECT_TRUE(fleet.stepDone(moved, "impostor"));
+  auto st = moved.state;
+  EXPECT_TRUE(fleet.state(st, "impostor"));
+  EXPECT_EQ(fleet.refusals().hellos, 1u);
+  EXPECT_EQ(fleet.refusals().identity, 3u);
+  fleet.read([](const UavRegistry& r) {
+    const auto* u = r.find(0);
+    EXPECT_EQ(u->identity, "holder");
+    EXPECT_EQ(u->registrations, 1u);
+    EXPECT_EQ(u->last_step_done, 1u);
+    EXPECT_EQ(u->last_frame_seq_announced, 1u);
+    EXPECT_EQ(u->last_frame_seq_seen, 1u);
+    EXPECT_EQ(u->state.T_W_B.translation, Eigen::Vector3d::Zero());
+  });
+  // The holder carries on: its next frame is accepted, and a repeated hello changes nothing.
+  EXPECT_FALSE(fleet.acceptFrame(frame(0, 2), &cam, "holder"));
+  EXPECT_FALSE(fleet.hello(hello(0), "holder"));
+  EXPECT_EQ(fleet.read([](const UavRegistry& r) { return r.find(0)->registrations; }), 1u);
+}
+
+TEST(FleetRegistry, ALostHolderIsReadmittedAndANewProcessTakesALostIdOver) {
+  FleetRegistry fleet(nullptr, 1);
+  ASSERT_FALSE(fleet.hello(hello(0), "first"));
+  fleet.markLost(0, "liveliness lease expired");
+  // Liveliness regained (the station or the UAV was only stalled): same participant.
+  ASSERT_FALSE(fleet.state(ack(0, 0, 0).state, "first"));
+  EXPECT_FALSE(fleet.read([](const UavRegistry& r) { return r.find(0)->lost; }));
+  fleet.markLost(0, "liveliness lease expired");
+  // Someone else's state does not bring it back; a new process's hello does.
+  EXPECT_TRUE(fleet.state(ack(0, 0, 0).state, "second"));
+  protocol::CameraModel refused_cam;
+  EXPECT_TRUE(fleet.acceptFrame(frame(0, 4), &refused_cam, "second"));  // before admission
+  EXPECT_TRUE(fleet.read([](const UavRegistry& r) { return r.find(0)->lost; }));
+  ASSERT_FALSE(fleet.hello(hello(0), "second"));
+  fleet.read([](const UavRegistry& r) {
+    EXPECT_FALSE(r.find(0)->lost);
+    EXPECT_EQ(r.find(0)->identity, "second");
+  });
+  // The frames it numbered before it was admitted never come again: a step does not wait.
+  ASSERT_FALSE(fleet.stepDone(ack(0, 1, 4), "second"));
+  EXPECT_TRUE(fleet.stepComplete(1, std::chrono::hours(1), FleetRegistry::Clock::now(), "x"));
+  protocol::CameraModel cam;
+  EXPECT_TRUE(fleet.acceptFrame(frame(0, 5), &cam, "first"));
+  EXPECT_FALSE(fleet.acceptFrame(frame(0, 5), &cam, "second"));  // restarted: a fresh window
 }
 
 TEST(FleetRegistry, DoneAfterTheEndIsNotLost) {

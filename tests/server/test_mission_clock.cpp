@@ -59,13 +59,15 @@ TEST(MissionClock, LockstepTicksUntilThePlanSaysNothingIsLeft) {
   int settled = 0;
   MissionSteps steps;
   steps.settle = [&] { ++settled; };
-  steps.plan = [](double t) { return t > 0.99; };
+  steps.plan = [](double t) {
+    return t > 0.99 ? std::optional<MissionEnd>(MissionEnd{}) : std::nullopt;
+  };
   EXPECT_EQ(clock.run(steps), protocol::MissionPhase::kComplete);
   EXPECT_EQ(clock.step(), 5u);
   EXPECT_EQ(settled, 5);
   EXPECT_EQ(link.ticks, 5);
   EXPECT_NEAR(clock.completionTime(), 1.0, 1e-9);
-  EXPECT_EQ(clock.endReason(), "no reachable ISE left");
+  EXPECT_EQ(clock.endReason(), "");  // the plan step gave no reason
 }
 
 TEST(MissionClock, ASilentUavIsLostAndTheRestCarryOn) {
@@ -76,7 +78,9 @@ TEST(MissionClock, ASilentUavIsLostAndTheRestCarryOn) {
   MissionClock clock(lockstep(2), &fleet, nullptr);
   clock.setFleetLink(&link);
   MissionSteps steps;
-  steps.plan = [](double t) { return t > 0.5; };
+  steps.plan = [](double t) {
+    return t > 0.5 ? std::optional<MissionEnd>(MissionEnd{}) : std::nullopt;
+  };
   EXPECT_EQ(clock.run(steps), protocol::MissionPhase::kComplete);
   fleet.read([](const UavRegistry& r) {
     EXPECT_FALSE(r.find(0)->lost);
@@ -93,14 +97,18 @@ TEST(MissionClock, EveryWayOfAbortingSaysWhy) {
     EXPECT_EQ(clock.run({}), protocol::MissionPhase::kAborted);
     EXPECT_EQ(clock.endReason(), "timed out waiting for 1 UAVs (0 came)");
   }
-  {  // the whole fleet falls silent
+  {  // the whole fleet falls silent, and nobody rejoins
     FleetRegistry fleet(nullptr);
     ASSERT_FALSE(fleet.hello(test::hello(0)));
     AnsweringFleet link(&fleet, {});
-    MissionClock clock(lockstep(1), &fleet, nullptr);
+    auto c = lockstep(1);
+    c.rejoin_timeout_s = 0.3;
+    MissionClock clock(c, &fleet, nullptr);
     clock.setFleetLink(&link);
+    const auto t0 = std::chrono::steady_clock::now();
     EXPECT_EQ(clock.run({}), protocol::MissionPhase::kAborted);
-    EXPECT_EQ(clock.endReason(), "every UAV was lost");
+    EXPECT_GE(std::chrono::steady_clock::now() - t0, std::chrono::milliseconds(300));
+    EXPECT_EQ(clock.endReason(), "fleet lost: no live UAV for 0 s");
   }
   {  // sim-time limit
     FleetRegistry fleet(nullptr);
@@ -111,7 +119,7 @@ TEST(MissionClock, EveryWayOfAbortingSaysWhy) {
     MissionClock clock(c, &fleet, nullptr);
     clock.setFleetLink(&link);
     MissionSteps steps;
-    steps.plan = [](double) { return false; };
+    steps.plan = [](double) { return std::optional<MissionEnd>(); };
     EXPECT_EQ(clock.run(steps), protocol::MissionPhase::kAborted);
     EXPECT_EQ(clock.endReason(), "sim-time limit reached");
     EXPECT_GT(clock.simTime(), 1.0);
@@ -129,6 +137,48 @@ TEST(MissionClock, EveryWayOfAbortingSaysWhy) {
   }
 }
 
+TEST(MissionClock, AFleetThatRejoinsInTimeCarriesOn) {
+  FleetRegistry fleet(nullptr);
+  ASSERT_FALSE(fleet.hello(test::hello(0)));
+  AnsweringFleet link(&fleet, {0});
+  auto c = lockstep(1);
+  c.rejoin_timeout_s = 10;
+  MissionClock clock(c, &fleet, nullptr);
+  clock.setFleetLink(&link);
+  std::thread rejoin;
+  MissionSteps steps;
+  steps.plan = [&](double t) -> std::optional<MissionEnd> {
+    if (clock.step() == 2) {
+      fleet.markLost(0, "test");
+      rejoin = std::thread([&] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));
+        fleet.hello(test::hello(0));  // a restarted process
+      });
+    }
+    if (t > 1.5) return MissionEnd{protocol::MissionPhase::kComplete, "done"};
+    return std::nullopt;
+  };
+  EXPECT_EQ(clock.run(steps), protocol::MissionPhase::kComplete);
+  rejoin.join();
+  EXPECT_EQ(clock.endReason(), "done");
+}
+
+TEST(MissionClock, AUavThatRegisteredLongBeforeTheStartIsNotSilent) {
+  FleetRegistry fleet(nullptr);
+  ASSERT_FALSE(fleet.hello(test::hello(0)));  // registered, then the fleet waits for UAV 1
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));  // > lost_timeout_s (0.2 s)
+  ASSERT_FALSE(fleet.hello(test::hello(1)));
+  AnsweringFleet link(&fleet, {0, 1});
+  MissionClock clock(lockstep(2), &fleet, nullptr);
+  clock.setFleetLink(&link);
+  MissionSteps steps;
+  steps.plan = [](double t) {
+    return t > 0.3 ? std::optional<MissionEnd>(MissionEnd{}) : std::nullopt;
+  };
+  EXPECT_EQ(clock.run(steps), protocol::MissionPhase::kComplete);
+  EXPECT_FALSE(fleet.read([](const UavRegistry& r) { return r.find(0)->lost; }));
+}
+
 TEST(MissionClock, StartOverRestNeedsAUavAndStartsWithFewerThanExpected) {
   FleetRegistry fleet(nullptr);
   MissionClock clock(lockstep(3), &fleet, nullptr);
@@ -141,7 +191,7 @@ TEST(MissionClock, StartOverRestNeedsAUavAndStartsWithFewerThanExpected) {
   clock.setFleetLink(&link);
   ASSERT_FALSE(clock.requestStart());
   MissionSteps steps;
-  steps.plan = [](double) { return true; };
+  steps.plan = [](double) { return std::optional<MissionEnd>(MissionEnd{}); };
   EXPECT_EQ(clock.run(steps), protocol::MissionPhase::kComplete);
   const auto again = clock.requestStart();
   ASSERT_TRUE(again);
@@ -160,7 +210,7 @@ TEST(MissionClock, ChargedPlanningTimeAdvancesSimTimeAndIsAnnouncedInTheTick) {
   MissionSteps steps;
   steps.plan = [&](double) {
     std::this_thread::sleep_for(std::chrono::milliseconds(30));
-    return clock.step() == 3;
+    return clock.step() == 3 ? std::optional<MissionEnd>(MissionEnd{}) : std::nullopt;
   };
   steps.charged = [&](double, double hold_s) { charged_s += hold_s; };
   EXPECT_EQ(clock.run(steps), protocol::MissionPhase::kComplete);

@@ -14,6 +14,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -129,7 +130,10 @@ class Writer {
 
 template <typename Msg>
 struct Batch {
-  std::vector<Msg> messages;    // decoded and validated, in arrival order
+  std::vector<Msg> messages;  // decoded and validated, in arrival order
+  // Per message: the DDS participant that wrote it (GUID prefix, hex). The station binds a
+  // UAV id to the participant of its hello, so another process cannot speak for it.
+  std::vector<std::string> senders;
   std::vector<Error> rejected;  // samples that failed decoding or validation
   std::vector<uint32_t> gone;   // keyed topics: UAVs whose writer left or lost liveliness
   bool empty() const { return messages.empty() && rejected.empty() && gone.empty(); }
@@ -153,7 +157,9 @@ class Reader {
  private:
   Reader() = default;
   void close();
+  std::string senderOf(uint64_t publication_handle);
   std::shared_ptr<Participant> participant_;
+  std::map<uint64_t, std::string> senders_;  // publication handle -> participant GUID
   int32_t reader_ = 0;
   int32_t waitset_ = 0;
   int32_t condition_ = 0;

@@ -48,7 +48,15 @@ Status validateFrameMatchesCamera(const DepthFrame& frame, const CameraModel& ca
 // Per-UAV strictly increasing sequence numbers. Not thread-safe: one per ingestion thread.
 class SequenceTracker {
  public:
-  // Accepts and records seq if it is greater than the last accepted one for this UAV.
+  // How far ahead of the last accepted number (0 before the first) a sequence number may
+  // jump. A frame far outside the window is refused rather than accepted: one forged number
+  // near 2^64 would otherwise make every later genuine frame "not greater" (issue 22). A UAV
+  // at 30 frames/s takes an hour to number 100 000 frames.
+  static constexpr uint64_t kDefaultMaxJump = 100000;
+  explicit SequenceTracker(uint64_t max_jump = kDefaultMaxJump) : max_jump_(max_jump) {}
+
+  // Accepts and records seq if it is greater than the last accepted one for this UAV, and at
+  // most max_jump ahead of it.
   Status accept(uint32_t uav_id, uint64_t seq, const char* field = "seq");
   // Forgets a UAV, e.g. when it re-registers after being lost and restarts its counter.
   void reset(uint32_t uav_id) { last_.erase(uav_id); }
@@ -56,6 +64,7 @@ class SequenceTracker {
   uint64_t last(uint32_t uav_id) const;
 
  private:
+  uint64_t max_jump_;
   std::unordered_map<uint32_t, uint64_t> last_;
 };
 

@@ -6,10 +6,19 @@
 // Every input is validated (protocol/validation.h, the registered camera, sequence windows)
 // before it changes anything; a refusal is returned naming the field, and announced on the
 // event bus so the dashboard shows who was refused and why.
+//
+// Identity (issue 22): an id belongs to the mission's fleet (0 .. fleet_size − 1) and, once
+// registered, to the participant that said hello (`sender`, the DDS participant GUID; empty
+// for inputs that carry none, such as REST uploads behind the bearer token). A hello for an id
+// outside the fleet, or from a second participant while the id is live, is refused and leaves
+// the holder alone; so are frames, states and acks from anyone but the holder. A holder that
+// was declared lost and speaks again is re-admitted (liveliness regained); a new participant
+// takes a lost id over with a hello (a restarted process).
 
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <map>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -25,24 +34,40 @@ class FleetRegistry {
  public:
   using Clock = std::chrono::steady_clock;
 
-  explicit FleetRegistry(EventBus* events) : events_(events) {}
+  // fleet_size: ids 0 .. fleet_size − 1 may register; 0 = any id.
+  explicit FleetRegistry(EventBus* events, uint32_t fleet_size = 0)
+      : events_(events), fleet_size_(fleet_size) {}
+
+  struct Refusals {
+    uint64_t hellos = 0;    // outside the fleet, id held by another participant, bad hello
+    uint64_t identity = 0;  // frames / states / acks from another participant than the holder
+  };
 
   // ---- inputs (any thread) ----
-  // Registers a UAV, or brings a lost one back (a hello means its process (re)started).
-  protocol::Status hello(const protocol::UavHello& hello);
-  // Checks a frame against its UAV's camera and sequence window; on success `camera` is the
-  // UAV's registered camera. Rejected frames still advance the step-sync sequence.
-  protocol::Status acceptFrame(const protocol::DepthFrame& frame, protocol::CameraModel* camera);
-  protocol::Status state(const protocol::UavState& state);
-  protocol::Status stepDone(const protocol::StepDone& done);
+  // Registers a UAV, or brings a lost one back (a hello from a new participant: its process
+  // restarted). A repeated hello from the holder changes nothing.
+  protocol::Status hello(const protocol::UavHello& hello, const std::string& sender = "");
+  // Checks a frame against its UAV's holder, camera and sequence window; on success `camera` is
+  // the UAV's registered camera. Refused frames from the holder still advance step sync.
+  protocol::Status acceptFrame(const protocol::DepthFrame& frame, protocol::CameraModel* camera,
+                               const std::string& sender = "");
+  protocol::Status state(const protocol::UavState& state, const std::string& sender = "");
+  protocol::Status stepDone(const protocol::StepDone& done, const std::string& sender = "");
   // Marks a UAV lost and returns its clusters to the pool (announced with the clusters).
   void markLost(uint32_t id, const std::string& why);
   // After the mission ended a UAV leaving is how it finishes, not a loss.
   void markDone(uint32_t id);
 
   // Lockstep: true once every active UAV acknowledged `step` and every frame it announced has
-  // arrived. UAVs silent for longer than `lost_after` are marked lost on the way.
-  bool stepComplete(uint64_t step, Clock::duration lost_after, const std::string& lost_reason);
+  // arrived. A UAV silent for longer than `lost_after`, counted from `since` (when the station
+  // started waiting, so its own stalls and a UAV's wait before the start do not count), is
+  // marked lost on the way.
+  bool stepComplete(uint64_t step, Clock::duration lost_after, Clock::time_point since,
+                    const std::string& lost_reason);
+  // Resets every UAV's silence clock (the mission starts now).
+  void heardAllNow();
+
+  Refusals refusals() const;
 
   // f(const UavRegistry&) / f(UavRegistry&) under the registry's lock.
   template <class F>
@@ -68,12 +93,20 @@ class FleetRegistry {
 
  private:
   void markLostLocked(uint32_t id, const std::string& why);
+  // Refuses an input for `id` from anyone but its holder (counted, logged once per sender).
+  protocol::Status checkSender(const UavRecord& r, const std::string& sender, const char* what);
+  // A lost holder speaking again is back.
+  void readmitIfHolder(UavRecord* r, const std::string& sender);
   void announce(const char* type, const nlohmann::json& data) {
     if (events_) events_->publish(type, data);
   }
 
   EventBus* events_;
+  uint32_t fleet_size_;
   mutable std::mutex mutex_;
+  Refusals refusals_;
+  // Newest frame number refused per (id, sender) that did not hold the id (bounded).
+  std::map<std::pair<uint32_t, std::string>, uint64_t> refused_before_admission_;
   std::condition_variable cv_;
   UavRegistry registry_;
 };

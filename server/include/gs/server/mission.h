@@ -42,11 +42,13 @@ class Mission : public MissionService {
   const MissionConfig& config() const { return config_; }
 
   // ---- inputs from the transport (any thread) ----
-  void onHello(const protocol::UavHello& hello);
+  // `sender` names who wrote the input (the DDS participant; empty when the transport has no
+  // such identity): FleetRegistry binds each UAV id to the sender of its hello.
+  void onHello(const protocol::UavHello& hello, const std::string& sender = "");
   // Validates and queues for integration; the error says why a frame was refused or dropped.
-  protocol::Status onFrame(protocol::DepthFrame frame);
-  void onState(const protocol::UavState& state);
-  void onStepDone(const protocol::StepDone& done);
+  protocol::Status onFrame(protocol::DepthFrame frame, const std::string& sender = "");
+  void onState(const protocol::UavState& state, const std::string& sender = "");
+  void onStepDone(const protocol::StepDone& done, const std::string& sender = "");
   void onUavGone(uint32_t uav_id);
   void onRejected(const std::string& topic, const protocol::Error& error);
 

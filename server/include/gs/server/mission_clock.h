@@ -30,19 +30,27 @@ struct MissionClockConfig {
   double step_s = 0.2;                // sim seconds per tick
   double time_scale = 10.0;           // free-running: sim seconds per wall second
   bool charge_planning_time = false;  // lockstep: UAVs hover while the station plans
-  double lost_timeout_s = 10.0;       // wall seconds without any input before "lost"
+  double lost_timeout_s = 10.0;       // lockstep: wall seconds a UAV may hold up a step
   double start_timeout_s = 120.0;     // wall seconds waiting for the fleet
+  double rejoin_timeout_s = 30.0;     // wall seconds with no live UAV before "fleet lost"
   double sim_timeout_s = 3600.0;      // sim seconds before "sim-time limit reached"
   int expected_uavs = 1;              // the mission starts when this many registered
 
   static MissionClockConfig from(const MissionConfig& mission);
 };
 
+// How a mission ended, as the planning step saw it.
+struct MissionEnd {
+  protocol::MissionPhase phase = protocol::MissionPhase::kComplete;
+  std::string reason;
+};
+
 // The mission's work inside a tick, in the order the clock calls it.
 struct MissionSteps {
-  std::function<void()> settle;                            // lockstep: integrate the step's frames
-  std::function<void(double t_s)> record;                  // sample poses
-  std::function<bool(double t_s)> plan;                    // plan and publish; true = nothing left
+  std::function<void()> settle;            // lockstep: integrate the step's frames
+  std::function<void(double t_s)> record;  // sample poses
+  // Plan and publish; an end when the mission is over (complete, or aborted and why).
+  std::function<std::optional<MissionEnd>(double t_s)> plan;
   std::function<void(double t_s, double hold_s)> charged;  // planning time charged to the fleet
   std::function<void(uint64_t step)> after;                // periodic outputs
 };
@@ -72,8 +80,11 @@ class MissionClock {
   void runLockstep(const MissionSteps& steps);
   void runFreeRunning(const MissionSteps& steps);
   void waitForStep(uint64_t step);
-  // Ends the mission (aborted) on a stop request, a lost fleet or the sim-time limit.
+  // Ends the mission (aborted) on a stop request, a lost fleet or the sim-time limit. With no
+  // live UAV it first waits up to rejoin_timeout_s for one to (re)join.
   bool abortIfOver();
+  bool waitForRejoin();
+  bool end(const std::optional<MissionEnd>& end);
   void setPhase(protocol::MissionPhase phase, const std::string& reason);
   void sendTick(protocol::ClockTick tick);
 

@@ -24,7 +24,8 @@ struct MissionConfig {
   double step_s = 0.2;                // sim seconds per lockstep tick
   double time_scale = 10.0;           // free-running: sim seconds per wall second
   bool charge_planning_time = false;  // UAVs hover (sim time passes) while the station plans
-  double lost_timeout_s = 10.0;       // wall seconds without StepDone/state before "lost"
+  double lost_timeout_s = 10.0;       // lockstep: wall seconds a UAV may hold up a step
+  double rejoin_timeout_s = 30.0;     // wall seconds with no live UAV before "fleet lost"
   double start_timeout_s = 120.0;     // wall seconds waiting for the fleet before aborting
   size_t frame_queue = 64;            // frames waiting for integration; beyond: dropped
   int integration_threads = 2;

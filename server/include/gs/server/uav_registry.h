@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -18,6 +19,9 @@ namespace gs::server {
 
 struct UavRecord {
   uint32_t id = 0;
+  // Who speaks for this id: the DDS participant (GUID) of its hello; empty = not bound (REST
+  // tools, tests). Inputs for the id from another participant are refused.
+  std::string identity;
   protocol::CameraModel camera;
   protocol::UavState state;  // last valid state received
   bool state_received = false;
@@ -49,6 +53,8 @@ class UavRegistry {
   protocol::Status updateState(const protocol::UavState& state);
 
   void markLost(uint32_t id);
+  // Liveliness regained: the same process speaks again after being declared lost.
+  void readmit(uint32_t id);
 
   UavRecord* find(uint32_t id);
   const UavRecord* find(uint32_t id) const;
