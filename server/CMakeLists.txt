@@ -2,10 +2,17 @@
 # the transport.
 gs_add_library(gs_map_config SOURCES src/map_config.cpp PUBLIC_LIBS gs_protocol gs_mapping)
 
+# The REST front end is Boost.Beast on Asio (header-only, libboost-dev) and hashes tokens
+# with OpenSSL's libcrypto (libssl-dev) for its constant-time comparison.
+find_package(Boost 1.74 REQUIRED)
+find_package(OpenSSL REQUIRED)
+
 gs_add_library(gs_server
   SOURCES
     src/event_bus.cpp
     src/http_api.cpp
+    src/http_multipart.cpp
+    src/static_files.cpp
     src/uav_registry.cpp
     src/fleet_registry.cpp
     src/thread_pool.cpp
@@ -19,7 +26,7 @@ gs_add_library(gs_server
     src/dds_bridge.cpp
     src/fleet_separation.cpp
   PUBLIC_LIBS gs_protocol gs_mapping gs_map_config gs_planner nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE_LIBS PkgConfig::HTTPLIB spdlog::spdlog opencv_core opencv_imgcodecs)
+  PRIVATE_LIBS Boost::headers OpenSSL::Crypto spdlog::spdlog opencv_core opencv_imgcodecs)
 
 gs_add_executable(gsd SOURCES tools/gsd_main.cpp LIBS gs_server CLI11::CLI11 spdlog::spdlog)
 # The dashboard is served from the source tree unless --static-dir says otherwise.

@@ -3,7 +3,14 @@
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cctype>
 #include <csignal>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <random>
@@ -34,6 +41,65 @@ std::string randomToken() {
   return t;
 }
 
+// Writes `token` to `path` readable by its owner only, atomically: a temporary file created
+// with mode 0600 (never wider, whatever the umask), then renamed over `path`.
+bool writeTokenFile(const std::string& path, const std::string& token, std::string* error) {
+  std::string tmp = path + ".XXXXXX";
+  const int fd = ::mkstemp(tmp.data());  // O_CREAT | O_EXCL, mode 0600
+  if (fd < 0) {
+    *error = std::string("cannot create ") + tmp + ": " + std::strerror(errno);
+    return false;
+  }
+  const std::string line = token + "\n";
+  const bool ok = ::fchmod(fd, S_IRUSR | S_IWUSR) == 0 &&
+                  ::write(fd, line.data(), line.size()) == static_cast<ssize_t>(line.size()) &&
+                  ::fsync(fd) == 0;
+  ::close(fd);
+  if (!ok || ::rename(tmp.c_str(), path.c_str()) != 0) {
+    *error = std::string("cannot write ") + path + ": " + std::strerror(errno);
+    ::unlink(tmp.c_str());
+    return false;
+  }
+  return true;
+}
+
+// Reads the token from a file only its owner can read (the first line, without trailing
+// whitespace), so it never appears on a command line.
+bool readTokenFile(const std::string& path, std::string* token, std::string* error) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) {
+    *error = "cannot open " + path + ": " + std::strerror(errno);
+    return false;
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    *error = path + " is not a regular file";
+    return false;
+  }
+  if (st.st_mode & (S_IRWXG | S_IRWXO)) {
+    ::close(fd);
+    *error = path + " is readable by others (chmod 600 it)";
+    return false;
+  }
+  std::string text(4096, '\0');
+  const ssize_t n = ::read(fd, text.data(), text.size());
+  ::close(fd);
+  if (n < 0) {
+    *error = "cannot read " + path;
+    return false;
+  }
+  text.resize(static_cast<size_t>(n));
+  text = text.substr(0, text.find('\n'));
+  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
+  if (text.empty()) {
+    *error = path + " holds no token";
+    return false;
+  }
+  *token = text;
+  return true;
+}
+
 bool parseHostPort(const std::string& s, std::string* host, int* port) {
   const auto colon = s.rfind(':');
   if (colon == std::string::npos) return false;
@@ -52,7 +118,7 @@ int main(int argc, char** argv) {
   CLI::App app{"gsd — ground station for multi-UAV surface reconstruction (TSDF + TSGA)"};
   std::string config_path, http = "127.0.0.1:8080", token, out_dir, planner = "",
                            log_level = "info";
-  std::string network = "loopback", partition, static_dir, token_file;
+  std::string network = "loopback", partition, static_dir, token_file, token_from;
   uint32_t domain = 0;
   int uavs = 0;
   uint64_t seed = 1;
@@ -76,8 +142,15 @@ int main(int argc, char** argv) {
                  "Also write the mesh so far to OUT/meshes/ every this many sim seconds (0: off)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1e6));
-  app.add_option("--token", token, "Bearer token for REST writes (default: random, printed once)");
-  app.add_option("--token-file", token_file, "Write the bearer token to this file (mode 600)");
+  auto* token_opt = app.add_option(
+      "--token", token,
+      "Bearer token for REST writes (default: random, printed once; visible in ps: prefer "
+      "--token-from)");
+  app.add_option("--token-from", token_from,
+                 "Read the bearer token from this file (first line; must be mode 600)")
+      ->excludes(token_opt);
+  app.add_option("--token-file", token_file,
+                 "Write the bearer token to this file (created mode 600)");
   app.add_option("--uavs", uavs, "Expected fleet size (default: the scenario's UAV count)");
   app.add_option("--planner", planner, "tsga or nnb (default: the scenario's)")
       ->check(CLI::IsMember({"tsga", "nnb"}));
@@ -173,18 +246,20 @@ int main(int argc, char** argv) {
       spdlog::error("--http: expected host:port, got '{}'", http);
       return 2;
     }
+    std::string err;
+    if (!token_from.empty() && !readTokenFile(token_from, &token, &err)) {
+      spdlog::error("--token-from: {}", err);
+      return 2;
+    }
     hc.token = token.empty() ? randomToken() : token;
     hc.static_dir = static_dir.empty() ? std::string(GS_DEFAULT_STATIC_DIR) : static_dir;
-    if (!token_file.empty()) {
-      std::ofstream tf(token_file);
-      tf << hc.token << '\n';
-      std::filesystem::permissions(
-          token_file, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+    if (!token_file.empty() && !writeTokenFile(token_file, hc.token, &err)) {
+      spdlog::error("--token-file: {}", err);
+      return 2;
     }
     if (token.empty() && token_file.empty())
       std::cout << "gsd: REST token " << hc.token << std::endl;
     api = std::make_unique<gs::server::HttpApi>(hc, &mission, &events);
-    std::string err;
     if (!api->start(&err)) {
       spdlog::error("http: {}", err);
       return 1;

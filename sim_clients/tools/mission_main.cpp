@@ -15,6 +15,7 @@
 #include <httplib.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -108,6 +109,20 @@ std::string randomHex(int n) {
   std::string s;
   for (int i = 0; i < n; ++i) s += "0123456789abcdef"[rd() % 16];
   return s;
+}
+
+// The REST token for gsd in a file only its owner can read (created 0600, whatever the
+// umask), so that it is not on gsd's command line for every `ps` to show.
+bool writeTokenFile(const fs::path& path, const std::string& token) {
+  std::error_code ec;
+  fs::remove(path, ec);
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
+  if (fd < 0) return false;
+  const std::string line = token + "\n";
+  const bool ok = ::fchmod(fd, 0600) == 0 &&
+                  ::write(fd, line.data(), line.size()) == static_cast<ssize_t>(line.size());
+  ::close(fd);
+  return ok;
 }
 
 // gsd prints "gsd: listening on http://HOST:PORT/" once it serves.
@@ -328,6 +343,11 @@ int main(int argc, char** argv) {
     fs::remove(out / "scenario.yaml", ec);  // a start set's copy from an earlier run here
   }
 
+  const fs::path token_file = out / "rest-token";
+  if (!writeTokenFile(token_file, token)) {
+    std::cerr << "mission: cannot write " << token_file << "\n";
+    return 2;
+  }
   std::vector<Child> children;
   children.push_back({"gsd"});
   std::vector<std::string> gsd_args = {(bin / "gsd").string(),
@@ -347,8 +367,8 @@ int main(int argc, char** argv) {
                                        out.string(),
                                        "--http",
                                        http,
-                                       "--token",
-                                       token,
+                                       "--token-from",
+                                       token_file.string(),
                                        "--step",
                                        fmt(step, 4)};
   if (free_running) gsd_args.push_back("--free-running");

@@ -4,6 +4,7 @@
 #include <assimp/scene.h>
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
 #include <assimp/Importer.hpp>
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
@@ -240,6 +241,133 @@ TEST_F(GsdRest, EventsReachManyOpenStreamsWhilePlainRequestsAreServed) {
   done = true;
   for (auto& t : readers) t.join();
   EXPECT_EQ(got, kStreams);
+}
+
+// A bare request on a fresh socket: what httplib's client would never send.
+std::pair<int, std::string> rawExchange(int port, const std::string& request,
+                                        std::chrono::milliseconds* elapsed = nullptr) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  std::string in;
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
+      ::send(fd, request.data(), request.size(), MSG_NOSIGNAL) ==
+          static_cast<ssize_t>(request.size())) {
+    timeval tv{5, 0};
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    char buf[4096];
+    ssize_t n;
+    while ((n = ::recv(fd, buf, sizeof buf, 0)) > 0) in.append(buf, static_cast<size_t>(n));
+  }
+  ::close(fd);
+  if (elapsed) {
+    *elapsed = std::chrono::duration_cast<std::chrono::milliseconds>(
+        std::chrono::steady_clock::now() - t0);
+  }
+  const int status = in.size() > 12 ? std::atoi(in.c_str() + 9) : 0;
+  const auto body = in.find("\r\n\r\n");
+  return {status, body == std::string::npos ? "" : in.substr(body + 4)};
+}
+
+TEST_F(GsdRest, PostWithoutABodyAnswersAtOnceAndOnlyDashboardFilesAreServed) {
+  std::chrono::milliseconds took{0};
+  const auto [status, body] = rawExchange(gsd->port(),
+                                          "POST /api/v1/mission/start HTTP/1.1\r\nHost: x\r\n"
+                                          "Authorization: Bearer " +
+                                              gsd->token + "\r\nConnection: close\r\n\r\n",
+                                          &took);
+  EXPECT_LT(took, std::chrono::seconds(1));
+  EXPECT_NE(status, 0);
+  EXPECT_NE(json::parse(body, nullptr, false).value("field", ""), "path") << body;
+  EXPECT_EQ(
+      rawExchange(gsd->port(), "GET / HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n").first,
+      200);
+  for (const char* path :
+       {"/package.json", "/package-lock.json", "/node_modules/.package-lock.json"}) {
+    EXPECT_EQ(client->Get(path)->status, 404) << path;
+  }
+  const auto nul = rawExchange(
+      gsd->port(), "GET /index.html%00.js HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(nul.first, 400);
+  EXPECT_EQ(json::parse(nul.second)["field"], "path");
+}
+
+// gsd started by hand with the token in a file rather than on its command line.
+class GsdTokenFile : public ::testing::Test {
+ protected:
+  void SetUp() override { dir = tempDir("token"); }
+  void TearDown() override {
+    proc.kill(SIGKILL);
+    fs::remove_all(dir);
+  }
+  bool startGsd(std::vector<std::string> extra) {
+    std::vector<std::string> args = {
+        (binDir() / "gsd").string(),
+        "--config",
+        (sourceDir() / "sim_clients/scenarios/box_small.yaml").string(),
+        "--uavs",
+        "2",
+        "--domain",
+        std::to_string(testDomain(97)),
+        "--partition",
+        "tok-" + std::to_string(::getpid()),
+        "--http",
+        "127.0.0.1:0",
+        "--out",
+        (dir / "out").string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return proc.start(args, dir / "gsd.log");
+  }
+  int waitForPort() {
+    const std::regex re("listening on http://127.0.0.1:([0-9]+)/");
+    for (int i = 0; i < 400 && proc.running(); ++i) {
+      std::smatch m;
+      const std::string log = proc.log();
+      if (std::regex_search(log, m, re)) return std::stoi(m[1]);
+      std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    }
+    return -1;
+  }
+  fs::path dir;
+  Process proc;
+};
+
+TEST_F(GsdTokenFile, TokenIsReadFromAPrivateFileAndRefusedFromAnOpenOne) {
+  const fs::path open = dir / "open-token";
+  std::ofstream(open) << "s3cret-from-file\n";
+  fs::permissions(open, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
+                            fs::perms::others_read);
+  ASSERT_TRUE(startGsd({"--token-from", open.string()}));
+  EXPECT_EQ(proc.wait(std::chrono::seconds(20)), 2) << proc.log();
+  EXPECT_NE(proc.log().find("readable by others"), std::string::npos) << proc.log();
+
+  fs::permissions(open, fs::perms::owner_read | fs::perms::owner_write);
+  const fs::path out_file = dir / "written-token";
+  ASSERT_TRUE(startGsd({"--token-from", open.string(), "--token-file", out_file.string()}));
+  const int port = waitForPort();
+  ASSERT_GT(port, 0) << proc.log();
+  EXPECT_EQ(proc.log().find("s3cret-from-file"), std::string::npos) << "token must not be logged";
+  httplib::Client c("127.0.0.1", port);
+  c.set_read_timeout(10, 0);
+  auto wrong = c.Post("/api/v1/mission/stop", {{"Authorization", "Bearer it-token"}}, "",
+                      "application/json");
+  ASSERT_TRUE(wrong);
+  EXPECT_EQ(wrong->status, 401);
+  auto right = c.Post("/api/v1/mission/stop", {{"Authorization", "Bearer s3cret-from-file"}}, "",
+                      "application/json");
+  ASSERT_TRUE(right);
+  EXPECT_NE(right->status, 401) << right->body;
+  // --token-file is created owner-only from the start.
+  struct stat st {};
+  ASSERT_EQ(::stat(out_file.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
+  std::ifstream in(out_file);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "s3cret-from-file");
 }
 
 }  // namespace

@@ -1,4 +1,6 @@
-// The REST layer on a real socket: routes, bearer auth, error mapping, body limit, SSE.
+// The REST layer on a real socket: routes, bearer auth, error mapping, body limit, SSE, and
+// the attacks it must withstand (unauthorised and chunked bodies, slow headers, too many
+// connections or streams, guessed tokens, paths outside the dashboard).
 // The mission behind it is a small recording service, so these tests see only HTTP behaviour;
 // gsd's own tests exercise the same routes against the real mission.
 #include "gs/server/http_api.h"
@@ -6,57 +8,22 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 
+#include <sys/stat.h>
+
 #include <atomic>
+#include <filesystem>
+#include <fstream>
 #include <thread>
+
+#include "raw_http.h"
+#include "recording_service.h"
 
 namespace gs::server {
 namespace {
 
 using nlohmann::json;
 
-class RecordingService : public MissionService {
- public:
-  json status() const override { return {{"state", started ? "running" : "waiting"}}; }
-  json uavs() const override { return json::array({json{{"id", 1}}}); }
-  std::optional<json> uav(int id) const override {
-    if (id != 1) return std::nullopt;
-    return json{{"id", 1}};
-  }
-  json ises() const override { return json::array(); }
-  json viewpoints() const override { return json::array(); }
-  json clusters() const override { return json::object(); }
-  json plan() const override { return json::object(); }
-  json metrics() const override { return {{"frames", frames.load()}}; }
-  std::string prometheusMetrics() const override { return "gs_frames_total 0\n"; }
-  std::string meshPly() const override { return "ply\n"; }
-  std::string octomapBt() const override { return "bt"; }
-  std::string mapSnapshot() const override { return "snap"; }
-  std::optional<ApiError> startMission() override {
-    started = true;
-    return std::nullopt;
-  }
-  std::optional<ApiError> stopMission() override {
-    started = false;
-    return std::nullopt;
-  }
-  // UAV 1 has a 10 x 5 camera (raw uploads are 100 bytes).
-  std::optional<ApiError> uploadCamera(int id, protocol::CameraModel* camera) const override {
-    if (id != 1) return ApiError{404, "id", "no UAV"};
-    camera->width = 10;
-    camera->height = 5;
-    camera->fx = camera->fy = 5;
-    camera->cx = 5;
-    camera->cy = 2.5;
-    return std::nullopt;
-  }
-  std::optional<ApiError> submitFrame(protocol::DepthFrame f, json* summary) override {
-    ++frames;
-    *summary = {{"seq", f.seq}, {"pixels", f.image.depth_mm.size()}};
-    return std::nullopt;
-  }
-  std::atomic<bool> started{false};
-  std::atomic<int> frames{0};
-};
+using testing::RecordingService;
 
 class HttpApiTest : public ::testing::Test {
  protected:
@@ -65,7 +32,9 @@ class HttpApiTest : public ::testing::Test {
     cfg.port = 0;
     cfg.token = "secret";
     cfg.max_body_bytes = 4096;
-    cfg.threads = 8;
+    cfg.threads = 4;
+    cfg.max_event_streams = 4;
+    configure(cfg);
     api = std::make_unique<HttpApi>(cfg, &service, &bus);
     std::string err;
     ASSERT_TRUE(api->start(&err)) << err;
@@ -73,6 +42,7 @@ class HttpApiTest : public ::testing::Test {
     client->set_read_timeout(5, 0);
   }
   void TearDown() override { api->stop(); }
+  virtual void configure(HttpConfig&) {}
 
   httplib::Headers auth(const std::string& token = "secret") {
     return {{"Authorization", "Bearer " + token}};
@@ -212,7 +182,7 @@ TEST_F(HttpApiTest, EventStreamDeliversPublishedEventsWhilePlainRequestsStillWor
 }
 
 TEST_F(HttpApiTest, TooManyStreamsAre503NotStarvation) {
-  // threads = 8 leaves 4 stream slots.
+  // max_event_streams = 4.
   std::vector<std::thread> readers;
   std::vector<std::unique_ptr<httplib::Client>> clients;
   std::atomic<bool> done{false};
@@ -229,12 +199,275 @@ TEST_F(HttpApiTest, TooManyStreamsAre503NotStarvation) {
   auto extra = client->Get("/api/v1/events");
   ASSERT_TRUE(extra);
   EXPECT_EQ(extra->status, 503);
+  EXPECT_FALSE(extra->get_header_value("Retry-After").empty());
+  EXPECT_EQ(json::parse(extra->body)["field"], "events");
   auto st = client->Get("/api/v1/status");
   ASSERT_TRUE(st);
   EXPECT_EQ(st->status, 200);
   done = true;
   bus.publish("wake", json::object());
   for (auto& t : readers) t.join();
+}
+
+using testing::connectLoopback;
+using testing::rawGet;
+using testing::rawRequest;
+using testing::readResponse;
+using testing::sendAll;
+using namespace std::chrono_literals;
+
+TEST_F(HttpApiTest, PostWithoutABodyOrContentLengthIsServedAtOnce) {
+  // The README's `curl -X POST -H 'Authorization: Bearer ...' .../mission/start`.
+  const auto r = rawRequest(api->port(),
+                            "POST /api/v1/mission/start HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+                            "Authorization: Bearer secret\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(r.status, 200) << r.head << r.body;
+  EXPECT_LT(r.elapsed, 1s);
+  EXPECT_TRUE(service.started);
+}
+
+TEST_F(HttpApiTest, KeepAliveServesSeveralRequestsOnOneConnection) {
+  const int fd = connectLoopback(api->port());
+  ASSERT_GE(fd, 0);
+  const std::string get = "GET /api/v1/status HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+  ASSERT_TRUE(sendAll(fd, get + get));  // pipelined
+  for (int i = 0; i < 2; ++i) {
+    const auto r = readResponse(fd, std::chrono::steady_clock::now(), 2s);
+    EXPECT_EQ(r.status, 200) << i;
+    EXPECT_EQ(json::parse(r.body)["state"], "waiting");
+  }
+  ::close(fd);
+}
+
+TEST_F(HttpApiTest, TokenMustMatchExactly) {
+  for (const std::string t : {"secre", "secretx", "Secret", "", "secret_", "secretsecret"}) {
+    auto res = client->Post("/api/v1/mission/start", auth(t), "", "application/json");
+    ASSERT_TRUE(res) << t;
+    EXPECT_EQ(res->status, 401) << t;
+  }
+  auto basic = client->Post("/api/v1/mission/start", {{"Authorization", "Basic c2VjcmV0"}}, "",
+                            "application/json");
+  ASSERT_TRUE(basic);
+  EXPECT_EQ(basic->status, 401);
+  EXPECT_FALSE(service.started);
+}
+
+TEST_F(HttpApiTest, UnauthorisedChunkedBodyIsRefusedBeforeAnyOfItIsRead) {
+  const int fd = connectLoopback(api->port());
+  ASSERT_GE(fd, 0);
+  ASSERT_TRUE(sendAll(fd,
+                      "POST /api/v1/uavs/1/frames HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+                      "Content-Type: multipart/form-data; boundary=b\r\n"
+                      "Transfer-Encoding: chunked\r\n\r\n"));
+  // The answer comes with the headers alone: no byte of the body has been sent.
+  const auto r = readResponse(fd, std::chrono::steady_clock::now(), 2s, 0);
+  EXPECT_EQ(r.status, 401) << r.head;
+  EXPECT_EQ(r.header("Connection"), "close");
+  // The server swallows at most a little of what follows, then hangs up.
+  const std::string chunk = "10000\r\n" + std::string(0x10000, 'z') + "\r\n";
+  size_t sent = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (sent < (256u << 20) && std::chrono::steady_clock::now() - t0 < 10s) {
+    pollfd p{fd, POLLOUT, 0};
+    if (::poll(&p, 1, 100) <= 0) continue;
+    const ssize_t n = ::send(fd, chunk.data(), chunk.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) continue;
+    if (n <= 0) break;
+    sent += static_cast<size_t>(n);
+  }
+  ::close(fd);
+  EXPECT_LT(sent, 64u << 20) << "the server kept reading an unauthorised body";
+  EXPECT_EQ(service.frames, 0);
+}
+
+TEST_F(HttpApiTest, ChunkedBodyOverTheLimitIs413) {
+  std::string body;
+  for (int i = 0; i < 10; ++i) body += "400\r\n" + std::string(0x400, 'x') + "\r\n";
+  body += "0\r\n\r\n";
+  const auto r = rawRequest(api->port(),
+                            "POST /api/v1/mission/stop HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+                            "Authorization: Bearer secret\r\nTransfer-Encoding: chunked\r\n\r\n" +
+                                body);
+  EXPECT_EQ(r.status, 413) << r.head;
+  EXPECT_EQ(json::parse(r.body)["field"], "body");
+  // Within the limit, chunked is fine.
+  const auto ok = rawRequest(api->port(),
+                             "POST /api/v1/mission/start HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+                             "Authorization: Bearer secret\r\nTransfer-Encoding: chunked\r\n"
+                             "Connection: close\r\n\r\n2\r\n{}\r\n0\r\n\r\n");
+  EXPECT_EQ(ok.status, 200) << ok.head;
+  EXPECT_TRUE(service.started);
+}
+
+TEST_F(HttpApiTest, ExpectContinueIsAnsweredOnlyWithTheRightToken) {
+  const int fd = connectLoopback(api->port());
+  ASSERT_GE(fd, 0);
+  ASSERT_TRUE(sendAll(fd,
+                      "POST /api/v1/mission/start HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+                      "Authorization: Bearer secret\r\nContent-Length: 2\r\n"
+                      "Expect: 100-continue\r\n\r\n"));
+  char buf[64] = {};
+  pollfd p{fd, POLLIN, 0};
+  ASSERT_EQ(::poll(&p, 1, 2000), 1);
+  const ssize_t n = ::recv(fd, buf, sizeof buf - 1, 0);
+  ASSERT_GT(n, 0);
+  EXPECT_EQ(std::string(buf, static_cast<size_t>(n)), "HTTP/1.1 100 Continue\r\n\r\n");
+  ASSERT_TRUE(sendAll(fd, "{}"));
+  const auto r = readResponse(fd, std::chrono::steady_clock::now(), 2s);
+  EXPECT_EQ(r.status, 200);
+  ::close(fd);
+  const auto no = rawRequest(api->port(),
+                             "POST /api/v1/mission/stop HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+                             "Content-Length: 100000000\r\nExpect: 100-continue\r\n\r\n");
+  EXPECT_EQ(no.status, 401);
+  EXPECT_TRUE(service.started);
+}
+
+class HttpApiShortTimeouts : public HttpApiTest {
+  void configure(HttpConfig& cfg) override {
+    cfg.header_timeout = 600ms;
+    cfg.idle_timeout = 600ms;
+    cfg.max_connections = 24;
+    cfg.auth_failures = 3;
+    cfg.auth_window = 1500ms;
+  }
+};
+
+TEST_F(HttpApiShortTimeouts, SlowHeadersAreCutOffAtTheHeaderDeadline) {
+  std::vector<int> slow;
+  for (int i = 0; i < 8; ++i) {
+    const int fd = connectLoopback(api->port());
+    ASSERT_GE(fd, 0);
+    ASSERT_TRUE(sendAll(fd, "GET /api/v1/status HTTP/1.1\r\n"));
+    slow.push_back(fd);
+  }
+  // One header line every 200 ms keeps each socket busy, never finished.
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<bool> open(slow.size(), true);
+  int line = 0;
+  while (std::chrono::steady_clock::now() - t0 < 2s) {
+    for (size_t i = 0; i < slow.size(); ++i) {
+      if (!open[i]) continue;
+      const std::string h = "X-Slow-" + std::to_string(line) + ": 1\r\n";
+      if (::send(slow[i], h.data(), h.size(), MSG_NOSIGNAL) <= 0) open[i] = false;
+      char c;
+      if (::recv(slow[i], &c, 1, MSG_DONTWAIT) == 0) open[i] = false;
+    }
+    ++line;
+    // Plain requests are answered meanwhile.
+    const auto st = rawGet(api->port(), "/api/v1/status", 1s);
+    EXPECT_EQ(st.status, 200);
+    EXPECT_LT(st.elapsed, 500ms);
+    std::this_thread::sleep_for(200ms);
+  }
+  for (size_t i = 0; i < slow.size(); ++i) {
+    EXPECT_FALSE(open[i]) << "socket " << i << " still open after 2 s of slow headers";
+    ::close(slow[i]);
+  }
+}
+
+TEST_F(HttpApiShortTimeouts, IdleConnectionsAreClosed) {
+  const int fd = connectLoopback(api->port());
+  ASSERT_GE(fd, 0);
+  pollfd p{fd, POLLIN, 0};
+  ASSERT_EQ(::poll(&p, 1, 3000), 1);
+  char c;
+  EXPECT_EQ(::recv(fd, &c, 1, 0), 0) << "expected the server to close an idle connection";
+  ::close(fd);
+}
+
+TEST_F(HttpApiShortTimeouts, ConnectionsBeyondTheCapAre503WithRetryAfter) {
+  std::vector<int> held;
+  for (int i = 0; i < 24; ++i) held.push_back(connectLoopback(api->port()));
+  std::this_thread::sleep_for(100ms);
+  const auto busy = rawGet(api->port(), "/api/v1/status", 2s);
+  EXPECT_EQ(busy.status, 503);
+  EXPECT_FALSE(busy.header("Retry-After").empty());
+  EXPECT_EQ(json::parse(busy.body)["field"], "connections");
+  for (int fd : held) ::close(fd);
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(rawGet(api->port(), "/api/v1/status", 2s).status, 200);
+}
+
+TEST_F(HttpApiShortTimeouts, FailedTokensAreThrottledPerAddress) {
+  for (int i = 0; i < 3; ++i) {
+    auto res = client->Post("/api/v1/mission/start", auth("guess" + std::to_string(i)), "",
+                            "application/json");
+    ASSERT_TRUE(res);
+    EXPECT_EQ(res->status, 401);
+  }
+  // Over the limit even the right token waits: guessing cannot go on at full speed.
+  auto blocked = client->Post("/api/v1/mission/start", auth(), "", "application/json");
+  ASSERT_TRUE(blocked);
+  EXPECT_EQ(blocked->status, 429);
+  EXPECT_FALSE(blocked->get_header_value("Retry-After").empty());
+  EXPECT_EQ(json::parse(blocked->body)["field"], "Authorization");
+  EXPECT_FALSE(service.started);
+  // Reads are not throttled, and the window ends.
+  EXPECT_EQ(client->Get("/api/v1/status")->status, 200);
+  std::this_thread::sleep_for(1600ms);
+  auto ok = client->Post("/api/v1/mission/start", auth(), "", "application/json");
+  ASSERT_TRUE(ok);
+  EXPECT_EQ(ok->status, 200);
+  EXPECT_TRUE(service.started);
+}
+
+class HttpApiStatic : public HttpApiTest {
+ protected:
+  void configure(HttpConfig& cfg) override {
+    dir = std::filesystem::temp_directory_path() / ("gs_static_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir);
+    auto put = [&](const std::string& rel, const std::string& text) {
+      std::filesystem::create_directories((dir / rel).parent_path());
+      std::ofstream(dir / rel) << text;
+    };
+    put("index.html",
+        R"(<script type="importmap">{"imports": {"lib": "./node_modules/lib/build/lib.module.js",
+           "lib/addons/": "./node_modules/lib/addons/"}}</script>)");
+    put("js/main.js", "export const x = 1;");
+    put("css/a.css", "body {}");
+    put("package.json", "{}");
+    put("package-lock.json", "{}");
+    put(".env", "TOKEN=1");
+    put("js/.hidden.js", "x");
+    put("node_modules/lib/build/lib.module.js", "import './lib.core.js';");
+    put("node_modules/lib/build/lib.core.js", "export {};");
+    put("node_modules/lib/package.json", "{}");
+    put("node_modules/lib/README.md", "read me");
+    put("node_modules/lib/addons/controls/Orbit.js", "export {};");
+    put("node_modules/other/index.js", "evil");
+    cfg.static_dir = dir.string();
+  }
+  void TearDown() override {
+    HttpApiTest::TearDown();
+    std::filesystem::remove_all(dir);
+  }
+  std::filesystem::path dir;
+};
+
+TEST_F(HttpApiStatic, OnlyTheDashboardsOwnFilesAreServed) {
+  for (const char* path :
+       {"/", "/index.html", "/js/main.js", "/css/a.css", "/node_modules/lib/build/lib.module.js",
+        "/node_modules/lib/build/lib.core.js", "/node_modules/lib/addons/controls/Orbit.js"}) {
+    const auto r = rawGet(api->port(), path);
+    EXPECT_EQ(r.status, 200) << path;
+  }
+  EXPECT_EQ(rawGet(api->port(), "/js/main.js").header("Content-Type").rfind("text/javascript", 0),
+            0u);
+  for (const char* path :
+       {"/package.json", "/package-lock.json", "/.env", "/js/.hidden.js", "/node_modules/",
+        "/node_modules/lib/package.json", "/node_modules/lib/README.md",
+        "/node_modules/other/index.js", "/nothing.html"}) {
+    const auto r = rawGet(api->port(), path);
+    EXPECT_EQ(r.status, 404) << path;
+    EXPECT_TRUE(json::parse(r.body).contains("error")) << path;
+  }
+  for (const char* path : {"/index.html%00.js", "/js/../package.json", "/%2e%2e/etc/passwd",
+                           "/js/%5c..%5cpackage.json", "/index.html%zz"}) {
+    const auto r = rawGet(api->port(), path);
+    EXPECT_EQ(r.status, 400) << path;
+    EXPECT_EQ(json::parse(r.body)["field"], "path") << path;
+  }
 }
 
 }  // namespace
