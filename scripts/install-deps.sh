@@ -12,7 +12,7 @@ packages=(
   libembree-dev
   libassimp-dev
   libopencv-dev
-  libcpp-httplib-dev
+  libcpp-httplib-dev libboost-dev libssl-dev
   nlohmann-json3-dev
   libyaml-cpp-dev
   libspdlog-dev libfmt-dev

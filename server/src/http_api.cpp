@@ -287,8 +287,8 @@ class Session : public std::enable_shared_from_this<Session> {
   bool closed() const { return closed_.load(); }
   auto executor() { return socket_.get_executor(); }
 
-  std::shared_ptr<EventBus::Subscription> subscription;
-  Clock::time_point last_event_write = Clock::now();
+  std::shared_ptr<EventBus::Subscription> subscription;  // set before the pump sees it
+  Clock::time_point last_event_write = Clock::now();     // the pump thread's alone
 
  private:
   static constexpr size_t kMaxEventBacklog = 4u << 20;
@@ -315,6 +315,7 @@ class Session : public std::enable_shared_from_this<Session> {
   }
 
   void readHead() {
+    req_ = RequestInfo{};
     parser_.emplace();
     parser_->header_limit(static_cast<uint32_t>(api_->config_.max_header_bytes));
     // Content-Length is checked after authorisation. (Not boost::none: Boost 1.74 compares a
@@ -488,7 +489,6 @@ class Session : public std::enable_shared_from_this<Session> {
     writing_ = true;
     sse_inflight_ = std::move(sse_out_);
     sse_out_.clear();
-    last_event_write = Clock::now();
     arm(api_->config_.write_timeout);
     net::async_write(socket_, net::buffer(sse_inflight_),
                      [self = shared_from_this()](beast::error_code ec, size_t) {
