@@ -64,15 +64,33 @@ struct RawResponse {
 
 // Reads one response (Content-Length bodies, or up to `max_body` bytes otherwise, or to
 // the close) until `timeout` has passed since `t0`.
+// `carry` (optional) keeps the bytes read past this response (pipelined responses) and
+// supplies the ones a previous call kept.
 inline RawResponse readResponse(int fd, std::chrono::steady_clock::time_point t0,
-                                std::chrono::milliseconds timeout, size_t max_body = 1 << 20) {
+                                std::chrono::milliseconds timeout, size_t max_body = 1 << 20,
+                                std::string* carry = nullptr) {
   RawResponse r;
-  std::string buf;
+  std::string buf = carry ? std::move(*carry) : std::string();
+  if (carry) carry->clear();
   const auto deadline = t0 + timeout;
   size_t want = std::string::npos;
-  for (;;) {
+  for (bool first = true;; first = false) {
     const auto now = std::chrono::steady_clock::now();
     if (now >= deadline) break;
+    if (first && !buf.empty()) {
+      // Parse what was carried over before reading more.
+      const auto end = buf.find("\r\n\r\n");
+      if (end != std::string::npos) {
+        r.head = buf.substr(0, end + 2);
+        buf.erase(0, end + 4);
+        if (r.head.rfind("HTTP/1.", 0) == 0 && r.head.size() > 12) {
+          r.status = std::atoi(r.head.c_str() + 9);
+        }
+        const std::string cl = r.header("Content-Length");
+        want = cl.empty() ? max_body : std::stoul(cl);
+        if (buf.size() >= want) break;
+      }
+    }
     pollfd p{fd, POLLIN, 0};
     const int ms = static_cast<int>(
         std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now).count());
@@ -98,7 +116,10 @@ inline RawResponse readResponse(int fd, std::chrono::steady_clock::time_point t0
     if (!r.head.empty() && buf.size() >= want) break;
   }
   r.body = buf;
-  if (!r.head.empty() && want != std::string::npos && r.body.size() > want) r.body.resize(want);
+  if (!r.head.empty() && want != std::string::npos && r.body.size() > want) {
+    if (carry) *carry = r.body.substr(want);
+    r.body.resize(want);
+  }
   r.elapsed =
       std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0);
   if (r.status == 0) r.head.clear();
