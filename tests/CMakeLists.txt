@@ -36,7 +36,7 @@ function(gs_add_benchmark name)
   gs_set_warnings(${name})
 endfunction()
 
-foreach(module protocol mapping planner sim_clients server integration web bench)
+foreach(module protocol mapping planner sim_clients server integration chaos web bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -67,11 +67,11 @@ struct Traits;
 
 GS_TRAITS(UavHello, 0, true, Durability::kTransientLocal, 1, false)
 GS_TRAITS(DepthFrame, 1, false, Durability::kVolatile, 0, false)
-GS_TRAITS(UavState, 2, true, Durability::kVolatile, 4, true)
+GS_TRAITS(UavState, 2, true, Durability::kVolatile, 16, true)
 GS_TRAITS(PathAssignment, 3, true, Durability::kTransientLocal, 1, false)
 GS_TRAITS(MissionState, 4, false, Durability::kTransientLocal, 1, false)
 GS_TRAITS(ClockTick, 5, false, Durability::kTransientLocal, 1, false)
-GS_TRAITS(StepDone, 6, true, Durability::kVolatile, 1, false)
+GS_TRAITS(StepDone, 6, true, Durability::kVolatile, 16, false)
 #undef GS_TRAITS
 
 template <typename Msg>

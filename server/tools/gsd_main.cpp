@@ -7,6 +7,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <pthread.h>
+#include <signal.h>
+#include <atomic>
 #include <cctype>
 #include <csignal>
 #include <cstdlib>
@@ -24,14 +27,41 @@
 
 namespace {
 
-gs::server::Mission* g_mission = nullptr;
-volatile std::sig_atomic_t g_signalled = 0;
+std::atomic<bool> g_signalled{false};
 
-void onSignal(int) {
-  g_signalled = 1;
-  // requestStop takes a mutex; it is short, and gsd has no other use for these signals.
-  if (g_mission) g_mission->requestStop("signal");
-}
+// SIGINT / SIGTERM stop the mission (it then writes its outputs). They are blocked in every
+// thread and taken here with sigtimedwait, so stopping runs as ordinary code: a handler may
+// not take the mission's locks.
+class SignalWatcher {
+ public:
+  SignalWatcher() {
+    sigemptyset(&set_);
+    sigaddset(&set_, SIGINT);
+    sigaddset(&set_, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &set_, nullptr);  // before any other thread exists
+  }
+  void watch(gs::server::Mission* mission) {
+    thread_ = std::thread([this, mission] {
+      const timespec tick{0, 200'000'000};
+      while (!done_) {
+        const int sig = sigtimedwait(&set_, nullptr, &tick);
+        if (sig != SIGINT && sig != SIGTERM) continue;
+        g_signalled = true;
+        mission->requestStop(sig == SIGINT ? "stopped by SIGINT" : "stopped by SIGTERM");
+      }
+    });
+  }
+  void stop() {
+    done_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  ~SignalWatcher() { stop(); }
+
+ private:
+  sigset_t set_;
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
 
 std::string randomToken() {
   std::random_device rd;
@@ -233,11 +263,15 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  SignalWatcher signals;  // first: every thread below inherits the blocked signals
   gs::server::EventBus events;
   gs::server::Mission mission(mc, &events);
-  g_mission = &mission;
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
+  signals.watch(&mission);
+  // Stops watching before the mission goes (destroyed in reverse order, on every return).
+  struct StopWatching {
+    SignalWatcher& w;
+    ~StopWatching() { w.stop(); }
+  } stop_watching{signals};
 
   auto bridge = gs::server::DdsBridge::create(dds, &mission);
   if (!bridge.ok()) {
@@ -291,6 +325,5 @@ int main(int argc, char** argv) {
   }
   (*bridge)->stop();
   if (api) api->stop();
-  g_mission = nullptr;
   return phase == gs::protocol::MissionPhase::kComplete ? 0 : 3;
 }

@@ -115,6 +115,7 @@ int UavClient::run() {
   double held = 0.0;      // sim seconds spent hovering while the station planned
   auto last_tick_wall = Clock::now();
   Clock::time_point last_hello{};  // none re-sent yet
+  auto last_state_wall = Clock::now();
 
   auto takePlans = [&] {
     auto batch = plan_r->take();
@@ -161,6 +162,15 @@ int UavClient::run() {
       if (t.step_id > last_step && (!tick || t.step_id > tick->step_id)) tick = t;
     }
     if (!tick) {
+      // Between ticks (a long planning round, a stalled station) the state still goes out
+      // once a second: it is how the station knows this UAV is alive, and re-admits it if it
+      // declared it lost while it was not listening. The state is the one last acknowledged.
+      if (Clock::now() - last_state_wall > std::chrono::seconds(1)) {
+        if (auto e = state_w->write(currentState())) {
+          spdlog::warn("UAV {}: state: {}", id, e->message());
+        }
+        last_state_wall = Clock::now();
+      }
       if (Clock::now() - last_tick_wall >
           std::chrono::duration<double>(config_.station_timeout_s)) {
         spdlog::error("UAV {}: no clock tick from the station for {:.0f} s", id,
@@ -224,6 +234,7 @@ int UavClient::run() {
     sim_time = std::max(sim_time, target);
     const auto state = currentState();
     if (auto e = state_w->write(state)) spdlog::warn("UAV {}: state: {}", id, e->message());
+    last_state_wall = Clock::now();
     protocol::StepDone done{id, tick->step_id, seq, state};
     if (auto e = step_w->write(done)) spdlog::warn("UAV {}: step ack: {}", id, e->message());
     last_step = tick->step_id;

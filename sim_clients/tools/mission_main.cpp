@@ -47,7 +47,22 @@ struct Child {
   pid_t pid = -1;
   bool running = false;
   int status = 0;
+  fs::path log;
 };
+
+// The line of a child's log that says why it failed: the last error line, else the last line.
+std::string failureLine(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line, last, last_error;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    last = line;
+    if (line.find("error") != std::string::npos || line.find("critical") != std::string::npos) {
+      last_error = line;
+    }
+  }
+  return last_error.empty() ? last : last_error;
+}
 
 // Starts `args` with stdout and stderr appended to `log`.
 bool spawnChild(Child& child, const std::vector<std::string>& args, const fs::path& log) {
@@ -62,6 +77,7 @@ bool spawnChild(Child& child, const std::vector<std::string>& args, const fs::pa
   const int rc = posix_spawn(&child.pid, argv[0], &fa, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
   child.running = rc == 0;
+  child.log = log;
   if (rc != 0) std::cerr << "mission: cannot start " << args[0] << ": " << strerror(rc) << "\n";
   return rc == 0;
 }
@@ -349,7 +365,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::vector<Child> children;
-  children.push_back({"gsd"});
+  children.push_back(Child{"gsd", -1, false, 0, {}});
   std::vector<std::string> gsd_args = {(bin / "gsd").string(),
                                        "--config",
                                        scen_abs,
@@ -387,7 +403,7 @@ int main(int argc, char** argv) {
   std::cout << "mission: dashboard http://" << host << ":" << port << "/  (token " << token
             << ")\nmission: logs in " << logs.string() << std::endl;
   for (int i = 0; i < uavs; ++i) {
-    children.push_back({"uav-sim " + std::to_string(i)});
+    children.push_back(Child{"uav-sim " + std::to_string(i), -1, false, 0, {}});
     std::vector<std::string> a = {(bin / "uav-sim").string(),
                                   "--id",
                                   std::to_string(i),
@@ -413,14 +429,26 @@ int main(int argc, char** argv) {
   const auto t0 = Clock::now();
   auto last_line = Clock::now() - std::chrono::seconds(10);
   int rc = 0;
-  while (poll(children[0])) {
+  // A uav-sim that exits with an error (a scene it cannot load, a station it cannot reach)
+  // ends the run at once with its error; one killed by a signal is a lost UAV, which gsd
+  // handles (its clusters go to the others).
+  std::string child_failure;
+  while (poll(children[0]) && child_failure.empty()) {
     for (size_t i = 1; i < children.size(); ++i) {
-      if (children[i].running && !poll(children[i]) &&
-          !(WIFEXITED(children[i].status) && WEXITSTATUS(children[i].status) == 0)) {
-        std::cout << (tty ? "\n" : "") << "mission: " << children[i].name << " stopped ("
-                  << describeExit(children[i]) << "); gsd carries on without it" << std::endl;
+      if (!children[i].running || poll(children[i])) continue;
+      const int st = children[i].status;
+      if (WIFEXITED(st) && WEXITSTATUS(st) == 0) continue;
+      if (WIFEXITED(st)) {
+        child_failure = children[i].name + " failed (" + describeExit(children[i]) +
+                        "): " + failureLine(children[i].log);
+        std::cerr << (tty ? "\n" : "") << "mission: " << child_failure << "; stopping the run"
+                  << std::endl;
+        break;
       }
+      std::cout << (tty ? "\n" : "") << "mission: " << children[i].name << " stopped ("
+                << describeExit(children[i]) << "); gsd carries on without it" << std::endl;
     }
+    if (!child_failure.empty()) break;
     if (std::chrono::duration<double>(Clock::now() - t0).count() > timeout) {
       std::cerr << (tty ? "\n" : "") << "mission: wall-clock timeout after " << timeout
                 << " s; stopping every process\n";
@@ -450,9 +478,11 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::milliseconds(tty ? 250 : 100));
   }
   if (tty) std::cout << "\n";
-  const bool gsd_ok = WIFEXITED(children[0].status) && WEXITSTATUS(children[0].status) == 0;
   stopAll(children, std::chrono::seconds(10));
-  if (!gsd_ok) {
+  const bool gsd_ok = WIFEXITED(children[0].status) && WEXITSTATUS(children[0].status) == 0;
+  if (!child_failure.empty()) {
+    rc = 3;
+  } else if (!gsd_ok) {
     std::cerr << "mission: gsd " << describeExit(children[0])
               << (WIFEXITED(children[0].status) && WEXITSTATUS(children[0].status) == 3
                       ? " (mission aborted)"
@@ -469,6 +499,12 @@ int main(int argc, char** argv) {
   if (metrics.is_discarded()) {
     std::cerr << "mission: gsd wrote no metrics.json\n";
     return rc ? rc : 1;
+  }
+  if (!child_failure.empty()) {
+    // gsd was stopped because of it: the run's outcome is that failure, not "stopped".
+    metrics["state"] = "aborted";
+    metrics["completed"] = false;
+    metrics["end_reason"] = child_failure;
   }
   if (!no_eval) {
     auto gt = gt_mesh ? gs::protocol::Result<gs::sim::TriangleMesh>(std::move(*gt_mesh))
@@ -516,7 +552,10 @@ int main(int argc, char** argv) {
                                                              : std::string("-");
   };
   const std::string unsafe = gs::sim::unsafeLine(metrics);
+  const std::string reason = metrics.value("end_reason", "");
   std::cout << "mission " << metrics.value("state", "?") << (unsafe.empty() ? "" : " (UNSAFE)")
+            << (metrics.value("state", "") == "complete" || reason.empty() ? ""
+                                                                           : " (" + reason + ")")
             << ": " << scenario->name << ", " << uavs << " UAVs, " << planner << "\n"
             << gs::sim::startLine(metrics) << "  completion time      " << num("completion_time_s")
             << " s (sim)\n"

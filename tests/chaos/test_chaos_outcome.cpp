@@ -1,0 +1,285 @@
+// The probes of issue 22, each as a test with real processes: whatever the fault, the
+// mission's reported outcome is true — complete only when a live fleet mapped the scene and
+// nothing reachable is left, otherwise aborted with the reason — and a fault aimed at one UAV
+// (a ghost id, a second process claiming a live id, a forged sequence number) harms nobody.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "gs/protocol/dds.h"
+#include "gsd_fixture.h"
+
+namespace gs::testing {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+const std::string kBox = (sourceDir() / "sim_clients/scenarios/box_small.yaml").string();
+
+struct Fleet {
+  Fleet(const fs::path& dir, int uavs, std::vector<std::string> gsd_args = {},
+        const std::string& scenario = kBox)
+      : dir(dir), scenario(scenario), gsd(dir, scenario, uavs, std::move(gsd_args)) {}
+  bool startUav(Process& p, int id, const std::string& tag) {
+    return p.start(
+        {(binDir() / "uav-sim").string(), "--id", std::to_string(id), "--scenario", scenario,
+         "--domain", std::to_string(gsd.domain()), "--partition", gsd.partition()},
+        dir / ("uav" + tag + ".log"));
+  }
+  json metrics() const {
+    return json::parse(readFile(dir / "out" / "metrics.json"), nullptr, false);
+  }
+  bool waitForPlanFor(int id, std::chrono::seconds timeout) {
+    return gsd.waitForEvent(
+        [id](const std::string& t, const json& d) {
+          if (t != "plan") return false;
+          for (const auto& u : d["uavs"]) {
+            if (u["uav"] == id && u["waypoints"].get<int>() > 0) return true;
+          }
+          return false;
+        },
+        timeout);
+  }
+  size_t count(const std::string& type, const std::string& event, int uav) const {
+    size_t n = 0;
+    for (const auto& [t, d] : gsd.events()) {
+      if (t == type && d.value("event", "") == event && d.value("uav", -1) == uav) ++n;
+    }
+    return n;
+  }
+  fs::path dir;
+  std::string scenario;
+  Gsd gsd;
+};
+
+// A mission that completed truthfully: complete, nothing reachable left, a surface mapped.
+void expectComplete(const json& m) {
+  ASSERT_FALSE(m.is_discarded());
+  EXPECT_EQ(m["state"], "complete") << m.dump();
+  EXPECT_EQ(m["completed"], true);
+  EXPECT_EQ(m["ises_remaining"], 0);
+  EXPECT_GT(m["frames"].get<int>(), 20);
+}
+
+TEST(ChaosOutcome, KillingTheWholeFleetEndsFleetLostNotComplete) {
+  const auto dir = tempDir("chaos_all_killed");
+  Fleet f(dir, 2, {"--rejoin-timeout", "3"});
+  ASSERT_TRUE(f.gsd.ok()) << f.gsd.process.log();
+  f.gsd.collectEvents();
+  Process u0, u1;
+  ASSERT_TRUE(f.startUav(u0, 0, "0") && f.startUav(u1, 1, "1"));
+  ASSERT_TRUE(f.waitForPlanFor(0, 60s)) << f.gsd.process.log();
+  u0.kill(SIGKILL);
+  u1.kill(SIGKILL);
+  EXPECT_EQ(f.gsd.process.wait(60s), 3) << f.gsd.process.log();
+  const json m = f.metrics();
+  ASSERT_FALSE(m.is_discarded());
+  EXPECT_EQ(m["state"], "aborted");
+  EXPECT_EQ(m["completed"], false);
+  EXPECT_NE(m["end_reason"].get<std::string>().find("fleet lost"), std::string::npos) << m.dump();
+  fs::remove_all(dir);
+}
+
+TEST(ChaosOutcome, AFleetThatRejoinsInTimeCompletes) {
+  const auto dir = tempDir("chaos_rejoin");
+  Fleet f(dir, 1, {"--rejoin-timeout", "60"});
+  ASSERT_TRUE(f.gsd.ok()) << f.gsd.process.log();
+  f.gsd.collectEvents();
+  Process first, again;
+  ASSERT_TRUE(f.startUav(first, 0, "0"));
+  ASSERT_TRUE(f.waitForPlanFor(0, 60s)) << f.gsd.process.log();
+  first.kill(SIGKILL);
+  ASSERT_TRUE(f.gsd.waitForEvent(
+      [](const std::string& t, const json& d) { return t == "uav" && d["event"] == "lost"; }, 30s));
+  ASSERT_TRUE(f.startUav(again, 0, "0b"));
+  EXPECT_EQ(f.gsd.process.wait(300s), 0) << f.gsd.process.log();
+  expectComplete(f.metrics());
+  fs::remove_all(dir);
+}
+
+TEST(ChaosOutcome, UavsStartedSecondsApartAreNotLost) {
+  const auto dir = tempDir("chaos_late_start");
+  Fleet f(dir, 2, {"--lost-timeout", "3"});
+  ASSERT_TRUE(f.gsd.ok()) << f.gsd.process.log();
+  f.gsd.collectEvents();
+  Process u0, u1;
+  ASSERT_TRUE(f.startUav(u0, 0, "0"));
+  std::this_thread::sleep_for(6s);  // twice the lost timeout
+  ASSERT_TRUE(f.startUav(u1, 1, "1"));
+  EXPECT_EQ(f.gsd.process.wait(300s), 0) << f.gsd.process.log();
+  expectComplete(f.metrics());
+  EXPECT_EQ(f.count("uav", "lost", 0), 0u) << f.gsd.process.log();
+  EXPECT_EQ(f.count("uav", "lost", 1), 0u);
+  fs::remove_all(dir);
+}
+
+TEST(ChaosOutcome, StoppingTheStationForLongerThanTheLeaseLosesNobodyForGood) {
+  const auto dir = tempDir("chaos_sigstop");
+  Fleet f(dir, 2, {"--lost-timeout", "3"});
+  ASSERT_TRUE(f.gsd.ok()) << f.gsd.process.log();
+  f.gsd.collectEvents();
+  Process u0, u1;
+  ASSERT_TRUE(f.startUav(u0, 0, "0") && f.startUav(u1, 1, "1"));
+  ASSERT_TRUE(f.waitForPlanFor(1, 60s)) << f.gsd.process.log();
+  f.gsd.process.kill(SIGSTOP);
+  std::this_thread::sleep_for(5s);  // longer than the 3 s lease and the lost timeout
+  f.gsd.process.kill(SIGCONT);
+  EXPECT_EQ(f.gsd.process.wait(300s), 0) << f.gsd.process.log();
+  const json m = f.metrics();
+  expectComplete(m);
+  // Whatever the lease said while the station was stopped, both flew to the end.
+  EXPECT_EQ(u0.wait(30s), 0) << u0.log();
+  EXPECT_EQ(u1.wait(30s), 0) << u1.log();
+  fs::remove_all(dir);
+}
+
+// Writes a hello for `id` from a participant of its own (a ghost, or a second process).
+std::shared_ptr<protocol::Participant> sayHello(
+    const Gsd& gsd, uint32_t id, std::unique_ptr<protocol::Writer<protocol::UavHello>>* keep) {
+  protocol::DdsConfig cfg;
+  cfg.domain_id = gsd.domain();
+  cfg.partition = gsd.partition();
+  auto p = protocol::Participant::create(cfg);
+  if (!p.ok()) return nullptr;
+  auto w = protocol::Writer<protocol::UavHello>::create(*p);
+  if (!w.ok()) return nullptr;
+  protocol::UavHello hello;
+  hello.uav_id = id;
+  hello.camera = {64, 48, 32, 32, 31.5, 23.5, 0.5, 8.0, {}};
+  if (w->write(hello)) return nullptr;
+  *keep = std::make_unique<protocol::Writer<protocol::UavHello>>(std::move(w).value());
+  return *p;
+}
+
+double prometheus(const Gsd& gsd, const std::string& name) {
+  auto res = gsd.client()->Get("/metrics");
+  if (!res) return -1;
+  std::istringstream in(res->body);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind(name + " ", 0) == 0) return std::stod(line.substr(name.size() + 1));
+  }
+  return -1;
+}
+
+TEST(ChaosOutcome, AGhostIdNeitherStartsTheMissionNorDisturbsTheFleet) {
+  const auto dir = tempDir("chaos_ghost");
+  Fleet f(dir, 2, {"--start-timeout", "120"});
+  ASSERT_TRUE(f.gsd.ok()) << f.gsd.process.log();
+  f.gsd.collectEvents();
+  Process u0, u1;
+  ASSERT_TRUE(f.startUav(u0, 0, "0"));
+  std::unique_ptr<protocol::Writer<protocol::UavHello>> ghost_writer;
+  auto ghost = sayHello(f.gsd, 200, &ghost_writer);
+  ASSERT_TRUE(ghost);
+  ASSERT_TRUE(f.gsd.waitForEvent(
+      [](const std::string& t, const json& d) { return t == "uav_refused" && d["uav"] == 200; },
+      20s))
+      << f.gsd.process.log();
+  // One real UAV and a ghost: still waiting for the second real one.
+  std::this_thread::sleep_for(1s);
+  EXPECT_EQ(f.gsd.get("/api/v1/status")["state"], "waiting");
+  EXPECT_EQ(f.gsd.get("/api/v1/status")["uavs_registered"], 1);
+  EXPECT_EQ(prometheus(f.gsd, "gs_hellos_refused_total"), 1.0);
+  ASSERT_TRUE(f.startUav(u1, 1, "1"));
+  EXPECT_EQ(f.gsd.process.wait(300s), 0) << f.gsd.process.log();
+  expectComplete(f.metrics());
+  fs::remove_all(dir);
+}
+
+TEST(ChaosOutcome, ASecondProcessClaimingALiveIdIsRefusedAndTheHolderCarriesOn) {
+  const auto dir = tempDir("chaos_duplicate");
+  Fleet f(dir, 2, {"--lost-timeout", "4"});
+  ASSERT_TRUE(f.gsd.ok()) << f.gsd.process.log();
+  f.gsd.collectEvents();
+  Process u0, u1, impostor;
+  ASSERT_TRUE(f.startUav(u0, 0, "0") && f.startUav(u1, 1, "1"));
+  ASSERT_TRUE(f.waitForPlanFor(0, 60s)) << f.gsd.process.log();
+  ASSERT_TRUE(f.startUav(impostor, 0, "0-impostor"));  // a full uav-sim with --id 0
+  ASSERT_TRUE(f.gsd.waitForEvent(
+      [](const std::string& t, const json& d) { return t == "uav_refused" && d["uav"] == 0; }, 30s))
+      << f.gsd.process.log();
+  EXPECT_EQ(f.gsd.process.wait(300s), 0) << f.gsd.process.log();
+  impostor.kill(SIGKILL);
+  expectComplete(f.metrics());
+  EXPECT_EQ(f.count("uav", "lost", 0), 0u) << f.gsd.process.log();
+  EXPECT_EQ(f.count("uav", "lost", 1), 0u);
+  EXPECT_GT(f.metrics()["inputs_refused_identity"].get<int>(), 0);
+  EXPECT_EQ(u0.wait(30s), 0) << u0.log();
+  fs::remove_all(dir);
+}
+
+TEST(ChaosOutcome, AForgedSequenceNumberIsRefusedAndBlocksNoLaterFrame) {
+  const auto dir = tempDir("chaos_seq");
+  Fleet f(dir, 1, {"--start-timeout", "120"});
+  ASSERT_TRUE(f.gsd.ok()) << f.gsd.process.log();
+  f.gsd.collectEvents();
+  Process u0;
+  ASSERT_TRUE(f.startUav(u0, 0, "0"));
+  for (int i = 0; i < 200 && f.gsd.get("/api/v1/uavs").size() != 1; ++i) {
+    std::this_thread::sleep_for(50ms);
+  }
+  const json meta = {{"seq", (uint64_t{1} << 63) - 1},
+                     {"T_W_B",
+                      {{"translation", {0.0, -4.0, 2.0}},
+                       {"rotation", {{"x", 0.0}, {"y", 0.0}, {"z", 0.0}, {"w", 1.0}}}}}};
+  const size_t bytes = 2 * 752 * 434;  // box_small's camera is the default 752 x 434
+  httplib::MultipartFormDataItems items = {
+      {"meta", meta.dump(), "", "application/json"},
+      {"depth", std::string(bytes, '\x10'), "d.raw", "application/octet-stream"}};
+  auto res = f.gsd.client()->Post("/api/v1/uavs/0/frames",
+                                  {{"Authorization", "Bearer " + f.gsd.token}}, items);
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 400) << res->body;
+  EXPECT_EQ(json::parse(res->body)["field"], "seq") << res->body;
+  EXPECT_EQ(f.gsd.process.wait(300s), 0) << f.gsd.process.log();
+  const json m = f.metrics();
+  expectComplete(m);
+  EXPECT_EQ(m["frames_rejected"], 1) << m.dump();  // only the forged one
+  fs::remove_all(dir);
+}
+
+// An ASCII PLY cube of side 2 m centred at (cx, cy, 1).
+void writeCube(const fs::path& path, double cx, double cy) {
+  std::ofstream out(path);
+  out << "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\n"
+         "property float z\nelement face 12\nproperty list uchar int vertex_indices\nend_header\n";
+  for (int i = 0; i < 8; ++i) {
+    out << cx + ((i & 1) ? 1 : -1) << ' ' << cy + ((i & 2) ? 1 : -1) << ' ' << ((i & 4) ? 2 : 0)
+        << '\n';
+  }
+  const int faces[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                            {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  for (const auto& f : faces) out << "3 " << f[0] << ' ' << f[1] << ' ' << f[2] << '\n';
+}
+
+TEST(ChaosOutcome, AFleetThatSeesNoSurfaceIsNotComplete) {
+  const auto dir = tempDir("chaos_no_surface");
+  fs::create_directories(dir);
+  writeCube(dir / "far_cube.ply", 25, 25);
+  const fs::path scenario = dir / "far.yaml";
+  std::ofstream(scenario)
+      << "name: far_cube\nscene: {mesh: " << (dir / "far_cube.ply").string()
+      << ", scale: 1.0, up: z}\nbounds: {min: [-30, -30, 0], max: [30, 30, 6]}\n"
+         "map: {voxel: 0.3, w_th: 0.3, truncation_voxels: 4}\n"
+         "camera: {range: [1.0, 6.0], noise: false, smoothing: false}\n"
+         "uav: {speed: 1.0, collision_radius: 0.5, sensing_time: 0.5, yaw_rate: 90}\n"
+         "planner: {delta_pose: 3.0, d_v: 2.0, d_v_max: 5.0, lambda_tc: 0.3, lambda_ic: 0.03}\n"
+         "uavs:\n  - {start: [-25, -25, 1.5, 45]}\ntimeout: 600\n";
+  Fleet f(dir, 1, {}, scenario.string());
+  ASSERT_TRUE(f.gsd.ok()) << f.gsd.process.log();
+  Process u0;
+  ASSERT_TRUE(f.startUav(u0, 0, "0"));
+  EXPECT_EQ(f.gsd.process.wait(120s), 3) << f.gsd.process.log();
+  const json m = f.metrics();
+  ASSERT_FALSE(m.is_discarded());
+  EXPECT_EQ(m["state"], "aborted");
+  EXPECT_NE(m["end_reason"].get<std::string>().find("no surface found"), std::string::npos)
+      << m.dump();
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace gs::testing
