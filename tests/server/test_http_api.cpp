@@ -231,7 +231,7 @@ TEST_F(HttpApiTest, KeepAliveServesSeveralRequestsOnOneConnection) {
   ASSERT_GE(fd, 0);
   const std::string get = "GET /api/v1/status HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
   ASSERT_TRUE(sendAll(fd, get + get));  // pipelined
-  std::string carry;                     // both responses may arrive in one read
+  std::string carry;                    // both responses may arrive in one read
   for (int i = 0; i < 2; ++i) {
     const auto r = readResponse(fd, std::chrono::steady_clock::now(), 2s, 1 << 20, &carry);
     EXPECT_EQ(r.status, 200) << i;
