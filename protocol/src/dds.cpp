@@ -1,5 +1,7 @@
 #include "gs/protocol/dds.h"
 
+#include <type_traits>
+
 #include <dds/dds.h>
 
 #include <map>
@@ -30,9 +32,16 @@ enum class Durability { kVolatile, kTransientLocal };
 
 struct QosSpec {
   Durability durability = Durability::kVolatile;
-  int history_depth = 1;  // <= 0: keep all
+  int history_depth = 1;  // <= 0: keep all (bounded by kKeepAllSamples)
   bool liveliness = false;
+  bool keyed = false;
 };
+
+// Resource limits on every reader and writer: nothing off the wire can make DDS queue without
+// bound. Keep-all (frames) holds at most this many; a full reader back-pressures the writer.
+constexpr int kKeepAllSamples = 64;
+// Keyed topics hold one instance per UAV id (ValidationLimits::max_uav_id + 1).
+constexpr int kMaxInstances = 256;
 
 dds_qos_t* makeQos(const QosSpec& spec, const DdsConfig& config) {
   dds_qos_t* qos = dds_create_qos();
@@ -42,8 +51,11 @@ dds_qos_t* makeQos(const QosSpec& spec, const DdsConfig& config) {
                                : DDS_DURABILITY_VOLATILE);
   if (spec.history_depth <= 0) {
     dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+    dds_qset_resource_limits(qos, kKeepAllSamples, spec.keyed ? kMaxInstances : 1, kKeepAllSamples);
   } else {
     dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, spec.history_depth);
+    const int instances = spec.keyed ? kMaxInstances : 1;
+    dds_qset_resource_limits(qos, instances * spec.history_depth, instances, spec.history_depth);
   }
   if (spec.liveliness) {
     dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(config.liveliness_lease.count()));
@@ -62,7 +74,7 @@ struct Traits;
     static constexpr bool kKeyed = KEYED;                                              \
     static constexpr const char* kName = "gs_" #MSG;                                   \
     static const dds_topic_descriptor_t* descriptor() { return &gs_idl_##MSG##_desc; } \
-    static QosSpec qos() { return {DURABILITY, DEPTH, LIVELINESS}; }                   \
+    static QosSpec qos() { return {DURABILITY, DEPTH, LIVELINESS, KEYED}; }            \
   };
 
 GS_TRAITS(UavHello, 0, true, Durability::kTransientLocal, 1, false)
@@ -345,6 +357,27 @@ Batch<Msg> Reader<Msg>::take(size_t max_samples) {
       }
       return e;
     };
+    if constexpr (std::is_same_v<Msg, DepthFrame>) {
+      // Checked before the image is copied out of DDS (issue 23): its size against the limits
+      // and its own length, then the station's precheck.
+      FrameHeader h{sample.uav_id,
+                    sample.seq,
+                    sample.width,
+                    sample.height,
+                    sample.depth_mm._length,
+                    senderOf(infos[i].publication_handle)};
+      Status e = validateImageSize(h.width, h.height, "image", limits);
+      if (!e && h.samples != uint64_t{h.width} * h.height) {
+        e = makeError("image.depth_mm", std::to_string(h.samples) +
+                                            " samples, expected width*height = " +
+                                            std::to_string(uint64_t{h.width} * h.height));
+      }
+      if (!e && precheck_) e = precheck_(h);
+      if (e) {
+        batch.rejected.push_back(fromSender(*e));
+        continue;
+      }
+    }
     Result<Msg> decoded = idl::decode(sample);
     if (!decoded) {
       batch.rejected.push_back(fromSender(decoded.error()));

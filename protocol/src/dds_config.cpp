@@ -90,7 +90,11 @@ std::string cycloneConfigXml(const DdsConfig& config) {
   if (!peers.empty()) xml += "<Peers>" + peers + "</Peers>";
   xml += "</Discovery>";
   // Depth frames are ~650 kB: let a writer keep a few unacknowledged before it blocks.
-  xml += "<Internal><Watermarks><WhcHigh>8MB</WhcHigh></Watermarks></Internal>";
+  const uint64_t max_sample = config.max_sample_bytes > 0
+                                  ? config.max_sample_bytes
+                                  : config.limits.max_image_pixels * 2 + (64u << 10);
+  xml += "<Internal><Watermarks><WhcHigh>8MB</WhcHigh></Watermarks>";
+  xml += "<MaxSampleSize>" + std::to_string(max_sample) + "B</MaxSampleSize></Internal>";
   xml += "</Domain></CycloneDDS>";
   return xml;
 }

@@ -70,17 +70,29 @@ Status validatePose(const Pose& pose, const std::string& field, const Validation
   return std::nullopt;
 }
 
+Status validateImageSize(uint64_t width, uint64_t height, const std::string& field,
+                         const ValidationLimits& limits) {
+  const std::string f = field.empty() ? "" : field + ".";
+  if (width == 0 || width > limits.max_image_side) {
+    return makeError(f + "width", "image width " + std::to_string(width) + " outside 1.." +
+                                      std::to_string(limits.max_image_side));
+  }
+  if (height == 0 || height > limits.max_image_side) {
+    return makeError(f + "height", "image height " + std::to_string(height) + " outside 1.." +
+                                       std::to_string(limits.max_image_side));
+  }
+  if (width * height > limits.max_image_pixels) {
+    return makeError(f + "width", "image " + std::to_string(width) + "x" + std::to_string(height) +
+                                      " has more than " + std::to_string(limits.max_image_pixels) +
+                                      " pixels");
+  }
+  return std::nullopt;
+}
+
 Status validateCamera(const CameraModel& c, const std::string& field,
                       const ValidationLimits& limits) {
   const std::string f = field.empty() ? "" : field + ".";
-  if (c.width == 0 || c.width > limits.max_image_side) {
-    return makeError(f + "width", "image width " + std::to_string(c.width) + " outside 1.." +
-                                      std::to_string(limits.max_image_side));
-  }
-  if (c.height == 0 || c.height > limits.max_image_side) {
-    return makeError(f + "height", "image height " + std::to_string(c.height) + " outside 1.." +
-                                       std::to_string(limits.max_image_side));
-  }
+  if (auto e = validateImageSize(c.width, c.height, field, limits)) return e;
   const std::pair<double, const char*> focal[2] = {{c.fx, "fx"}, {c.fy, "fy"}};
   for (const auto& [v, name] : focal) {
     if (auto e = checkFinite(v, f + name)) return e;
@@ -115,14 +127,7 @@ Status validateCamera(const CameraModel& c, const std::string& field,
 Status validateDepthImage(const DepthImage& image, const std::string& field,
                           const ValidationLimits& limits) {
   const std::string f = field.empty() ? "" : field + ".";
-  if (image.width == 0 || image.width > limits.max_image_side) {
-    return makeError(f + "width", "image width " + std::to_string(image.width) + " outside 1.." +
-                                      std::to_string(limits.max_image_side));
-  }
-  if (image.height == 0 || image.height > limits.max_image_side) {
-    return makeError(f + "height", "image height " + std::to_string(image.height) + " outside 1.." +
-                                       std::to_string(limits.max_image_side));
-  }
+  if (auto e = validateImageSize(image.width, image.height, field, limits)) return e;
   const size_t expected = size_t{image.width} * image.height;
   if (image.depth_mm.size() != expected) {
     return makeError(f + "depth_mm",

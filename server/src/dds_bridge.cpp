@@ -27,6 +27,10 @@ protocol::Result<std::unique_ptr<DdsBridge>> DdsBridge::create(const protocol::D
   if (!hellos.ok()) return hellos.error();
   auto frames = Reader<protocol::DepthFrame>::create(p);
   if (!frames.ok()) return frames.error();
+  // Frames for ids nobody holds, from another participant, or of another camera are refused
+  // by their header, before their image is copied.
+  frames->setFramePrecheck(
+      [mission](const protocol::FrameHeader& h) { return mission->precheckFrame(h); });
   auto states = Reader<protocol::UavState>::create(p);
   if (!states.ok()) return states.error();
   auto steps = Reader<protocol::StepDone>::create(p);

@@ -85,12 +85,7 @@ protocol::Status FleetRegistry::acceptFrame(const protocol::DepthFrame& frame,
   auto* holder = registry_.find(frame.uav_id);
   const bool from_holder =
       holder && (sender.empty() || holder->identity.empty() || sender == holder->identity);
-  if (!from_holder && !sender.empty()) {
-    // Remembered (bounded) in case this sender is admitted later: see hello().
-    if (refused_before_admission_.size() > 1024) refused_before_admission_.clear();
-    auto& seq = refused_before_admission_[{frame.uav_id, sender}];
-    seq = std::max(seq, frame.seq);
-  }
+  if (!from_holder) rememberRefusedBeforeAdmission(frame.uav_id, sender, frame.seq);
   if (holder) {
     if (auto e = checkSender(*holder, sender, "frame")) return e;
     readmitIfHolder(holder, sender);
@@ -104,6 +99,37 @@ protocol::Status FleetRegistry::acceptFrame(const protocol::DepthFrame& frame,
   auto* r = registry_.find(frame.uav_id);
   r->last_heard = Clock::now();
   *camera = r->camera;
+  return std::nullopt;
+}
+
+void FleetRegistry::rememberRefusedBeforeAdmission(uint32_t id, const std::string& sender,
+                                                   uint64_t seq) {
+  if (sender.empty()) return;
+  // Remembered (bounded) in case this sender is admitted later: see hello().
+  if (refused_before_admission_.size() > 1024) refused_before_admission_.clear();
+  auto& last = refused_before_admission_[{id, sender}];
+  last = std::max(last, seq);
+}
+
+protocol::Status FleetRegistry::precheckFrame(const protocol::FrameHeader& h) {
+  std::lock_guard lock(mutex_);
+  auto* r = registry_.find(h.uav_id);
+  const bool from_holder =
+      r && (h.sender.empty() || r->identity.empty() || h.sender == r->identity);
+  if (!from_holder) rememberRefusedBeforeAdmission(h.uav_id, h.sender, h.seq);
+  if (!r) return protocol::makeError("uav_id", uavName(h.uav_id) + " never registered");
+  if (auto e = checkSender(*r, h.sender, "frame")) return e;
+  if (h.width != r->camera.width || h.height != r->camera.height) {
+    // The holder's frame, refused: it still counts for step sync.
+    r->last_frame_seq_seen = std::max(r->last_frame_seq_seen, h.seq);
+    ++r->frames_rejected;
+    cv_.notify_all();
+    return protocol::makeError("image.width", "frame is " + std::to_string(h.width) + "x" +
+                                                  std::to_string(h.height) + ", " +
+                                                  uavName(h.uav_id) + "'s camera is " +
+                                                  std::to_string(r->camera.width) + "x" +
+                                                  std::to_string(r->camera.height));
+  }
   return std::nullopt;
 }
 

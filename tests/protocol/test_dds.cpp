@@ -106,6 +106,39 @@ TEST(Dds, EachMessageNamesTheParticipantThatWroteIt) {
   EXPECT_NE(by_uav[1], by_uav[3]);
 }
 
+TEST(Dds, FramesAreRefusedByTheirHeaderBeforeTheImageIsCopied) {
+  auto a = participant();
+  auto b = participant();
+  ASSERT_TRUE(a && b);
+  auto reader = Reader<DepthFrame>::create(b);
+  auto writer = Writer<DepthFrame>::create(a);
+  ASSERT_TRUE(reader.ok() && writer.ok());
+  std::vector<FrameHeader> seen;
+  reader->setFramePrecheck([&seen](const FrameHeader& h) -> Status {
+    seen.push_back(h);
+    if (h.uav_id != 2) return makeError("uav_id", "UAV " + std::to_string(h.uav_id) + " unknown");
+    if (h.width != 64) return makeError("image.width", "not the registered camera");
+    return std::nullopt;
+  });
+  ASSERT_TRUE(writer->waitForReaders(1, 5s));
+  DepthFrame ok = sampleFrame(64, 48);
+  DepthFrame ghost = ok;
+  ghost.uav_id = 9;
+  DepthFrame other_camera = sampleFrame(32, 48);
+  ASSERT_FALSE(writer->write(ok));
+  ASSERT_FALSE(writer->write(ghost));
+  ASSERT_FALSE(writer->write(other_camera));
+  Batch<DepthFrame> got = receive(*reader, 3, 5s);
+  ASSERT_EQ(got.messages.size(), 1u);
+  EXPECT_EQ(got.messages[0], ok);
+  ASSERT_EQ(got.rejected.size(), 2u);
+  EXPECT_EQ(got.rejected[0].field, "uav_id");
+  EXPECT_EQ(got.rejected[1].field, "image.width");
+  ASSERT_EQ(seen.size(), 3u);
+  EXPECT_EQ(seen[0].samples, 64u * 48u);
+  EXPECT_EQ(seen[0].sender.size(), 32u);
+}
+
 TEST(Dds, WriterValidatesBeforeSending) {
   auto a = participant();
   ASSERT_TRUE(a);

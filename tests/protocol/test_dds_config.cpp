@@ -41,6 +41,17 @@ TEST(DdsConfig, LanUsesNamedInterfaceMulticastAndPeers) {
   EXPECT_TRUE(contains(cycloneConfigXml(c), R"(autodetermine="true")"));
 }
 
+TEST(DdsConfig, SampleSizeIsBoundedByTheFrameLimit) {
+  DdsConfig c;
+  const std::string xml = cycloneConfigXml(c);
+  const uint64_t expected = c.limits.max_image_pixels * 2 + 65536;
+  EXPECT_NE(xml.find("<MaxSampleSize>" + std::to_string(expected) + "B</MaxSampleSize>"),
+            std::string::npos)
+      << xml;
+  c.max_sample_bytes = 1000000;
+  EXPECT_NE(cycloneConfigXml(c).find("<MaxSampleSize>1000000B</MaxSampleSize>"), std::string::npos);
+}
+
 TEST(DdsConfig, EnvironmentModeGeneratesNothing) {
   DdsConfig c;
   c.network = DdsNetwork::kEnvironment;

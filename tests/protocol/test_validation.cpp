@@ -40,6 +40,22 @@ TEST(Validation, ImageAtMost4096) {
   f = sampleFrame(1, 4097);
   expectField(f, "image.height");
   EXPECT_FALSE(validate(sampleFrame(4096, 2)));
+  EXPECT_FALSE(validate(sampleFrame(2, 4096)));
+}
+
+TEST(Validation, ImagePixelsBounded) {
+  ValidationLimits limits;
+  limits.max_image_pixels = 100;
+  EXPECT_FALSE(validate(sampleFrame(10, 10), limits));
+  expectField(sampleFrame(11, 10), "image.width", limits);
+  CameraModel cam = sampleHello().camera;
+  limits.max_image_pixels = uint64_t{cam.width} * cam.height - 1;
+  const Status e = validateCamera(cam, "camera", limits);
+  ASSERT_TRUE(e);
+  EXPECT_NE(e->reason.find("pixels"), std::string::npos) << e->reason;
+  // The default: a 2048 x 2048 frame (8 MiB), not a 4096 x 4096 one (32 MiB).
+  EXPECT_FALSE(validateImageSize(2048, 2048, "image"));
+  EXPECT_TRUE(validateImageSize(4096, 4096, "image"));
 }
 
 TEST(Validation, ImageNotEmpty) {

@@ -189,6 +189,29 @@ TEST(FleetRegistry, ALostHolderIsReadmittedAndANewProcessTakesALostIdOver) {
   EXPECT_FALSE(fleet.acceptFrame(frame(0, 5), &cam, "second"));  // restarted: a fresh window
 }
 
+TEST(FleetRegistry, FrameHeadersAreCheckedBeforeTheImage) {
+  FleetRegistry fleet(nullptr, 2);
+  auto header = [](uint32_t id, uint64_t seq, uint32_t w, uint32_t h, std::string sender) {
+    protocol::FrameHeader fh;
+    fh.uav_id = id;
+    fh.seq = seq;
+    fh.width = w;
+    fh.height = h;
+    fh.samples = uint64_t{w} * h;
+    fh.sender = std::move(sender);
+    return fh;
+  };
+  EXPECT_EQ(fleet.precheckFrame(header(0, 1, 8, 6, "p"))->field, "uav_id");  // unregistered
+  ASSERT_FALSE(fleet.hello(hello(0), "p"));
+  EXPECT_FALSE(fleet.precheckFrame(header(0, 2, 8, 6, "p")));
+  EXPECT_TRUE(fleet.precheckFrame(header(0, 3, 8, 6, "q")));  // not the holder
+  const auto wrong = fleet.precheckFrame(header(0, 4, 800, 600, "p"));
+  ASSERT_TRUE(wrong);
+  EXPECT_NE(wrong->reason.find("8x6"), std::string::npos) << wrong->reason;
+  // The holder's refused frame still counts for step sync; the stranger's does not.
+  fleet.read([](const UavRegistry& r) { EXPECT_EQ(r.find(0)->last_frame_seq_seen, 4u); });
+}
+
 TEST(FleetRegistry, DoneAfterTheEndIsNotLost) {
   FleetRegistry fleet(nullptr);
   ASSERT_FALSE(fleet.hello(hello(0)));

@@ -14,6 +14,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -42,6 +43,10 @@ struct DdsConfig {
   uint32_t max_participants = 16;  // loopback: ParticipantIndex ports probed per host
   std::chrono::milliseconds liveliness_lease{3000};  // UavState writers
   std::chrono::milliseconds write_blocking{2000};    // reliable writer back-pressure limit
+  // Largest serialized sample DDS accepts, either way (Cyclone's Internal/MaxSampleSize);
+  // 0 = a frame of limits.max_image_pixels plus its header. Bigger samples are dropped by DDS
+  // before the station sees them.
+  uint64_t max_sample_bytes = 0;
   ValidationLimits limits;
 };
 
@@ -99,8 +104,8 @@ class Participant {
 
 // QoS per topic (fixed by the protocol so both ends match):
 //   UavHello        reliable, transient-local, keep-last 1 per UAV
-//   DepthFrame      reliable, keep-all (writer blocks up to write_blocking when readers lag)
-//   UavState        reliable, keep-last 4 per UAV, automatic liveliness with liveliness_lease
+//   DepthFrame      reliable, keep-all up to 64 (writer blocks up to write_blocking when readers
+//   lag) UavState        reliable, keep-last 4 per UAV, automatic liveliness with liveliness_lease
 //   PathAssignment  reliable, transient-local, keep-last 1 per UAV
 //   MissionState    reliable, transient-local, keep-last 1
 //   ClockTick       reliable, transient-local, keep-last 1
@@ -139,6 +144,18 @@ struct Batch {
   bool empty() const { return messages.empty() && rejected.empty() && gone.empty(); }
 };
 
+// What a DepthFrame sample says about itself, read before its image is copied out of DDS: the
+// size is checked against ValidationLimits and the sample's own length, then the reader's
+// precheck (the station: is the id registered, held by this sender, is this its camera?).
+struct FrameHeader {
+  uint32_t uav_id = 0;
+  uint64_t seq = 0;
+  uint32_t width = 0, height = 0;
+  uint64_t samples = 0;  // elements in depth_mm
+  std::string sender;    // participant GUID (Batch::senders)
+};
+using FramePrecheck = std::function<Status(const FrameHeader&)>;
+
 template <typename Msg>
 class Reader {
  public:
@@ -149,6 +166,8 @@ class Reader {
 
   // Takes up to max_samples pending samples (DDS loans are returned before this returns).
   Batch<Msg> take(size_t max_samples = 64);
+  // DepthFrame readers: refuse frames by their header, before the image is copied.
+  void setFramePrecheck(FramePrecheck precheck) { precheck_ = std::move(precheck); }
   // True when a sample (or an instance state change) is pending; false on timeout.
   bool waitForData(std::chrono::milliseconds timeout);
   uint32_t matchedWriters() const;
@@ -160,6 +179,7 @@ class Reader {
   std::string senderOf(uint64_t publication_handle);
   std::shared_ptr<Participant> participant_;
   std::map<uint64_t, std::string> senders_;  // publication handle -> participant GUID
+  FramePrecheck precheck_;
   int32_t reader_ = 0;
   int32_t waitset_ = 0;
   int32_t condition_ = 0;

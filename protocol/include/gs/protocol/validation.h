@@ -11,7 +11,10 @@
 namespace gs::protocol {
 
 struct ValidationLimits {
-  uint32_t max_image_side = 4096;       // pixels, width and height
+  uint32_t max_image_side = 4096;  // pixels, width and height
+  // width × height: 2048² (an 8 MiB depth frame). Bounds what one frame may make the station
+  // allocate, and the DDS sample size (dds.h): 1280 × 720 depth cameras fit three times over.
+  uint64_t max_image_pixels = 4194304;
   double max_range_m = 100.0;           // camera max range ceiling
   double coordinate_bound_m = 10000.0;  // |x|, |y|, |z| of every position
   double max_speed_mps = 100.0;         // |velocity| components
@@ -29,6 +32,9 @@ Status validatePosition(const Eigen::Vector3d& p, const std::string& field,
                         const ValidationLimits& limits = {});
 Status validatePose(const Pose& pose, const std::string& field,
                     const ValidationLimits& limits = {});
+// Width and height within max_image_side and their product within max_image_pixels.
+Status validateImageSize(uint64_t width, uint64_t height, const std::string& field,
+                         const ValidationLimits& limits = {});
 Status validateCamera(const CameraModel& camera, const std::string& field = "camera",
                       const ValidationLimits& limits = {});
 Status validateDepthImage(const DepthImage& image, const std::string& field = "image",

@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "gs/protocol/dds.h"
 #include "gs/protocol/messages.h"
 #include "gs/protocol/result.h"
 #include "gs/server/event_bus.h"
@@ -51,6 +52,9 @@ class FleetRegistry {
   // the UAV's registered camera. Refused frames from the holder still advance step sync.
   protocol::Status acceptFrame(const protocol::DepthFrame& frame, protocol::CameraModel* camera,
                                const std::string& sender = "");
+  // The same checks on a frame's header alone (id held by this sender, the registered camera's
+  // size), so a transport can refuse a frame before copying its image.
+  protocol::Status precheckFrame(const protocol::FrameHeader& header);
   protocol::Status state(const protocol::UavState& state, const std::string& sender = "");
   protocol::Status stepDone(const protocol::StepDone& done, const std::string& sender = "");
   // Marks a UAV lost and returns its clusters to the pool (announced with the clusters).
@@ -93,6 +97,7 @@ class FleetRegistry {
 
  private:
   void markLostLocked(uint32_t id, const std::string& why);
+  void rememberRefusedBeforeAdmission(uint32_t id, const std::string& sender, uint64_t seq);
   // Refuses an input for `id` from anyone but its holder (counted, logged once per sender).
   protocol::Status checkSender(const UavRecord& r, const std::string& sender, const char* what);
   // A lost holder speaking again is back.

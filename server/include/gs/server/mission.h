@@ -18,6 +18,7 @@
 #include <optional>
 #include <string>
 
+#include "gs/protocol/dds.h"
 #include "gs/protocol/messages.h"
 #include "gs/server/event_bus.h"
 #include "gs/server/fleet_link.h"
@@ -45,6 +46,10 @@ class Mission : public MissionService {
   // `sender` names who wrote the input (the DDS participant; empty when the transport has no
   // such identity): FleetRegistry binds each UAV id to the sender of its hello.
   void onHello(const protocol::UavHello& hello, const std::string& sender = "");
+  // A DDS frame by its header, before its image is copied (FleetRegistry::precheckFrame).
+  protocol::Status precheckFrame(const protocol::FrameHeader& header) {
+    return fleet_.precheckFrame(header);
+  }
   // Validates and queues for integration; the error says why a frame was refused or dropped.
   protocol::Status onFrame(protocol::DepthFrame frame, const std::string& sender = "");
   void onState(const protocol::UavState& state, const std::string& sender = "");
