@@ -17,8 +17,9 @@ gs_add_library(gs_sim
     src/path_clearance.cpp
     src/start_sampler.cpp
     src/uav_client.cpp
+    src/uav_state_file.cpp
   PUBLIC_LIBS gs_protocol Eigen3::Eigen Threads::Threads
-  PRIVATE_LIBS embree assimp::assimp ${OpenCV_LIBS} spdlog::spdlog yaml-cpp)
+  PRIVATE_LIBS embree assimp::assimp ${OpenCV_LIBS} spdlog::spdlog yaml-cpp nlohmann_json::nlohmann_json)
 target_include_directories(gs_sim SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 gs_add_library(gs_sim_eval

@@ -12,6 +12,7 @@
 #include "gs/sim/kinematics.h"
 #include "gs/sim/raycast_scene.h"
 #include "gs/sim/scenes.h"
+#include "gs/sim/uav_state_file.h"
 
 namespace gs::sim {
 namespace {
@@ -98,6 +99,21 @@ int UavClient::run() {
     }
   }
 
+  // A restarted UAV resumes where it was, with the distance it had flown.
+  UavPose start = config_.start;
+  double distance_before = 0.0;
+  if (!config_.state_file.empty() && std::filesystem::exists(config_.state_file)) {
+    auto saved = loadUavState(config_.state_file, id, sc.bounds);
+    if (!saved) {
+      spdlog::error("UAV {}: {}", id, saved.error().message());
+      return 2;
+    }
+    start = saved->pose;
+    distance_before = saved->distance_flown_m;
+    spdlog::info("UAV {}: resuming from {} ({:.1f} m flown before)", id,
+                 config_.state_file.string(), distance_before);
+  }
+
   protocol::UavHello hello;
   hello.uav_id = id;
   hello.camera = cameraModel(cam_cfg, T_B_C);
@@ -106,10 +122,10 @@ int UavClient::run() {
     return 2;
   }
   spdlog::info("UAV {} registered at ({:.1f}, {:.1f}, {:.1f}), waiting for the clock", id,
-               config_.start.position.x(), config_.start.position.y(), config_.start.position.z());
+               start.position.x(), start.position.y(), start.position.z());
 
-  UavKinematics kin(kinematicsConfig(sc), config_.start, 0.0);
-  kin.setPath(yawSweep(config_.start, config_.sweep_captures));
+  UavKinematics kin(kinematicsConfig(sc), start, 0.0);
+  kin.setPath(yawSweep(start, config_.sweep_captures));
   uint64_t plan_id = 0, seq = 0, last_step = 0;
   double sim_time = 0.0;  // mission clock (kinematics time plus hover holds)
   double held = 0.0;      // sim seconds spent hovering while the station planned
@@ -138,16 +154,24 @@ int UavClient::run() {
     s.status = kin.idle() ? protocol::UavStatus::kIdle : protocol::UavStatus::kFlying;
     s.plan_id = plan_id;
     s.waypoint_index = static_cast<uint32_t>(kin.nextWaypoint());
-    s.distance_flown_m = kin.distanceFlown();
+    s.distance_flown_m = distance_before + kin.distanceFlown();
     return s;
+  };
+  auto saveState = [&] {
+    if (config_.state_file.empty()) return;
+    if (auto e = saveUavState(config_.state_file,
+                              {id, kin.pose(), distance_before + kin.distanceFlown()})) {
+      spdlog::warn("UAV {}: {}", id, e->message());
+    }
   };
 
   for (;;) {
     auto missions = mission_r->take();
     for (const auto& m : missions.messages) {
       if (m.phase == protocol::MissionPhase::kComplete) {
-        spdlog::info("UAV {}: mission complete, {:.1f} m flown, {} frames", id, kin.distanceFlown(),
-                     seq);
+        saveState();
+        spdlog::info("UAV {}: mission complete, {:.1f} m flown, {} frames", id,
+                     distance_before + kin.distanceFlown(), seq);
         return 0;
       }
       if (m.phase == protocol::MissionPhase::kAborted) {
@@ -235,6 +259,7 @@ int UavClient::run() {
     const auto state = currentState();
     if (auto e = state_w->write(state)) spdlog::warn("UAV {}: state: {}", id, e->message());
     last_state_wall = Clock::now();
+    saveState();  // every step: a restart resumes at most one step behind
     protocol::StepDone done{id, tick->step_id, seq, state};
     if (auto e = step_w->write(done)) spdlog::warn("UAV {}: step ack: {}", id, e->message());
     last_step = tick->step_id;

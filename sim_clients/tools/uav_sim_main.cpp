@@ -142,6 +142,10 @@ int main(int argc, char** argv) {
   app.add_option("--liveliness-lease", lease, "DDS liveliness lease, s (as given to gsd)")
       ->capture_default_str();
   app.add_option("--sweep", sweep, "captures of the initial yaw sweep")->capture_default_str();
+  std::string state_file;
+  app.add_option("--state-file", state_file,
+                 "keep pose and distance here (JSON, after every step); a restarted uav-sim "
+                 "resumes from it");
   app.add_option("--threads", threads, "ray-casting threads")->capture_default_str();
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
@@ -181,6 +185,7 @@ int main(int argc, char** argv) {
   cfg.scene_dir = scene_dir;
   cfg.sweep_captures = sweep;
   cfg.camera_threads = threads;
+  cfg.state_file = state_file;
   cfg.dds.domain_id = domain;
   cfg.dds.partition = partition;
   if (!(lease > 0.05 && lease < 3600)) {

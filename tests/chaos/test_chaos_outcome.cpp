@@ -4,6 +4,9 @@
 // (a ghost id, a second process claiming a live id, a forged sequence number) harms nobody.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
+#include <cstdio>
 #include <fstream>
 
 #include "gs/protocol/dds.h"
@@ -22,11 +25,18 @@ struct Fleet {
   Fleet(const fs::path& dir, int uavs, std::vector<std::string> gsd_args = {},
         const std::string& scenario = kBox)
       : dir(dir), scenario(scenario), gsd(dir, scenario, uavs, std::move(gsd_args)) {}
-  bool startUav(Process& p, int id, const std::string& tag) {
-    return p.start(
-        {(binDir() / "uav-sim").string(), "--id", std::to_string(id), "--scenario", scenario,
-         "--domain", std::to_string(gsd.domain()), "--partition", gsd.partition()},
-        dir / ("uav" + tag + ".log"));
+  bool startUav(Process& p, int id, const std::string& tag, std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {(binDir() / "uav-sim").string(),
+                                     "--id",
+                                     std::to_string(id),
+                                     "--scenario",
+                                     scenario,
+                                     "--domain",
+                                     std::to_string(gsd.domain()),
+                                     "--partition",
+                                     gsd.partition()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return p.start(args, dir / ("uav" + tag + ".log"));
   }
   json metrics() const {
     return json::parse(readFile(dir / "out" / "metrics.json"), nullptr, false);
@@ -96,6 +106,49 @@ TEST(ChaosOutcome, AFleetThatRejoinsInTimeCompletes) {
   ASSERT_TRUE(f.startUav(again, 0, "0b"));
   EXPECT_EQ(f.gsd.process.wait(300s), 0) << f.gsd.process.log();
   expectComplete(f.metrics());
+  fs::remove_all(dir);
+}
+
+TEST(ChaosOutcome, ARestartedUavResumesWhereItWasAndItsDistanceAddsUp) {
+  const auto dir = tempDir("chaos_resume_uav");
+  Fleet f(dir, 1, {"--rejoin-timeout", "60"});
+  ASSERT_TRUE(f.gsd.ok()) << f.gsd.process.log();
+  f.gsd.collectEvents();
+  const std::string state = (dir / "uav0.state").string();
+  Process first, again;
+  ASSERT_TRUE(f.startUav(first, 0, "0", {"--state-file", state}));
+  ASSERT_TRUE(f.waitForPlanFor(0, 60s)) << f.gsd.process.log();
+  std::this_thread::sleep_for(1500ms);  // fly a little of the plan (the mission takes ~5 s)
+  first.kill(SIGKILL);
+  ASSERT_TRUE(fs::exists(state));
+  const json saved = json::parse(readFile(state), nullptr, false);
+  ASSERT_FALSE(saved.is_discarded());
+  ASSERT_GT(saved["distance_flown_m"].get<double>(), 0.1) << saved.dump();
+  ASSERT_TRUE(f.gsd.process.running()) << "the mission ended before the kill";
+  // box_small's UAV 0 starts at (-5.5, -5.5, 1.5): resuming there would be a jump.
+  const double from_start =
+      std::hypot(saved["x"].get<double>() + 5.5, saved["y"].get<double>() + 5.5,
+                 saved["z"].get<double>() - 1.5);
+  if (from_start < 0.6) GTEST_SKIP() << "killed " << from_start << " m from the start: too early";
+  ASSERT_TRUE(f.gsd.waitForEvent(
+      [](const std::string& t, const json& d) { return t == "uav" && d["event"] == "lost"; }, 30s));
+  ASSERT_TRUE(f.startUav(again, 0, "0b", {"--state-file", state}));
+  EXPECT_EQ(f.gsd.process.wait(300s), 0) << f.gsd.process.log();
+  const json m = f.metrics();
+  expectComplete(m);
+  // It came back where it was killed, not at its scenario start ("registered at (x, y, z)").
+  const std::string log = readFile(dir / "uav0b.log");
+  const auto at = log.find("registered at (");
+  ASSERT_NE(at, std::string::npos) << log;
+  double x = 0, y = 0, z = 0;
+  ASSERT_EQ(std::sscanf(log.c_str() + at, "registered at (%lf, %lf, %lf)", &x, &y, &z), 3);
+  EXPECT_LT(std::hypot(x - saved["x"].get<double>(), y - saved["y"].get<double>(),
+                       z - saved["z"].get<double>()),
+            0.1)
+      << log;
+  // Its distance adds up: the station's figure includes what it flew before the restart.
+  const double total = m["path_length_per_uav_m"]["0"].get<double>();
+  EXPECT_GT(total, saved["distance_flown_m"].get<double>() + 0.1) << m.dump();
   fs::remove_all(dir);
 }
 

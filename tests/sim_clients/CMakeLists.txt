@@ -22,3 +22,4 @@ add_dependencies(test_sim_tools uav-sim gs-eval)
 target_compile_definitions(test_sim_tools PRIVATE GS_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                   GS_TEST_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 gs_add_gtest(test_sim_ply_reader SOURCES test_ply_reader.cpp LIBS gs_sim)
+gs_add_gtest(test_sim_uav_state_file SOURCES test_uav_state_file.cpp LIBS gs_sim)

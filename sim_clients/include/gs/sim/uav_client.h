@@ -10,6 +10,7 @@
 // on network timing.
 
 #include <cstdint>
+#include <filesystem>
 #include <string>
 
 #include "gs/protocol/dds.h"
@@ -29,6 +30,9 @@ struct UavClientConfig {
   int camera_threads = 1;
   double plan_wait_s = 60.0;         // wall seconds to wait for a plan a tick names
   double station_timeout_s = 120.0;  // wall seconds without a tick before giving up
+  // Where this UAV keeps its pose and distance (uav_state_file.h); empty = none. If the file
+  // exists at start, the UAV resumes from it instead of `start`.
+  std::filesystem::path state_file;
 };
 
 class UavClient {
