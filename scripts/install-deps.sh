@@ -17,6 +17,7 @@ packages=(
   libyaml-cpp-dev
   libspdlog-dev libfmt-dev
   libcli11-dev
+  zlib1g-dev libzstd-dev
   libgtest-dev libgmock-dev
   libbenchmark-dev
   libpcl-dev

@@ -2,6 +2,14 @@
 # the transport.
 gs_add_library(gs_map_config SOURCES src/map_config.cpp PUBLIC_LIBS gs_protocol gs_mapping)
 
+# The frame journal (issue 22 item 4): accepted frames on disk, for resume after a crash.
+# CRC-32 from zlib, optional depth compression from zstd (libzstd-dev ships no CMake package).
+find_package(ZLIB REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+gs_add_library(gs_frame_journal SOURCES src/frame_journal.cpp PUBLIC_LIBS gs_protocol
+  Threads::Threads PRIVATE_LIBS ZLIB::ZLIB PkgConfig::ZSTD)
+
 # The REST front end is Boost.Beast on Asio (header-only, libboost-dev) and hashes tokens
 # with OpenSSL's libcrypto (libssl-dev) for its constant-time comparison.
 find_package(Boost 1.74 REQUIRED)
@@ -25,7 +33,7 @@ gs_add_library(gs_server
     src/mission.cpp
     src/dds_bridge.cpp
     src/fleet_separation.cpp
-  PUBLIC_LIBS gs_protocol gs_mapping gs_map_config gs_planner nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC_LIBS gs_protocol gs_mapping gs_map_config gs_planner gs_frame_journal nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE_LIBS Boost::headers OpenSSL::Crypto spdlog::spdlog opencv_core opencv_imgcodecs)
 
 gs_add_executable(gsd SOURCES tools/gsd_main.cpp LIBS gs_server CLI11::CLI11 spdlog::spdlog)

@@ -6,6 +6,7 @@ gs_add_gtest(test_fleet_separation SOURCES test_fleet_separation.cpp LIBS gs_ser
 gs_add_gtest(test_map_pipeline SOURCES test_map_pipeline.cpp LIBS gs_server)
 gs_add_gtest(test_frame_upload SOURCES test_frame_upload.cpp LIBS gs_server opencv_core opencv_imgcodecs)
 gs_add_gtest(test_fleet_registry SOURCES test_fleet_registry.cpp LIBS gs_server)
+gs_add_gtest(test_frame_journal SOURCES test_frame_journal.cpp LIBS gs_frame_journal)
 gs_add_gtest(test_mission_clock SOURCES test_mission_clock.cpp LIBS gs_server)
 # The REST front end under a denial-of-service load (prints the GET latency p99). Label `slow`.
 gs_add_gtest(test_http_load SOURCES test_http_load.cpp LIBS gs_server LABELS slow TIMEOUT 120)
