@@ -864,8 +864,11 @@ void FrameJournal::publishDurable(uint64_t index) {
 void FrameJournal::flusherLoop() {
   std::unique_lock lock(mutex_);
   while (!stop_) {
+    // Someone waiting for an ack is not kept waiting for the interval: the flush starts now,
+    // and whatever is appended while it runs goes into the next one (the group).
     flusher_cv_.wait_for(lock, config_.group_interval, [&] {
-      return stop_ || last_index_ - synced_target_ >= config_.group_records;
+      return stop_ || last_index_ - synced_target_ >= config_.group_records ||
+             (waiters_ > 0 && last_index_ > synced_target_);
     });
     if (failed_) break;
     if (last_index_ > durable_index_) syncLocked(lock);
@@ -889,8 +892,12 @@ uint64_t FrameJournal::durableIndex() const {
 
 bool FrameJournal::waitDurable(uint64_t index, std::chrono::milliseconds timeout) {
   std::unique_lock lock(mutex_);
+  if (durable_index_ >= index) return true;
+  ++waiters_;
+  if (config_.fsync == JournalConfig::FsyncPolicy::kGroup) flusher_cv_.notify_one();
   durable_cv_.wait_for(lock, timeout,
                        [&] { return durable_index_ >= index || failed_.has_value() || stop_; });
+  --waiters_;
   return durable_index_ >= index;
 }
 

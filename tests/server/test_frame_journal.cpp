@@ -387,10 +387,11 @@ TEST(FrameJournal, FsyncPoliciesGiveSameRecords) {
       EXPECT_TRUE((*j)->waitDurable(20, std::chrono::seconds(5)));
       EXPECT_EQ((*j)->durableIndex(), 20u);
       EXPECT_FALSE((*j)->flush());
+      EXPECT_FALSE((*j)->waitDurable(21, std::chrono::milliseconds(1)));
+      j.value().reset();  // joins the flusher, which may still be in the callback
       ASSERT_FALSE(seen.empty());
       EXPECT_EQ(seen.back(), 20u);
       EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
-      EXPECT_FALSE((*j)->waitDurable(21, std::chrono::milliseconds(1)));
     }
     const auto recs = readAll(dir.path());
     ASSERT_EQ(recs.size(), 20u);

@@ -21,9 +21,10 @@
 //
 // What "durable" means depends on the policy: kNever = handed to the kernel (survives a
 // kill -9 of gsd, which is what issue 22 asks for, but not a power loss); kEveryRecord =
-// fdatasync'ed before append returns; kGroup = fdatasync'ed by a background thread every
-// group_interval or group_records records, whichever comes first, so that several transport
-// threads share one disk flush (group commit) and append itself never waits for the disk.
+// fdatasync'ed before append returns; kGroup = fdatasync'ed by a background thread, at once
+// when a thread waits for a record (waitDurable), else after group_interval or group_records
+// records, whichever comes first. Records appended during a flush share the next one (group
+// commit): several transport threads cost one disk flush, and append never waits for the disk.
 //
 // A crash mid-write leaves a torn record at the end of the last segment: replay stops there
 // and reports where the valid journal ends; FrameJournal::open truncates it and continues.
@@ -197,6 +198,7 @@ class FrameJournal {
   uint64_t last_index_ = 0;
   uint64_t durable_index_ = 0;
   uint64_t synced_target_ = 0;         // highest index a running flush covers
+  int waiters_ = 0;                    // threads in waitDurable: kGroup flushes at once for them
   std::vector<ClosedSegment> closed_;  // before segment_, oldest first
   protocol::Status failed_;
   bool stop_ = false;
