@@ -12,6 +12,12 @@
 // Frames: analytic scene (tests/mapping/analytic_scene.h) with the simulator's stereo noise,
 // sigma(z) = e_d z^2 / (f B) with e_d = 0.1 px, B = 0.11 m, divided by 3 for its 3x3 smoothing;
 // noise-free renders would flatter zstd.
+// Measured (2 shared cores, load ~5, virtio disk; run-to-run spread ~±30 % on the append rows):
+//   append, raw: never 1061/s (0.47 ms CPU), group 1007/s, every_record 226/s (fdatasync ~4 ms);
+//   zstd-1: 0.67 of raw on disk (437 kB vs 653 kB a frame) for +1.4 ms CPU a frame;
+//   acked (append + waitDurable), 1 / 3 threads: group 229 / 413 /s, every_record 232 / 528 /s;
+//   Mapper::integrate (with hits, mesh, ISE, collision; 0.15 m voxels) ~80 ms a frame ray-cast,
+//   ~49 ms projective: journal on / off throughput 0.98-1.04, i.e. within the noise.
 #include <benchmark/benchmark.h>
 
 #include <atomic>

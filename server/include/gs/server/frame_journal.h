@@ -61,8 +61,9 @@ struct JournalConfig {
   FsyncPolicy fsync = FsyncPolicy::kGroup;
   std::chrono::milliseconds group_interval{20};  // kGroup: longest wait before a flush
   size_t group_records = 8;                      // kGroup: flush once this many are pending
-  // Depth compression. Stereo depth is noisy in its low bits, so zstd buys less than on
-  // rendered images and costs CPU on the transport thread: see bench_frame_journal.
+  // Depth compression. Stereo depth is noisy in its low bits: zstd -1 stores 0.67 of the raw
+  // bytes for ~1.4 ms more CPU a 752x434 frame on the transport thread (bench_frame_journal),
+  // so it is off by default; worth it when disk, not CPU, is short.
   Compression compression = Compression::kNone;
   int zstd_level = 1;
   // open(): true = also cut the journal at damage before its last segment (losing the
