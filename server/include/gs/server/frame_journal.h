@@ -29,7 +29,8 @@
 // A crash mid-write leaves a torn record at the end of the last segment: replay stops there
 // and reports where the valid journal ends; FrameJournal::open truncates it and continues.
 // Damage before the last segment is not a crash artefact (earlier segments were flushed
-// before the next one was started) and open refuses it unless told to truncate there.
+// before the next one was started): open() refuses a damaged segment header there unless told
+// to truncate, and replay stops at damaged records there with end_in_last_segment false.
 //
 // Thread-safe: append from any thread. Errors as values; a failed write or flush makes the
 // journal refuse further appends (after a failed fsync the kernel may have dropped the dirty
@@ -66,8 +67,8 @@ struct JournalConfig {
   // so it is off by default; worth it when disk, not CPU, is short.
   Compression compression = Compression::kNone;
   int zstd_level = 1;
-  // open(): true = also cut the journal at damage before its last segment (losing the
-  // records after it) instead of refusing to start.
+  // open(): true = cut the journal at a damaged segment header before the last segment
+  // (losing the segments after it) instead of refusing to start.
   bool truncate_corrupt = false;
   protocol::ValidationLimits limits;  // bounds every decoded size (max_image_side)
 };
