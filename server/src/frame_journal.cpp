@@ -81,7 +81,7 @@ protocol::Pose getPose(const uint8_t*& p) {
 
 uint64_t maxRawPayload(const protocol::ValidationLimits& limits) {
   const uint64_t side = limits.max_image_side;
-  return kFixedPayloadBytes + 2 * side * side;
+  return kFixedPayloadBytes + 2 * std::min(side * side, limits.max_image_pixels);
 }
 uint64_t maxStoredPayload(const protocol::ValidationLimits& limits) {
   return ZSTD_compressBound(maxRawPayload(limits));
@@ -256,6 +256,9 @@ Status decodePayload(const uint8_t* data, size_t n, const std::string& where,
                                            " exceeds max_image_side " +
                                            std::to_string(limits.max_image_side));
   const uint64_t pixels = uint64_t{w} * h;
+  if (pixels > limits.max_image_pixels)
+    return makeError(where + " image", std::to_string(pixels) + " pixels exceed max_image_pixels " +
+                                           std::to_string(limits.max_image_pixels));
   if (kFixedPayloadBytes + 2 * pixels != n)
     return makeError(where + " image", std::to_string(w) + "x" + std::to_string(h) +
                                            " does not match the payload's " + std::to_string(n) +
@@ -735,6 +738,9 @@ Result<uint64_t> FrameJournal::append(const protocol::DepthFrame& frame,
   if (img.width > config_.limits.max_image_side || img.height > config_.limits.max_image_side)
     return makeError("image", std::to_string(img.width) + "x" + std::to_string(img.height) +
                                   " exceeds max_image_side");
+  if (uint64_t{img.width} * img.height > config_.limits.max_image_pixels)
+    return makeError("image", std::to_string(img.width) + "x" + std::to_string(img.height) +
+                                  " exceeds max_image_pixels");
   if (uint64_t{img.width} * img.height != img.depth_mm.size())
     return makeError("image.depth_mm", std::to_string(img.depth_mm.size()) + " pixels for " +
                                            std::to_string(img.width) + "x" +

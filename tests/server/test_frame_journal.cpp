@@ -471,7 +471,7 @@ std::string forgedRecord(uint64_t claimed, uint64_t index) {
 }
 
 TEST(FrameJournal, HugeLengthRefusedWithoutAllocating) {
-  for (const uint64_t claimed : {uint64_t{1} << 40, uint64_t{30} << 20}) {
+  for (const uint64_t claimed : {uint64_t{1} << 40, uint64_t{6} << 20}) {
     SCOPED_TRACE(claimed);
     TempDir dir;
     writeJournal(config(dir.path()), 2);
@@ -486,7 +486,7 @@ TEST(FrameJournal, HugeLengthRefusedWithoutAllocating) {
     ASSERT_TRUE(scan.tail_error);
     EXPECT_GE(g_max_alloc.load(), size_t{2} * kW * kH);  // tracking saw the valid records
     EXPECT_LT(g_max_alloc.load(), size_t{1} << 20) << scan.tail_error->message();
-    // 2^40 is beyond the image limits; 30 MiB is within them but beyond the file.
+    // 2^40 is beyond the image limits; 6 MiB is within them but beyond the file.
     if (claimed == uint64_t{1} << 40) {
       EXPECT_NE(scan.tail_error->message().find("limits allow"), std::string::npos)
           << scan.tail_error->message();

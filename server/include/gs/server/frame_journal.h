@@ -70,7 +70,7 @@ struct JournalConfig {
   // open(): true = cut the journal at a damaged segment header before the last segment
   // (losing the segments after it) instead of refusing to start.
   bool truncate_corrupt = false;
-  protocol::ValidationLimits limits;  // bounds every decoded size (max_image_side)
+  protocol::ValidationLimits limits;  // bounds every decoded size (max_image_side, _pixels)
 };
 
 // One frame as it was accepted: the frame and the camera its UAV had registered.
