@@ -43,6 +43,7 @@ protocol::Status FleetRegistry::hello(const protocol::UavHello& hello, const std
     auto* r = registry_.find(hello.uav_id);
     r->identity = sender;
     r->last_heard = Clock::now();
+    r->sync_baseline_pending = baseline_on_admission_;
     // Frames this process numbered before it was admitted were refused and never come again:
     // step sync must not wait for them.
     if (auto it = refused_before_admission_.find({hello.uav_id, sender});
@@ -166,6 +167,10 @@ protocol::Status FleetRegistry::stepDone(const protocol::StepDone& done,
     return e;
   }
   r->last_step_done = std::max(r->last_step_done, done.step_id);
+  if (r->sync_baseline_pending) {
+    r->sync_baseline_pending = false;
+    r->last_frame_seq_seen = std::max(r->last_frame_seq_seen, done.last_frame_seq);
+  }
   r->last_frame_seq_announced = std::max(r->last_frame_seq_announced, done.last_frame_seq);
   r->last_heard = Clock::now();
   cv_.notify_all();
@@ -213,8 +218,9 @@ bool FleetRegistry::stepComplete(uint64_t step, Clock::duration lost_after, Cloc
   return all;
 }
 
-void FleetRegistry::heardAllNow() {
+void FleetRegistry::missionStarted() {
   std::lock_guard lock(mutex_);
+  baseline_on_admission_ = true;
   const auto now = Clock::now();
   for (uint32_t id : registry_.activeIds()) registry_.find(id)->last_heard = now;
 }

@@ -1,5 +1,7 @@
 #include "gs/server/map_pipeline.h"
 
+#include "gs/server/frame_journal.h"
+
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -81,6 +83,16 @@ void MapPipeline::worker() {
       queue_.pop_front();
       integrating_ = true;
     }
+    if (config_.journal) {
+      // Journaled before the map changes: a crash after this point replays it.
+      if (auto r = config_.journal->append(item.frame, item.camera); !r) {
+        const uint64_t n = journal_errors_.fetch_add(1) + 1;
+        if ((n & (n - 1)) == 0) {
+          spdlog::error("journal: frame {} of UAV {} not journaled ({} so far): {}", item.frame.seq,
+                        item.frame.uav_id, n, r.error().message());
+        }
+      }
+    }
     integrate(item);
     {
       std::lock_guard lock(queue_mutex_);
@@ -90,7 +102,18 @@ void MapPipeline::worker() {
   }
 }
 
-void MapPipeline::integrate(const QueuedFrame& item) {
+protocol::Status MapPipeline::integrateReplayed(const protocol::DepthFrame& frame,
+                                                const protocol::CameraModel& camera) {
+  received_.fetch_add(1, std::memory_order_relaxed);
+  if (!integrate(QueuedFrame{frame, camera})) {
+    return protocol::makeError("journal", "frame " + std::to_string(frame.seq) + " of UAV " +
+                                              std::to_string(frame.uav_id) +
+                                              " refused by the map on replay");
+  }
+  return std::nullopt;
+}
+
+bool MapPipeline::integrate(const QueuedFrame& item) {
   const auto& f = item.frame;
   const auto& cam = item.camera;
   mapping::DepthFrame df;
@@ -110,7 +133,7 @@ void MapPipeline::integrate(const QueuedFrame& item) {
     rejected_.fetch_add(1, std::memory_order_relaxed);
     spdlog::warn("frame {} of UAV {} refused by the map: {}", f.seq, f.uav_id,
                  result.status.message);
-    return;
+    return false;
   }
   {
     std::lock_guard lock(queue_mutex_);
@@ -124,6 +147,7 @@ void MapPipeline::integrate(const QueuedFrame& item) {
                                {"blocks", result.changed_blocks.size()},
                                {"ms", result.stats.milliseconds}});
   }
+  return true;
 }
 
 }  // namespace gs::server

@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <fstream>
+
 #include "gs/protocol/validation.h"
 #include "gs/server/map_config.h"
 
@@ -25,6 +27,79 @@ void Mission::setFleetLink(FleetLink* link) {
   link_ = link;
   planning_.setFleetLink(link);
   clock_.setFleetLink(link);
+}
+
+protocol::Status Mission::openJournal() {
+  if (!config_.journal || config_.out_dir.empty()) return std::nullopt;
+  JournalConfig jc;
+  jc.dir = config_.out_dir;
+  jc.fsync = config_.journal_fsync == 0   ? JournalConfig::FsyncPolicy::kNever
+             : config_.journal_fsync == 1 ? JournalConfig::FsyncPolicy::kEveryRecord
+                                          : JournalConfig::FsyncPolicy::kGroup;
+  if (!config_.resume) {
+    // A new mission in this directory replaces its outputs, the journal included.
+    const auto old = config_.out_dir / "journal";
+    std::error_code ec;
+    if (std::filesystem::exists(old, ec)) {
+      spdlog::warn("{}: replacing the journal of an earlier mission (--resume continues it)",
+                   old.string());
+      std::filesystem::remove_all(old, ec);
+      std::filesystem::remove(config_.out_dir / "checkpoint.json", ec);
+    }
+  }
+  auto journal = FrameJournal::open(jc);  // cuts a torn tail left by a crash
+  if (!journal) return journal.error();
+  journal_ = std::move(journal).value();
+  if (config_.resume) {
+    fleet_.baselineOnAdmission();
+    // The clock first, so the map and the fleet resume at the checkpoint's time.
+    std::ifstream in(config_.out_dir / "checkpoint.json");
+    const auto cp = nlohmann::json::parse(in, nullptr, false);
+    if (cp.is_object() && cp.value("scenario", "") != config_.scenario.name) {
+      return protocol::makeError("resume", "the checkpoint is of scenario '" +
+                                               cp.value("scenario", "") + "', not '" +
+                                               config_.scenario.name + "'");
+    }
+    if (cp.is_object()) {
+      clock_.restore(cp.value("step", uint64_t{0}), cp.value("sim_time_s", 0.0));
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    auto scan = replay(config_.out_dir, 1, [this](const JournalRecord& r) {
+      return map_.integrateReplayed(r.frame, r.camera);
+    });
+    if (!scan) return scan.error();
+    spdlog::info("resumed: {} journaled frames integrated in {:.1f} s, clock at step {} ({:.1f} s)",
+                 scan->delivered,
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                 clock_.step(), clock_.simTime());
+  }
+  map_.setJournal(journal_.get());
+  return std::nullopt;
+}
+
+void Mission::writeCheckpoint() {
+  if (!journal_) return;
+  journal_->flush();
+  const nlohmann::json cp = {{"version", 1},
+                             {"scenario", config_.scenario.name},
+                             {"planner", config_.planner},
+                             {"seed", config_.seed},
+                             {"step", clock_.step()},
+                             {"sim_time_s", clock_.simTime()},
+                             {"journal_last_index", journal_->lastIndex()}};
+  const auto path = config_.out_dir / "checkpoint.json";
+  const auto tmp = config_.out_dir / "checkpoint.json.tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << cp.dump(2) << '\n';
+    if (!out) {
+      spdlog::warn("checkpoint: cannot write {}", tmp.string());
+      return;
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) spdlog::warn("checkpoint: {}", ec.message());
 }
 
 // ---------------------------------------------------------------- inputs
@@ -127,7 +202,10 @@ MissionPhase Mission::run() {
   };
   steps.charged = [this](double t, double hold_s) { planning_.delayAll(t, hold_s); };
   steps.after = [this](uint64_t step) {
-    if (step % 25 == 0) publishMissionState();
+    if (step % 25 == 0) {
+      publishMissionState();
+      writeCheckpoint();
+    }
     view_.maybeWriteMeshSnapshot(clock_.simTime());
   };
   clock_.run(steps);

@@ -80,6 +80,12 @@ void MissionClock::setPhase(MissionPhase phase, const std::string& reason) {
   }
 }
 
+void MissionClock::restore(uint64_t step, double sim_time_s) {
+  std::lock_guard lock(mutex_);
+  step_ = step;
+  sim_time_s_ = sim_time_s;
+}
+
 std::optional<ApiError> MissionClock::requestStart() {
   const auto p = phase();
   if (p != MissionPhase::kWaiting) {
@@ -114,7 +120,7 @@ bool MissionClock::waitForFleet() {
     if (stop_requested_) break;
     if (ready) {
       // Silence counts from now: a UAV that registered long before the start is not silent.
-      fleet_->heardAllNow();
+      fleet_->missionStarted();
       setPhase(MissionPhase::kRunning, "");
       return true;
     }
@@ -237,9 +243,10 @@ void MissionClock::runLockstep(const MissionSteps& steps) {
 }
 
 void MissionClock::runFreeRunning(const MissionSteps& steps) {
+  const double t0_sim = simTime();  // 0, or where a resumed mission left off
   const auto t_start = Clock::now();
   const auto period = seconds(config_.step_s / config_.time_scale);
-  double last_sent = 0.0;
+  double last_sent = t0_sim;
   for (;;) {
     fleet_->waitUntil([&](const UavRegistry&) { return stop_requested_.load(); },
                       Clock::now() + period);

@@ -155,6 +155,8 @@ int main(int argc, char** argv) {
   bool free_running = false, charge_planning = false, no_http = false;
   double time_scale = 10.0, step = 0.2, lost_timeout = 10.0, start_timeout = 120.0, linger = 0.0;
   double rejoin_timeout = 30.0;
+  bool resume = false, no_journal = false;
+  std::string journal_fsync = "group";
   int threads = 2;
   app.add_option("--config", config_path, "Mission / scenario YAML (see sim_clients/scenarios)")
       ->required()
@@ -199,6 +201,13 @@ int main(int argc, char** argv) {
                  "(fleet lost)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 86400.0));
+  app.add_flag("--resume", resume,
+               "Continue the mission whose journal and checkpoint are in --out (after a crash)");
+  app.add_flag("--no-journal", no_journal, "Do not journal frames (no crash safety)");
+  app.add_option("--journal-fsync", journal_fsync,
+                 "never (survives a gsd crash, not a power loss), every (each frame), group")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"never", "every", "group"}));
   app.add_option("--lost-timeout", lost_timeout,
                  "Lockstep: wall seconds a UAV may hold up a step before it is lost")
       ->capture_default_str();
@@ -237,6 +246,13 @@ int main(int argc, char** argv) {
   mc.charge_planning_time = charge_planning;
   mc.lost_timeout_s = lost_timeout;
   mc.rejoin_timeout_s = rejoin_timeout;
+  mc.journal = !no_journal;
+  mc.resume = resume;
+  mc.journal_fsync = journal_fsync == "never" ? 0 : journal_fsync == "every" ? 1 : 2;
+  if (resume && out_dir.empty()) {
+    spdlog::error("--resume needs --out (the directory of the mission to continue)");
+    return 2;
+  }
   mc.start_timeout_s = start_timeout;
   mc.integration_threads = threads;
   mc.planner_threads = threads;
@@ -267,6 +283,10 @@ int main(int argc, char** argv) {
   gs::server::EventBus events;
   gs::server::Mission mission(mc, &events);
   signals.watch(&mission);
+  if (auto e = mission.openJournal()) {
+    spdlog::error("journal: {}", e->message());
+    return 2;
+  }
   // Stops watching before the mission goes (destroyed in reverse order, on every return).
   struct StopWatching {
     SignalWatcher& w;

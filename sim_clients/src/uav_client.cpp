@@ -127,17 +127,35 @@ int UavClient::run() {
   UavKinematics kin(kinematicsConfig(sc), start, 0.0);
   kin.setPath(yawSweep(start, config_.sweep_captures));
   uint64_t plan_id = 0, seq = 0, last_step = 0;
-  double sim_time = 0.0;  // mission clock (kinematics time plus hover holds)
-  double held = 0.0;      // sim seconds spent hovering while the station planned
+  uint64_t last_sent_seq = 0;  // newest frame the writer accepted
+  double sim_time = 0.0;       // mission clock (kinematics time plus hover holds)
+  double held = 0.0;           // sim seconds spent hovering while the station planned
   auto last_tick_wall = Clock::now();
   Clock::time_point last_hello{};  // none re-sent yet
+  std::string station;             // the participant whose clock ticks are followed
   auto last_state_wall = Clock::now();
 
+  // A restarted (resumed) station numbers its steps and plans afresh: whichever of its
+  // messages comes first (a plan or a tick), follow it from then on.
+  auto followStation = [&](const std::string& sender, uint64_t step) {
+    if (sender.empty() || sender == station) return false;
+    const bool restarted = !station.empty();
+    if (restarted) {
+      spdlog::warn("UAV {}: the station restarted; following its clock from step {}", id, step);
+      last_step = 0;
+      plan_id = 0;
+    }
+    station = sender;
+    return restarted;
+  };
   auto takePlans = [&] {
     auto batch = plan_r->take();
     for (const auto& e : batch.rejected) spdlog::warn("UAV {}: plan refused: {}", id, e.message());
-    for (const auto& pa : batch.messages) {
-      if (pa.uav_id != id || pa.plan_id <= plan_id) continue;
+    for (size_t i = 0; i < batch.messages.size(); ++i) {
+      const auto& pa = batch.messages[i];
+      if (pa.uav_id != id) continue;
+      followStation(batch.senders[i], last_step);
+      if (pa.plan_id <= plan_id) continue;
       std::vector<Waypoint> path;
       for (const auto& w : pa.waypoints)
         path.push_back({w.position_W, w.yaw_rad, w.capture, w.hold_s});
@@ -182,7 +200,9 @@ int UavClient::run() {
     takePlans();
     auto ticks = tick_r->take();
     std::optional<protocol::ClockTick> tick;
-    for (auto& t : ticks.messages) {
+    for (size_t i = 0; i < ticks.messages.size(); ++i) {
+      const auto& t = ticks.messages[i];
+      if (followStation(ticks.senders[i], t.step_id)) tick.reset();
       if (t.step_id > last_step && (!tick || t.step_id > tick->step_id)) tick = t;
     }
     if (!tick) {
@@ -253,6 +273,8 @@ int UavClient::run() {
       f.image.depth_mm = toMillimetres(image);
       if (auto e = frame_w->write(f)) {
         spdlog::warn("UAV {}: frame {} not sent: {}", id, f.seq, e->message());
+      } else {
+        last_sent_seq = f.seq;
       }
     }
     sim_time = std::max(sim_time, target);
@@ -260,7 +282,8 @@ int UavClient::run() {
     if (auto e = state_w->write(state)) spdlog::warn("UAV {}: state: {}", id, e->message());
     last_state_wall = Clock::now();
     saveState();  // every step: a restart resumes at most one step behind
-    protocol::StepDone done{id, tick->step_id, seq, state};
+    // Announce only frames that went out: the station waits for every frame announced.
+    protocol::StepDone done{id, tick->step_id, last_sent_seq, state};
     if (auto e = step_w->write(done)) spdlog::warn("UAV {}: step ack: {}", id, e->message());
     last_step = tick->step_id;
   }

@@ -152,6 +152,38 @@ TEST(ChaosOutcome, ARestartedUavResumesWhereItWasAndItsDistanceAddsUp) {
   fs::remove_all(dir);
 }
 
+TEST(ChaosOutcome, AStationKilledMidMissionResumesFromItsJournalAndCompletes) {
+  const auto dir = tempDir("chaos_resume_gsd");
+  // Same number of extra arguments: the same DDS domain and partition for both stations.
+  auto first = std::make_unique<Fleet>(dir, 2, std::vector<std::string>{"--lost-timeout", "10"});
+  ASSERT_TRUE(first->gsd.ok()) << first->gsd.process.log();
+  first->gsd.collectEvents();
+  Process u0, u1;
+  ASSERT_TRUE(first->startUav(u0, 0, "0") && first->startUav(u1, 1, "1"));
+  ASSERT_TRUE(first->waitForPlanFor(1, 60s)) << first->gsd.process.log();
+  std::this_thread::sleep_for(1500ms);
+  ASSERT_TRUE(first->gsd.process.running()) << "the mission ended before the kill";
+  const json before = first->gsd.get("/api/v1/status");
+  first->gsd.process.kill(SIGKILL);
+  const auto frames_before = before.value("frames_integrated", 0);
+  ASSERT_GT(frames_before, 0) << before.dump();
+  ASSERT_TRUE(fs::exists(dir / "out" / "journal"));
+
+  Gsd resumed(dir, kBox, 2, {"--resume", "--lost-timeout=10"});
+  ASSERT_TRUE(resumed.ok()) << resumed.process.log();
+  ASSERT_EQ(resumed.domain(), first->gsd.domain());
+  EXPECT_EQ(resumed.process.wait(300s), 0) << resumed.process.log();
+  const std::string log = resumed.process.log();
+  const auto at = log.find("resumed: ");
+  ASSERT_NE(at, std::string::npos) << log;
+  EXPECT_GE(std::stoi(log.substr(at + 9)), frames_before) << log.substr(at, 120);
+  expectComplete(first->metrics());
+  EXPECT_EQ(u0.wait(30s), 0) << u0.log();
+  EXPECT_EQ(u1.wait(30s), 0) << u1.log();
+  EXPECT_NE(u0.log().find("the station restarted"), std::string::npos) << u0.log();
+  fs::remove_all(dir);
+}
+
 TEST(ChaosOutcome, UavsStartedSecondsApartAreNotLost) {
   const auto dir = tempDir("chaos_late_start");
   Fleet f(dir, 2, {"--lost-timeout", "3"});

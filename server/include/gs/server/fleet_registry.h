@@ -68,8 +68,14 @@ class FleetRegistry {
   // marked lost on the way.
   bool stepComplete(uint64_t step, Clock::duration lost_after, Clock::time_point since,
                     const std::string& lost_reason);
-  // Resets every UAV's silence clock (the mission starts now).
-  void heardAllNow();
+  // The mission starts now: every UAV's silence clock restarts, and UAVs admitted from now on
+  // take their step-sync baseline from their first ack (their earlier frames went elsewhere).
+  void missionStarted();
+  // Resume: the same for the UAVs that register with the resumed station.
+  void baselineOnAdmission() {
+    std::lock_guard lock(mutex_);
+    baseline_on_admission_ = true;
+  }
 
   Refusals refusals() const;
 
@@ -110,6 +116,7 @@ class FleetRegistry {
   uint32_t fleet_size_;
   mutable std::mutex mutex_;
   Refusals refusals_;
+  bool baseline_on_admission_ = false;
   // Newest frame number refused per (id, sender) that did not hold the id (bounded).
   std::map<std::pair<uint32_t, std::string>, uint64_t> refused_before_admission_;
   std::condition_variable cv_;

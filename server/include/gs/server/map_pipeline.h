@@ -27,8 +27,14 @@
 
 namespace gs::server {
 
+class FrameJournal;
+
 struct MapPipelineConfig {
   size_t queue_capacity = 64;  // frames waiting (queued + held); beyond: dropped
+  // Crash safety (issue 22): every frame is journaled just before it is integrated, in
+  // integration order, so replaying the journal rebuilds the map bit for bit. Not owned; null
+  // = no journal.
+  FrameJournal* journal = nullptr;
 };
 
 // Frame accounting across the station (received counts every frame offered, valid or not).
@@ -52,6 +58,13 @@ class MapPipeline {
   void releaseHeld();
   // Blocks until the queue is empty and no frame is being integrated.
   void waitIdle();
+  // Resume: integrates `frame` at once on the calling thread (not journaled again: it came
+  // from the journal). Call before any submit().
+  protocol::Status integrateReplayed(const protocol::DepthFrame& frame,
+                                     const protocol::CameraModel& camera);
+  uint64_t journalErrors() const { return journal_errors_.load(); }
+  // Sets the journal (before any frame is submitted).
+  void setJournal(FrameJournal* journal) { config_.journal = journal; }
   size_t queued() const;
 
   void countReceived() { received_.fetch_add(1, std::memory_order_relaxed); }
@@ -80,7 +93,8 @@ class MapPipeline {
     protocol::CameraModel camera;
   };
   void worker();
-  void integrate(const QueuedFrame& item);
+  // false: refused by the map (counted).
+  bool integrate(const QueuedFrame& item);
 
   MapPipelineConfig config_;
   EventBus* events_;
@@ -97,6 +111,7 @@ class MapPipeline {
   std::vector<double> integration_ms_;  // guarded by queue_mutex_
 
   std::atomic<uint64_t> received_{0}, integrated_{0}, dropped_{0}, rejected_{0};
+  std::atomic<uint64_t> journal_errors_{0};
   std::thread worker_;
 };
 

@@ -15,6 +15,7 @@
 // field and changes nothing.
 
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -23,6 +24,7 @@
 #include "gs/server/event_bus.h"
 #include "gs/server/fleet_link.h"
 #include "gs/server/fleet_registry.h"
+#include "gs/server/frame_journal.h"
 #include "gs/server/map_pipeline.h"
 #include "gs/server/mission_clock.h"
 #include "gs/server/mission_config.h"
@@ -40,6 +42,9 @@ class Mission : public MissionService {
   Mission& operator=(const Mission&) = delete;
 
   void setFleetLink(FleetLink* link);
+  // Opens the frame journal under out_dir (if configured) and, when resuming, rebuilds the map
+  // from it and restores the clock from out_dir/checkpoint.json. Call before frames flow.
+  protocol::Status openJournal();
   const MissionConfig& config() const { return config_; }
 
   // ---- inputs from the transport (any thread) ----
@@ -88,12 +93,14 @@ class Mission : public MissionService {
  private:
   // The mission state to the fleet (DDS) and the dashboard (SSE), and a timeline row.
   void publishMissionState();
+  void writeCheckpoint();
 
   MissionConfig config_;
   EventBus* events_;
   FleetLink* link_ = nullptr;
 
   // Declared in dependency order: each part may point at the ones above it.
+  std::unique_ptr<FrameJournal> journal_;
   FleetRegistry fleet_;
   MapPipeline map_;
   PlanningStep planning_;

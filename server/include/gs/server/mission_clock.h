@@ -64,6 +64,9 @@ class MissionClock {
   // Waits for the fleet (or mission/start), then ticks until the mission ends.
   protocol::MissionPhase run(const MissionSteps& steps);
 
+  // Resume: the clock continues from a checkpoint's step and sim time (call before run()).
+  void restore(uint64_t step, double sim_time_s);
+
   std::optional<ApiError> requestStart();
   void requestStop(const std::string& reason);
 

@@ -31,6 +31,11 @@ struct MissionConfig {
   int integration_threads = 2;
   int planner_threads = 2;
   std::filesystem::path out_dir;  // outputs written on completion; empty = none
+  // Crash safety (issue 22): accepted frames journaled under out_dir/journal, the clock
+  // checkpointed to out_dir/checkpoint.json; `resume` continues a mission from them.
+  bool journal = true;
+  int journal_fsync = 2;  // 0 never (survives kill -9, not power loss), 1 every frame, 2 group
+  bool resume = false;
   // Every this many sim seconds, the mesh so far goes to out_dir/meshes/mesh_tNNNNNN.ply
   // (coverage against time, evaluated after the mission); 0 = never.
   double mesh_every_s = 0.0;

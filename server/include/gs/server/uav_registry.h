@@ -37,6 +37,9 @@ struct UavRecord {
   uint64_t last_step_done = 0;
   uint64_t last_frame_seq_announced = 0;
   uint64_t last_frame_seq_seen = 0;  // newest frame sequence offered, accepted or not (step sync)
+  // Admitted into a running (or resumed) mission: the frames it numbered before were sent to
+  // no one here, so its first step ack sets the step-sync baseline.
+  bool sync_baseline_pending = false;
   std::chrono::steady_clock::time_point last_heard{};  // wall clock of the newest valid input
 };
 
