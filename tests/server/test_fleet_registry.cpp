@@ -9,17 +9,8 @@
 namespace gs::server {
 namespace {
 
+using test::frame;
 using test::hello;
-
-protocol::DepthFrame frame(uint32_t uav, uint64_t seq) {
-  protocol::DepthFrame f;
-  f.uav_id = uav;
-  f.seq = seq;
-  f.image.width = 8;
-  f.image.height = 6;
-  f.image.depth_mm.assign(48, 2000);
-  return f;
-}
 
 protocol::StepDone ack(uint32_t uav, uint64_t step, uint64_t last_frame_seq) {
   protocol::StepDone d;

@@ -7,17 +7,8 @@
 namespace gs::server {
 namespace {
 
+using test::frame;
 using test::hello;
-
-protocol::DepthFrame frame(uint32_t id, uint64_t seq) {
-  protocol::DepthFrame f;
-  f.uav_id = id;
-  f.seq = seq;
-  f.image.width = 8;
-  f.image.height = 6;
-  f.image.depth_mm.assign(48, 1000);
-  return f;
-}
 
 TEST(UavRegistry, RegistersAndRefusesOtherProtocolVersionNamingBoth) {
   UavRegistry reg;
