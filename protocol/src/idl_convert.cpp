@@ -117,7 +117,7 @@ void encode(const ClockTick& m, Encoded<ClockTick>& out) {
   out.sample.step_ns = m.step_ns;
   out.sample.hold_ns = m.hold_ns;
   out.plans.clear();
-  for (const PlanRef& p : m.plans) out.plans.push_back({p.uav_id, p.plan_id});
+  for (const PlanRef& p : m.plans) out.plans.push_back({p.uav_id, p.plan_id, p.frames_acked});
   out.sample.plans._length = static_cast<uint32_t>(out.plans.size());
   out.sample.plans._maximum = out.sample.plans._length;
   out.sample.plans._buffer = out.plans.data();
@@ -207,7 +207,8 @@ Result<ClockTick> decode(const gs_idl_ClockTick& s) {
   }
   ClockTick m{s.step_id, s.sim_time_ns, s.step_ns, s.hold_ns, {}};
   for (uint32_t i = 0; i < s.plans._length; ++i) {
-    m.plans.push_back({s.plans._buffer[i].uav_id, s.plans._buffer[i].plan_id});
+    m.plans.push_back(
+        {s.plans._buffer[i].uav_id, s.plans._buffer[i].plan_id, s.plans._buffer[i].frames_acked});
   }
   return m;
 }

@@ -213,7 +213,10 @@ json toJson(const MissionState& m) {
 
 json toJson(const ClockTick& m) {
   json plans = json::array();
-  for (const PlanRef& p : m.plans) plans.push_back({{"uav_id", p.uav_id}, {"plan_id", p.plan_id}});
+  for (const PlanRef& p : m.plans) {
+    plans.push_back(
+        {{"uav_id", p.uav_id}, {"plan_id", p.plan_id}, {"frames_acked", p.frames_acked}});
+  }
   return {{"step_id", m.step_id},
           {"sim_time_ns", m.sim_time_ns},
           {"step_ns", m.step_ns},
@@ -371,6 +374,7 @@ Result<ClockTick> fromJson<ClockTick>(const json& j) {
         FieldReader pr((*plans)[i], "plans[" + std::to_string(i) + "]", &err);
         pr.integer("uav_id", m.plans[i].uav_id);
         pr.integer("plan_id", m.plans[i].plan_id);
+        pr.integer("frames_acked", m.plans[i].frames_acked);
       }
     }
   }

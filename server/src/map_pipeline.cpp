@@ -63,6 +63,18 @@ size_t MapPipeline::queued() const {
   return queue_.size() + held_.size();
 }
 
+std::map<uint32_t, uint64_t> MapPipeline::ackedFrames() {
+  const uint64_t durable = config_.journal ? config_.journal->durableIndex() : 0;
+  std::lock_guard lock(ack_mutex_);
+  for (auto& [uav, pending] : pending_ack_) {
+    while (!pending.empty() && pending.front().first <= durable) {
+      acked_[uav] = std::max(acked_[uav], pending.front().second);
+      pending.pop_front();
+    }
+  }
+  return acked_;
+}
+
 FrameCounts MapPipeline::counts() const {
   return {received_.load(), integrated_.load(), dropped_.load(), rejected_.load()};
 }
@@ -91,9 +103,15 @@ void MapPipeline::worker() {
           spdlog::error("journal: frame {} of UAV {} not journaled ({} so far): {}", item.frame.seq,
                         item.frame.uav_id, n, r.error().message());
         }
+      } else {
+        std::lock_guard lock(ack_mutex_);
+        pending_ack_[item.frame.uav_id].emplace_back(*r, item.frame.seq);
       }
     }
-    integrate(item);
+    if (integrate(item) && !config_.journal) {
+      std::lock_guard lock(ack_mutex_);
+      acked_[item.frame.uav_id] = std::max(acked_[item.frame.uav_id], item.frame.seq);
+    }
     {
       std::lock_guard lock(queue_mutex_);
       integrating_ = false;
@@ -105,6 +123,10 @@ void MapPipeline::worker() {
 protocol::Status MapPipeline::integrateReplayed(const protocol::DepthFrame& frame,
                                                 const protocol::CameraModel& camera) {
   received_.fetch_add(1, std::memory_order_relaxed);
+  {
+    std::lock_guard lock(ack_mutex_);  // it is in the journal: acknowledged
+    acked_[frame.uav_id] = std::max(acked_[frame.uav_id], frame.seq);
+  }
   if (!integrate(QueuedFrame{frame, camera})) {
     return protocol::makeError("journal", "frame " + std::to_string(frame.seq) + " of UAV " +
                                               std::to_string(frame.uav_id) +

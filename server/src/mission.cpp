@@ -19,7 +19,9 @@ Mission::Mission(MissionConfig config, EventBus* events)
            MapPipelineConfig{config_.frame_queue}, events),
       planning_(config_, &fleet_, &map_, events),
       clock_(MissionClockConfig::from(config_), &fleet_, events),
-      view_(config_, &clock_, &fleet_, &map_, &planning_) {}
+      view_(config_, &clock_, &fleet_, &map_, &planning_) {
+  clock_.setFrameAcks([this] { return map_.ackedFrames(); });
+}
 
 Mission::~Mission() = default;
 

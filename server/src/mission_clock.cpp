@@ -186,8 +186,12 @@ bool MissionClock::abortIfOver() {
 }
 
 void MissionClock::sendTick(protocol::ClockTick tick) {
+  const auto acked = acks_ ? acks_() : std::map<uint32_t, uint64_t>{};
   fleet_->read([&](const UavRegistry& r) {
-    for (uint32_t id : r.activeIds()) tick.plans.push_back({id, r.find(id)->plan_id});
+    for (uint32_t id : r.activeIds()) {
+      const auto a = acked.find(id);
+      tick.plans.push_back({id, r.find(id)->plan_id, a == acked.end() ? 0 : a->second});
+    }
   });
   if (!link_) return;
   if (auto e = link_->sendTick(tick)) spdlog::error("clock tick: {}", e->message());

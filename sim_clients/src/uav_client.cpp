@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <numbers>
 #include <optional>
 #include <thread>
@@ -128,8 +129,13 @@ int UavClient::run() {
   kin.setPath(yawSweep(start, config_.sweep_captures));
   uint64_t plan_id = 0, seq = 0, last_step = 0;
   uint64_t last_sent_seq = 0;  // newest frame the writer accepted
-  double sim_time = 0.0;       // mission clock (kinematics time plus hover holds)
-  double held = 0.0;           // sim seconds spent hovering while the station planned
+  // Frames the station has not acknowledged (journaled) yet: a restarted station gets them
+  // again. Bounded; the oldest go first.
+  constexpr size_t kKeepUnacked = 64;
+  std::deque<protocol::DepthFrame> unacked;
+  bool resend_unacked = false;
+  double sim_time = 0.0;  // mission clock (kinematics time plus hover holds)
+  double held = 0.0;      // sim seconds spent hovering while the station planned
   auto last_tick_wall = Clock::now();
   Clock::time_point last_hello{};  // none re-sent yet
   std::string station;             // the participant whose clock ticks are followed
@@ -144,6 +150,7 @@ int UavClient::run() {
       spdlog::warn("UAV {}: the station restarted; following its clock from step {}", id, step);
       last_step = 0;
       plan_id = 0;
+      resend_unacked = true;
     }
     station = sender;
     return restarted;
@@ -233,6 +240,17 @@ int UavClient::run() {
       if (ref.uav_id != id) continue;
       required = ref.plan_id;
       listed = true;
+      while (!unacked.empty() && unacked.front().seq <= ref.frames_acked) unacked.pop_front();
+    }
+    if (resend_unacked && listed) {
+      // What the crashed station had not journaled is gone there: send it again.
+      size_t resent = 0;
+      for (const auto& f : unacked) {
+        if (!frame_w->write(f)) ++resent;
+      }
+      spdlog::info("UAV {}: sent {} unacknowledged frames again to the restarted station", id,
+                   resent);
+      resend_unacked = false;
     }
     // Not in the station's fleet (its hello was refused while an earlier process of this id
     // was still live, or the station restarted): say hello again, at most once a second.
@@ -276,6 +294,13 @@ int UavClient::run() {
       } else {
         last_sent_seq = f.seq;
       }
+      // Kept until acknowledged, sent or not: a restarted station gets it again.
+      if (unacked.size() == kKeepUnacked) {
+        spdlog::warn("UAV {}: {} frames unacknowledged; frame {} is no longer kept", id,
+                     kKeepUnacked, unacked.front().seq);
+        unacked.pop_front();
+      }
+      unacked.push_back(std::move(f));
     }
     sim_time = std::max(sim_time, target);
     const auto state = currentState();

@@ -111,7 +111,8 @@ TEST(ChaosOutcome, AFleetThatRejoinsInTimeCompletes) {
 
 TEST(ChaosOutcome, ARestartedUavResumesWhereItWasAndItsDistanceAddsUp) {
   const auto dir = tempDir("chaos_resume_uav");
-  Fleet f(dir, 1, {"--rejoin-timeout", "60"});
+  // Short steps: the mission lasts long enough in wall time to be killed in the middle.
+  Fleet f(dir, 1, {"--rejoin-timeout", "60", "--step", "0.05"});
   ASSERT_TRUE(f.gsd.ok()) << f.gsd.process.log();
   f.gsd.collectEvents();
   const std::string state = (dir / "uav0.state").string();
@@ -155,7 +156,8 @@ TEST(ChaosOutcome, ARestartedUavResumesWhereItWasAndItsDistanceAddsUp) {
 TEST(ChaosOutcome, AStationKilledMidMissionResumesFromItsJournalAndCompletes) {
   const auto dir = tempDir("chaos_resume_gsd");
   // Same number of extra arguments: the same DDS domain and partition for both stations.
-  auto first = std::make_unique<Fleet>(dir, 2, std::vector<std::string>{"--lost-timeout", "10"});
+  auto first = std::make_unique<Fleet>(
+      dir, 2, std::vector<std::string>{"--lost-timeout", "10", "--step", "0.05"});
   ASSERT_TRUE(first->gsd.ok()) << first->gsd.process.log();
   first->gsd.collectEvents();
   Process u0, u1;
@@ -169,7 +171,7 @@ TEST(ChaosOutcome, AStationKilledMidMissionResumesFromItsJournalAndCompletes) {
   ASSERT_GT(frames_before, 0) << before.dump();
   ASSERT_TRUE(fs::exists(dir / "out" / "journal"));
 
-  Gsd resumed(dir, kBox, 2, {"--resume", "--lost-timeout=10"});
+  Gsd resumed(dir, kBox, 2, {"--resume", "--lost-timeout=10", "--step", "0.05"});
   ASSERT_TRUE(resumed.ok()) << resumed.process.log();
   ASSERT_EQ(resumed.domain(), first->gsd.domain());
   EXPECT_EQ(resumed.process.wait(300s), 0) << resumed.process.log();
@@ -181,6 +183,8 @@ TEST(ChaosOutcome, AStationKilledMidMissionResumesFromItsJournalAndCompletes) {
   EXPECT_EQ(u0.wait(30s), 0) << u0.log();
   EXPECT_EQ(u1.wait(30s), 0) << u1.log();
   EXPECT_NE(u0.log().find("the station restarted"), std::string::npos) << u0.log();
+  // What the crashed station had not journaled, the UAVs sent again.
+  EXPECT_NE(u0.log().find("unacknowledged frames again"), std::string::npos) << u0.log();
   fs::remove_all(dir);
 }
 

@@ -114,6 +114,10 @@ struct MissionState {
 struct PlanRef {
   uint32_t uav_id = 0;
   uint64_t plan_id = 0;
+  // The station's acknowledgement (protocol v4): every frame of this UAV up to this sequence
+  // number is journaled and survives a station crash; a UAV keeps the later ones and sends
+  // them again to a restarted station.
+  uint64_t frames_acked = 0;
   friend bool operator==(const PlanRef&, const PlanRef&) = default;
 };
 inline constexpr size_t kMaxPlanRefs = 256;  // matches the IDL bound

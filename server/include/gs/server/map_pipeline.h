@@ -14,6 +14,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <deque>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <shared_mutex>
@@ -63,6 +64,9 @@ class MapPipeline {
   protocol::Status integrateReplayed(const protocol::DepthFrame& frame,
                                      const protocol::CameraModel& camera);
   uint64_t journalErrors() const { return journal_errors_.load(); }
+  // Per UAV, the newest frame sequence number that is safe: journaled and durable (or, with no
+  // journal, integrated). Sent to the UAVs in every clock tick (PlanRef::frames_acked).
+  std::map<uint32_t, uint64_t> ackedFrames();
   // Sets the journal (before any frame is submitted).
   void setJournal(FrameJournal* journal) { config_.journal = journal; }
   size_t queued() const;
@@ -112,6 +116,10 @@ class MapPipeline {
 
   std::atomic<uint64_t> received_{0}, integrated_{0}, dropped_{0}, rejected_{0};
   std::atomic<uint64_t> journal_errors_{0};
+
+  std::mutex ack_mutex_;
+  std::map<uint32_t, std::deque<std::pair<uint64_t, uint64_t>>> pending_ack_;  // (index, seq)
+  std::map<uint32_t, uint64_t> acked_;
   std::thread worker_;
 };
 

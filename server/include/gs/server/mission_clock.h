@@ -12,6 +12,7 @@
 
 #include <atomic>
 #include <functional>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -60,6 +61,8 @@ class MissionClock {
   MissionClock(MissionClockConfig config, FleetRegistry* fleet, EventBus* events);
 
   void setFleetLink(FleetLink* link) { link_ = link; }
+  // Per UAV, the newest frame the station acknowledges (journaled), sent in every tick.
+  void setFrameAcks(std::function<std::map<uint32_t, uint64_t>()> acks) { acks_ = std::move(acks); }
 
   // Waits for the fleet (or mission/start), then ticks until the mission ends.
   protocol::MissionPhase run(const MissionSteps& steps);
@@ -95,6 +98,7 @@ class MissionClock {
   FleetRegistry* fleet_;
   EventBus* events_;
   FleetLink* link_ = nullptr;
+  std::function<std::map<uint32_t, uint64_t>()> acks_;
 
   mutable std::mutex mutex_;
   protocol::MissionPhase phase_ = protocol::MissionPhase::kWaiting;
