@@ -357,8 +357,12 @@ TEST_F(GsdTokenFile, TokenIsReadFromAPrivateFileAndRefusedFromAnOpenOne) {
                       "application/json");
   ASSERT_TRUE(wrong);
   EXPECT_EQ(wrong->status, 401);
-  auto right = c.Post("/api/v1/mission/stop", {{"Authorization", "Bearer s3cret-from-file"}}, "",
-                      "application/json");
+  // A fresh connection: the server closes one after refusing its token (once, under a loaded
+  // ctest run, reusing it raced that close).
+  httplib::Client c2("127.0.0.1", port);
+  c2.set_read_timeout(10, 0);
+  auto right = c2.Post("/api/v1/mission/stop", {{"Authorization", "Bearer s3cret-from-file"}}, "",
+                       "application/json");
   ASSERT_TRUE(right);
   EXPECT_NE(right->status, 401) << right->body;
   // --token-file is created owner-only from the start.
