@@ -25,9 +25,27 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
-if(GS_SANITIZE)
+option(GS_TSAN "Build with ThreadSanitizer (not together with GS_SANITIZE)" OFF)
+option(GS_FUZZ "Build the libFuzzer harnesses of fuzz/ (clang), everything under ASan+UBSan" OFF)
+option(GS_BUILD_BENCHMARKS "Build the benchmarks (with GS_BUILD_TESTS)" ON)
+
+if(GS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "GS_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  # Coverage feedback for every library; the harnesses themselves link -fsanitize=fuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined
+                      -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+elseif(GS_SANITIZE AND GS_TSAN)
+  message(FATAL_ERROR "GS_SANITIZE (ASan+UBSan) and GS_TSAN cannot be combined")
+elseif(GS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+elseif(GS_TSAN)
+  # mapping/src/projective_integration.cc drops its target_clones (ifunc) under TSan.
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
@@ -44,6 +62,10 @@ endforeach()
 if(GS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(GS_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 add_custom_target(format-check

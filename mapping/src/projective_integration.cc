@@ -8,7 +8,10 @@
 
 // The pixel scan is compute-bound at SSE2 width; built also for AVX2 and AVX-512, picked by
 // the CPU at load time. Same operations per lane, so the same result whichever runs.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+// Not under ThreadSanitizer: target_clones dispatches through an ifunc resolver, which the
+// dynamic loader runs before TSan's runtime is initialised, so the program dies before main.
+// A TSan build takes the default (SSE2) version only.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_THREAD__)
 #define GS_PIXEL_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define GS_PIXEL_CLONES
