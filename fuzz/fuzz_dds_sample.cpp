@@ -2,8 +2,8 @@
 // wire type (what the station does with each sample Cyclone hands it), then protocol::validate
 // (and, for depth frames, the check against a registered camera). Input: the sample's fields,
 // taken in order by FuzzedDataProvider; doubles are raw bit patterns (NaN, infinities,
-// denormals); enum fields get every value their type can hold (0..7), so also the ones the IDL
-// does not name; a sequence gets a length and its elements, or sometimes a length with no
+// denormals); enum fields get any 32-bit value (mostly small ones), written as the raw integer a
+// sample carries, so also the ones the IDL does not name; a sequence gets a length and its elements, or sometimes a length with no
 // buffer. A sample that decodes and validates must encode and decode to the same message.
 
 #include <fuzzer/FuzzedDataProvider.h>
@@ -33,6 +33,14 @@ double rawDouble(FuzzedDataProvider& in) {
 double anyDouble(FuzzedDataProvider& in) {
   if (in.ConsumeBool()) return rawDouble(in);
   return static_cast<double>(in.ConsumeIntegral<int16_t>()) / 64.0;
+}
+
+// Stores a raw 32-bit value into an IDL enum field without an enum-typed store.
+template <typename Enum>
+void rawEnum(FuzzedDataProvider& in, Enum* e) {
+  static_assert(sizeof(Enum) == sizeof(int32_t));
+  const int32_t v = in.ConsumeBool() ? in.ConsumeIntegral<int32_t>() : in.ConsumeIntegralInRange(0, 7);
+  std::memcpy(e, &v, sizeof v);
 }
 
 gs_idl_Vec3 vec(FuzzedDataProvider& in) { return {anyDouble(in), anyDouble(in), anyDouble(in)}; }
@@ -68,7 +76,7 @@ gs_idl_UavState state(FuzzedDataProvider& in) {
   s.stamp_ns = in.ConsumeIntegral<int64_t>();
   s.T_W_B = pose(in);
   s.velocity_W = vec(in);
-  s.status = static_cast<gs_idl_UavStatus>(in.ConsumeIntegralInRange(0, 7));
+  rawEnum(in, &s.status);
   s.plan_id = in.ConsumeIntegral<uint64_t>();
   s.waypoint_index = in.ConsumeIntegral<uint32_t>();
   s.distance_flown = anyDouble(in);
@@ -152,7 +160,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     case 4: {
       gs_idl_MissionState s{};
-      s.phase = static_cast<gs_idl_MissionPhase>(in.ConsumeIntegralInRange(0, 7));
+      rawEnum(in, &s.phase);
       s.sim_time_ns = in.ConsumeIntegral<int64_t>();
       s.ises_left = in.ConsumeIntegral<uint32_t>();
       s.frames_integrated = in.ConsumeIntegral<uint64_t>();

@@ -1,9 +1,23 @@
 #include "idl_convert.h"
 
+#include <cstdint>
+#include <cstring>
 #include <string>
 
 namespace gs::protocol::idl {
 namespace {
+
+// The value an IDL enum field holds, read as the 32-bit integer it is on the wire. Loading the
+// field as its C enum type would be undefined behaviour for a value outside the enumerators'
+// range (a C++ enum without a fixed type only holds the values of its smallest bit-field; UBSan
+// reports it), and that is exactly the value decode() must be able to refuse.
+template <typename Enum>
+int64_t rawEnum(const Enum& e) {
+  static_assert(sizeof(Enum) == sizeof(int32_t), "IDL enums travel as 32-bit integers");
+  int32_t v = 0;
+  std::memcpy(&v, &e, sizeof v);
+  return v;
+}
 
 gs_idl_Vec3 toVec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 Eigen::Vector3d fromVec(const gs_idl_Vec3& v) { return {v.x, v.y, v.z}; }
@@ -157,7 +171,7 @@ Result<DepthFrame> decode(const gs_idl_DepthFrame& s) {
 }
 
 Result<UavState> decode(const gs_idl_UavState& s) {
-  const auto status = static_cast<int64_t>(s.status);
+  const int64_t status = rawEnum(s.status);
   if (status < 0 || status >= kUavStatusCount) {
     return makeError("status", "unknown UAV status " + std::to_string(status));
   }
@@ -189,7 +203,7 @@ Result<PathAssignment> decode(const gs_idl_PathAssignment& s) {
 }
 
 Result<MissionState> decode(const gs_idl_MissionState& s) {
-  const auto phase = static_cast<int64_t>(s.phase);
+  const int64_t phase = rawEnum(s.phase);
   if (phase < 0 || phase >= kMissionPhaseCount) {
     return makeError("phase", "unknown mission phase " + std::to_string(phase));
   }

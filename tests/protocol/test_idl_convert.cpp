@@ -4,6 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <cstring>
+#include <string>
+
 #include "gs/protocol/json.h"
 #include "gs/protocol/validation.h"
 #include "sample_messages.h"
@@ -80,6 +84,28 @@ TEST(IdlConvert, OutOfRangeEnumsAreRejectedNamingTheField) {
   Result<MissionState> rm = idl::decode(m.sample);
   ASSERT_FALSE(rm.ok());
   EXPECT_EQ(rm.error().field, "phase");
+}
+
+// Found by fuzz/fuzz_dds_sample: decode() loaded the enum fields as their C enum types, which
+// for a value outside the enumerators' bit range (MissionPhase 0..3: 6; any value above 7 for
+// UavStatus) is undefined behaviour, reported by UBSan, before the range check could refuse it.
+// The values are written as the raw 32-bit integers a sample carries.
+TEST(IdlConvert, EnumValuesOutsideTheEnumTypesRangeAreRejectedWithoutUndefinedBehaviour) {
+  for (const int32_t raw : {5, 6, 100, -7, INT32_MIN, INT32_MAX}) {
+    idl::Encoded<MissionState> m;
+    idl::encode(sampleMission(), m);
+    std::memcpy(&m.sample.phase, &raw, sizeof raw);
+    Result<MissionState> rm = idl::decode(m.sample);
+    ASSERT_FALSE(rm.ok()) << raw;
+    EXPECT_EQ(rm.error().field, "phase");
+    EXPECT_NE(rm.error().reason.find(std::to_string(raw)), std::string::npos) << rm.error().reason;
+
+    idl::Encoded<StepDone> d;
+    idl::encode(sampleStepDone(), d);
+    std::memcpy(&d.sample.state.status, &raw, sizeof raw);
+    Result<StepDone> rd = idl::decode(d.sample);
+    ASSERT_FALSE(rd.ok()) << raw;
+  }
 }
 
 TEST(IdlConvert, SequenceWithLengthButNoBufferIsRejected) {
