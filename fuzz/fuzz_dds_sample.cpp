@@ -3,8 +3,9 @@
 // (and, for depth frames, the check against a registered camera). Input: the sample's fields,
 // taken in order by FuzzedDataProvider; doubles are raw bit patterns (NaN, infinities,
 // denormals); enum fields get any 32-bit value (mostly small ones), written as the raw integer a
-// sample carries, so also the ones the IDL does not name; a sequence gets a length and its elements, or sometimes a length with no
-// buffer. A sample that decodes and validates must encode and decode to the same message.
+// sample carries, so also the ones the IDL does not name; a sequence gets a length and its
+// elements, or sometimes a length with no buffer. A sample that decodes and validates must encode
+// and decode to the same message.
 
 #include <fuzzer/FuzzedDataProvider.h>
 
@@ -39,7 +40,8 @@ double anyDouble(FuzzedDataProvider& in) {
 template <typename Enum>
 void rawEnum(FuzzedDataProvider& in, Enum* e) {
   static_assert(sizeof(Enum) == sizeof(int32_t));
-  const int32_t v = in.ConsumeBool() ? in.ConsumeIntegral<int32_t>() : in.ConsumeIntegralInRange(0, 7);
+  const int32_t v =
+      in.ConsumeBool() ? in.ConsumeIntegral<int32_t>() : in.ConsumeIntegralInRange(0, 7);
   std::memcpy(e, &v, sizeof v);
 }
 
@@ -144,14 +146,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       roundTrip<DepthFrame>(s, registered.ok() ? &registered->camera : nullptr);
       break;
     }
-    case 2: roundTrip<UavState>(state(in)); break;
+    case 2:
+      roundTrip<UavState>(state(in));
+      break;
     case 3: {
       gs_idl_PathAssignment s{};
       s.uav_id = in.ConsumeIntegral<uint32_t>();
       s.plan_id = in.ConsumeIntegral<uint64_t>();
       std::vector<gs_idl_Waypoint> waypoints;
       s.waypoints._buffer = sequence(in, 512, waypoints, &s.waypoints._length, [&] {
-        return gs_idl_Waypoint{anyDouble(in), anyDouble(in), anyDouble(in),
+        return gs_idl_Waypoint{anyDouble(in), anyDouble(in),    anyDouble(in),
                                anyDouble(in), in.ConsumeBool(), anyDouble(in)};
       });
       s.waypoints._maximum = s.waypoints._length;

@@ -48,16 +48,36 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const std::string_view text(reinterpret_cast<const char*>(data) + 1, size - 1);
   switch (data[0] % 12) {
-    case 0: roundTrip<Pose>(text); break;
-    case 1: roundTrip<CameraModel>(text); break;
-    case 2: roundTrip<UavHello>(text); break;
-    case 3: roundTrip<DepthFrame>(text); break;
-    case 4: roundTrip<UavState>(text); break;
-    case 5: roundTrip<Waypoint>(text); break;
-    case 6: roundTrip<PathAssignment>(text); break;
-    case 7: roundTrip<MissionState>(text); break;
-    case 8: roundTrip<ClockTick>(text); break;
-    case 9: roundTrip<StepDone>(text); break;
+    case 0:
+      roundTrip<Pose>(text);
+      break;
+    case 1:
+      roundTrip<CameraModel>(text);
+      break;
+    case 2:
+      roundTrip<UavHello>(text);
+      break;
+    case 3:
+      roundTrip<DepthFrame>(text);
+      break;
+    case 4:
+      roundTrip<UavState>(text);
+      break;
+    case 5:
+      roundTrip<Waypoint>(text);
+      break;
+    case 6:
+      roundTrip<PathAssignment>(text);
+      break;
+    case 7:
+      roundTrip<MissionState>(text);
+      break;
+    case 8:
+      roundTrip<ClockTick>(text);
+      break;
+    case 9:
+      roundTrip<StepDone>(text);
+      break;
     case 10: {
       // The base64 depth codec on its own: what decodes re-encodes to the same samples.
       auto samples = base64DecodeU16(text);

@@ -5,6 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config ccache git clang-format
+  clang-14 libclang-rt-14-dev
   libeigen3-dev
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   liboctomap-dev
