@@ -17,7 +17,9 @@ stages=("$@")
 jobs="${GS_JOBS:-2}"
 # Object files do not depend on where the clone is: let ccache share them between clones.
 export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
-# Release optimisation with line tables, so reports name lines; tests as in build/.
+# Release optimisation with line tables, so reports name lines. Warnings are not errors here:
+# build/ enforces them, and the sanitizers make gcc warn falsely (-Wstringop-overflow under
+# -fsanitize=thread in planner/src/tsp/atsp.cpp).
 flags="-O2 -g1 -DNDEBUG"
 
 configure() {  # configure DIR ARGS...
@@ -26,7 +28,7 @@ configure() {  # configure DIR ARGS...
   if [ ! -f "$dir/CMakeCache.txt" ]; then
     cmake -S "$root" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release \
       "-DCMAKE_CXX_FLAGS_RELEASE=$flags" "-DCMAKE_C_FLAGS_RELEASE=$flags" \
-      -DGS_BUILD_BENCHMARKS=OFF "$@" >/dev/null
+      -DGS_BUILD_BENCHMARKS=OFF -DGS_WERROR=OFF "$@" >/dev/null
   fi
 }
 

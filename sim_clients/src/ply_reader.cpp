@@ -317,6 +317,11 @@ protocol::Result<TriangleMesh> parsePly(std::string_view bytes, const PlyLimits&
           for (int a = 0; a < 3; ++a) {
             if (is_vertex && xyz[a] == static_cast<int>(i)) {
               if (!std::isfinite(*v)) return fail("not a finite number");
+              // A double beyond float's range would become infinite (or, as a conversion
+              // out of range, be undefined behaviour): refuse it like a non-finite one.
+              if (std::fabs(*v) > static_cast<double>(std::numeric_limits<float>::max())) {
+                return fail("out of the range of a float");
+              }
               position[a] = static_cast<float>(*v);
             }
           }

@@ -159,6 +159,31 @@ TEST(PlyReader, IdenticalPositionsAreMerged) {
   EXPECT_EQ(mesh->faces[1], Eigen::Vector3i(1, 3, 2));
 }
 
+// Found by fuzz/fuzz_ply: a finite double coordinate beyond float's range (1e300) passed the
+// finiteness check and became an infinite vertex (the double -> float conversion out of range
+// is undefined behaviour besides). It is refused now, naming the record and property.
+TEST(PlyReader, DoubleCoordinatesBeyondFloatRangeAreRefused) {
+  for (const char* big : {"1e300", "-3.5e38", "1e39"}) {
+    const std::string text = std::string(
+                                 "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\n"
+                                 "property double y\nproperty double z\nelement face 1\n"
+                                 "property list uchar int vertex_indices\nend_header\n"
+                                 "0 0 0\n1 0 ") +
+                             big + "\n0 1 0\n3 0 1 2\n";
+    auto mesh = parsePly(text);
+    ASSERT_FALSE(mesh) << big;
+    EXPECT_EQ(mesh.error().field, "ply.vertex[1].z") << mesh.error().message();
+    EXPECT_NE(mesh.error().reason.find("range of a float"), std::string::npos)
+        << mesh.error().message();
+  }
+  // The largest float itself still reads.
+  const std::string edge =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
+      "property double z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0\n1 0 3.4028234663852886e38\n0 1 0\n3 0 1 2\n";
+  EXPECT_TRUE(parsePly(edge));
+}
+
 TEST(PlyReader, MalformedFilesNameWhatIsWrong) {
   const std::vector<Eigen::Vector3f> v = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
   const std::string good = binaryPly(v, {{0, 1, 2}});
