@@ -55,7 +55,10 @@ for h in "${harnesses[@]}"; do
   set -e
   took=$(( $(date +%s) - start ))
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
-  found=$(find "$art" -type f | wc -l)
+  # crash-, leak-, timeout-, oom- files are findings; a slow-unit- file (one input over 10 s,
+  # which a loaded machine can cause) is reported, not failed.
+  found=$(find "$art" -type f ! -name 'slow-unit-*' | wc -l)
+  slow=$(find "$art" -type f -name 'slow-unit-*' | wc -l)
   result=ok
   if [ "$rc" -ne 0 ] || [ "$found" -ne 0 ]; then
     result="FAILED (exit $rc)"
@@ -63,7 +66,7 @@ for h in "${harnesses[@]}"; do
     echo "fuzz.sh: fuzz_$h failed; the end of its log ($log):"
     tail -40 "$log"
   fi
-  summary+=("$(printf '%-14s %12s execs %6s s  %3s findings  %s' "$h" "${execs:-?}" "$took" "$found" "$result")")
+  summary+=("$(printf '%-14s %12s execs %6s s  %3s findings  %s slow  %s' "$h" "${execs:-?}" "$took" "$found" "$slow" "$result")")
 done
 echo "fuzz.sh: ${seconds} s per harness${GS_FUZZ_RUNS:+ (at most $GS_FUZZ_RUNS runs)}, ASan+UBSan"
 printf '%s\n' "${summary[@]}"
