@@ -2,7 +2,7 @@
 # The sanitizer stages of CI (.ci/run calls this after scripts/test.sh), each in its own build
 # dir beside build/:
 #   asan  build-asan/  GS_SANITIZE (ASan+UBSan, gcc): every unit test and the chaos-free
-#                      integration tests (ctest -L 'unit|integration' -LE 'chaos|browser')
+#                      integration tests (ctest -L unit; -L integration -LE 'chaos|browser')
 #   tsan  build-tsan/  GS_TSAN (ThreadSanitizer, gcc): the server's tests (tests/server, the
 #                      REST load test included) and the fleet and REST integration tests
 #                      (test_gsd_fleet, test_gsd_rest), gsd and uav-sim themselves under TSan;
@@ -39,8 +39,11 @@ asan_stage() {
   # Leaks fail a test too; UBSan stops at its first report (gcc builds recover otherwise).
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:detect_stack_use_after_return=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-  (cd "$b" && ctest --output-on-failure --parallel "${GS_TEST_JOBS:-2}" \
-    -L 'unit|integration' -LE 'chaos|browser' ${GS_CTEST_ARGS:-})
+  # Unit tests two at a time; the integration tests (real gsd / uav-sim processes with DDS
+  # liveliness leases, slower under ASan) one at a time.
+  (cd "$b" && ctest --output-on-failure --parallel "${GS_TEST_JOBS:-2}" -L unit ${GS_CTEST_ARGS:-})
+  (cd "$b" && ctest --output-on-failure --parallel 1 -L integration -LE 'chaos|browser' \
+    ${GS_CTEST_ARGS:-})
   unset ASAN_OPTIONS UBSAN_OPTIONS
 }
 
