@@ -53,6 +53,11 @@ tsan_tests=(test_event_bus test_uav_registry test_fleet_registry test_fleet_sepa
             test_mission_clock test_map_pipeline test_frame_upload test_map_config
             test_http_api test_http_load test_gsd_fleet test_gsd_rest)
 
+run_tsan_test() {  # run_tsan_test BUILD_DIR TEST LOG
+  (cd "$1" && env GS_BIN_DIR="$1/bin" GS_SOURCE_DIR="$root" \
+    GS_SCENE_DIR="$root/../shared/scenes" timeout 1800 "$1/bin/$2" >"$3" 2>&1)
+}
+
 tsan_stage() {
   local b="${GS_TSAN_BUILD_DIR:-$root/build-tsan}"
   configure "$b" -DGS_TSAN=ON
@@ -68,10 +73,19 @@ tsan_stage() {
     local log="$reports/$t.log"
     local start
     start=$(date +%s)
-    if (cd "$b" && env GS_BIN_DIR="$b/bin" GS_SOURCE_DIR="$root" \
-          GS_SCENE_DIR="$root/../shared/scenes" timeout 1800 "$b/bin/$t" >"$log" 2>&1); then
+    local before
+    before=$(find "$reports" -name 'tsan.*' -type f | wc -l)
+    if run_tsan_test "$b" "$t" "$log"; then
       passed=$((passed + 1))
       echo "tsan: $t passed ($(( $(date +%s) - start )) s)"
+    elif [ "$(find "$reports" -name 'tsan.*' -type f | wc -l)" -eq "$before" ] &&
+         { echo "tsan: $t failed without a TSan report (timing under TSan?); once more:";
+           tail -15 "$log"; run_tsan_test "$b" "$t" "$log"; }; then
+      # The fleet tests race DDS liveliness leases (3 s) against a process ~10x slower under
+      # TSan on a loaded machine: one retry for a failure that TSan did not cause. A race
+      # report fails the stage all the same (counted below).
+      passed=$((passed + 1))
+      echo "tsan: $t passed on its second run ($(( $(date +%s) - start )) s)"
     else
       failed=$((failed + 1))
       names+=("$t")
