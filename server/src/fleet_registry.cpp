@@ -43,15 +43,9 @@ protocol::Status FleetRegistry::hello(const protocol::UavHello& hello, const std
     auto* r = registry_.find(hello.uav_id);
     r->identity = sender;
     r->last_heard = Clock::now();
+    // Frames this process numbered before it was admitted went elsewhere or were refused:
+    // once the mission runs, its first step ack sets the step-sync baseline.
     r->sync_baseline_pending = baseline_on_admission_;
-    // Frames this process numbered before it was admitted were refused and never come again:
-    // step sync must not wait for them.
-    if (auto it = refused_before_admission_.find({hello.uav_id, sender});
-        it != refused_before_admission_.end()) {
-      r->last_frame_seq_seen = it->second;
-    }
-    std::erase_if(refused_before_admission_,
-                  [&](const auto& kv) { return kv.first.first == hello.uav_id; });
   }
   spdlog::info("UAV {} {}", hello.uav_id, is_new ? "registered" : "is back (re-registered)");
   announce("uav", {{"uav", hello.uav_id}, {"event", is_new ? "registered" : "back"}});
@@ -83,11 +77,7 @@ protocol::Status FleetRegistry::acceptFrame(const protocol::DepthFrame& frame,
                                             protocol::CameraModel* camera,
                                             const std::string& sender) {
   std::lock_guard lock(mutex_);
-  auto* holder = registry_.find(frame.uav_id);
-  const bool from_holder =
-      holder && (sender.empty() || holder->identity.empty() || sender == holder->identity);
-  if (!from_holder) rememberRefusedBeforeAdmission(frame.uav_id, sender, frame.seq);
-  if (holder) {
+  if (auto* holder = registry_.find(frame.uav_id)) {
     if (auto e = checkSender(*holder, sender, "frame")) return e;
     readmitIfHolder(holder, sender);
     holder->last_frame_seq_seen = std::max(holder->last_frame_seq_seen, frame.seq);
@@ -103,21 +93,9 @@ protocol::Status FleetRegistry::acceptFrame(const protocol::DepthFrame& frame,
   return std::nullopt;
 }
 
-void FleetRegistry::rememberRefusedBeforeAdmission(uint32_t id, const std::string& sender,
-                                                   uint64_t seq) {
-  if (sender.empty()) return;
-  // Remembered (bounded) in case this sender is admitted later: see hello().
-  if (refused_before_admission_.size() > 1024) refused_before_admission_.clear();
-  auto& last = refused_before_admission_[{id, sender}];
-  last = std::max(last, seq);
-}
-
 protocol::Status FleetRegistry::precheckFrame(const protocol::FrameHeader& h) {
   std::lock_guard lock(mutex_);
   auto* r = registry_.find(h.uav_id);
-  const bool from_holder =
-      r && (h.sender.empty() || r->identity.empty() || h.sender == r->identity);
-  if (!from_holder) rememberRefusedBeforeAdmission(h.uav_id, h.sender, h.seq);
   if (!r) return protocol::makeError("uav_id", uavName(h.uav_id) + " never registered");
   if (auto e = checkSender(*r, h.sender, "frame")) return e;
   if (h.width != r->camera.width || h.height != r->camera.height) {

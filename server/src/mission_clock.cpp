@@ -91,7 +91,7 @@ std::optional<ApiError> MissionClock::requestStart() {
   if (p != MissionPhase::kWaiting) {
     return ApiError{409, "state", "mission is already " + std::string(protocol::toString(p))};
   }
-  if (fleet_->read([](const UavRegistry& r) { return r.activeCount(); }) == 0) {
+  if (fleet_->activeCount() == 0) {
     return ApiError{409, "uavs", "no UAV has registered yet"};
   }
   start_requested_ = true;
@@ -125,7 +125,7 @@ bool MissionClock::waitForFleet() {
       return true;
     }
     if (Clock::now() >= deadline) {
-      const size_t came = fleet_->read([](const UavRegistry& r) { return r.activeCount(); });
+      const size_t came = fleet_->activeCount();
       setPhase(MissionPhase::kAborted, "timed out waiting for " + std::to_string(expected) +
                                            " UAVs (" + std::to_string(came) + " came)");
       return false;

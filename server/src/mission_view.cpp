@@ -161,6 +161,7 @@ json MissionView::metrics() const {
   });
   const auto frames = map_->counts();
   const auto plans = planning_->stats();
+  const auto refused = fleet_->refusals();
   const auto phase = clock_->phase();
   return {{"completion_time_s", clock_->completionTime()},
           {"completed", phase == protocol::MissionPhase::kComplete},
@@ -171,8 +172,8 @@ json MissionView::metrics() const {
           {"frames", frames.integrated},
           {"frames_dropped", frames.dropped},
           {"frames_rejected", frames.rejected},
-          {"hellos_refused", fleet_->refusals().hellos},
-          {"inputs_refused_identity", fleet_->refusals().identity},
+          {"hellos_refused", refused.hellos},
+          {"inputs_refused_identity", refused.identity},
           {"replans", plans.replans},
           {"planning_ms", summary(plans.planning_ms)},
           {"integration_ms", summary(map_->integrationMs())},

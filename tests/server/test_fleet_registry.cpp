@@ -157,6 +157,7 @@ TEST(FleetRegistry, ASecondParticipantCannotTakeALiveIdOrSpeakForIt) {
 TEST(FleetRegistry, ALostHolderIsReadmittedAndANewProcessTakesALostIdOver) {
   FleetRegistry fleet(nullptr, 1);
   ASSERT_FALSE(fleet.hello(hello(0), "first"));
+  fleet.missionStarted();  // later admissions take their step-sync baseline from their first ack
   fleet.markLost(0, "liveliness lease expired");
   // Liveliness regained (the station or the UAV was only stalled): same participant.
   ASSERT_FALSE(fleet.state(ack(0, 0, 0).state, "first"));

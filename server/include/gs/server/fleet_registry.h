@@ -18,7 +18,6 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
-#include <map>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -78,6 +77,10 @@ class FleetRegistry {
   }
 
   Refusals refusals() const;
+  size_t activeCount() const {
+    std::lock_guard lock(mutex_);
+    return registry_.activeCount();
+  }
 
   // f(const UavRegistry&) / f(UavRegistry&) under the registry's lock.
   template <class F>
@@ -103,7 +106,6 @@ class FleetRegistry {
 
  private:
   void markLostLocked(uint32_t id, const std::string& why);
-  void rememberRefusedBeforeAdmission(uint32_t id, const std::string& sender, uint64_t seq);
   // Refuses an input for `id` from anyone but its holder (counted, logged once per sender).
   protocol::Status checkSender(const UavRecord& r, const std::string& sender, const char* what);
   // A lost holder speaking again is back.
@@ -117,8 +119,6 @@ class FleetRegistry {
   mutable std::mutex mutex_;
   Refusals refusals_;
   bool baseline_on_admission_ = false;
-  // Newest frame number refused per (id, sender) that did not hold the id (bounded).
-  std::map<std::pair<uint32_t, std::string>, uint64_t> refused_before_admission_;
   std::condition_variable cv_;
   UavRegistry registry_;
 };
