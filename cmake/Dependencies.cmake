@@ -23,6 +23,9 @@ gs_require(yaml-cpp_FOUND "yaml-cpp" "libyaml-cpp-dev")
 find_package(spdlog QUIET)
 gs_require(spdlog_FOUND "spdlog" "libspdlog-dev")
 
+find_package(OpenSSL QUIET)
+gs_require(OpenSSL_FOUND "OpenSSL" "libssl-dev")
+
 find_package(CLI11 QUIET)
 gs_require(CLI11_FOUND "CLI11" "libcli11-dev")
 

@@ -11,8 +11,22 @@ gs_add_library(gs_protocol
     src/dds_config.cpp
     src/dds.cpp
     src/scenario.cpp
+    src/fleet_keys.cpp
   PUBLIC_LIBS Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE_LIBS gs_protocol_idl CycloneDDS::ddsc yaml-cpp)
+  PRIVATE_LIBS gs_protocol_idl CycloneDDS::ddsc yaml-cpp OpenSSL::Crypto)
+
+# Debian's Cyclone DDS keeps its security plugins (libdds_security_auth/_ac/_crypto) in a
+# private directory: find it here, so a participant can load them by full path.
+find_library(GS_DDS_SECURITY_AUTH dds_security_auth PATH_SUFFIXES libddsc0debian
+  PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE})
+if(GS_DDS_SECURITY_AUTH)
+  get_filename_component(GS_DDS_SECURITY_LIB_DIR ${GS_DDS_SECURITY_AUTH} DIRECTORY)
+else()
+  message(WARNING "Cyclone DDS security plugins not found: --security will fail at run time")
+  set(GS_DDS_SECURITY_LIB_DIR "")
+endif()
+set_source_files_properties(src/dds.cpp PROPERTIES
+  COMPILE_DEFINITIONS "GS_DDS_SECURITY_LIB_DIR=\"${GS_DDS_SECURITY_LIB_DIR}\"")
 
 # For tests of the IDL conversions only: the private headers, nothing compiled twice.
 add_library(gs_protocol_internal INTERFACE)

@@ -7,6 +7,7 @@
 #include <map>
 #include <thread>
 
+#include "gs/protocol/fleet_keys.h"
 #include "idl_convert.h"
 
 namespace gs::protocol {
@@ -105,6 +106,38 @@ bool waitUntil(std::chrono::milliseconds timeout, const auto& predicate) {
   return true;
 }
 
+// The builtin security plugins (Debian installs them outside the loader's path) and the
+// participant's files, as participant QoS properties (Cyclone's "dds.sec.*").
+Result<dds_qos_t*> securityQos(const DdsConfig& config) {
+  if (config.security_identity.empty()) {
+    return makeError("security_identity", "a secure participant needs an identity");
+  }
+  auto files = securityFiles(config.security_dir, config.security_identity);
+  if (!files) return files.error();
+  dds_qos_t* qos = dds_create_qos();
+  const std::string lib_dir = GS_DDS_SECURITY_LIB_DIR;
+  auto plugin = [&](const char* kind, const char* lib, const char* init, const char* fini) {
+    const std::string base = std::string("dds.sec.") + kind + ".library.";
+    const std::string path = lib_dir.empty() ? lib : lib_dir + "/lib" + lib + ".so";
+    dds_qset_prop(qos, (base + "path").c_str(), path.c_str());
+    dds_qset_prop(qos, (base + "init").c_str(), init);
+    dds_qset_prop(qos, (base + "finalize").c_str(), fini);
+  };
+  plugin("auth", "dds_security_auth", "init_authentication", "finalize_authentication");
+  plugin("crypto", "dds_security_crypto", "init_crypto", "finalize_crypto");
+  plugin("access", "dds_security_ac", "init_access_control", "finalize_access_control");
+  auto file = [&](const char* name, const std::filesystem::path& path) {
+    dds_qset_prop(qos, name, ("file:" + std::filesystem::absolute(path).string()).c_str());
+  };
+  file("dds.sec.auth.identity_ca", files->identity_ca);
+  file("dds.sec.auth.identity_certificate", files->certificate);
+  file("dds.sec.auth.private_key", files->private_key);
+  file("dds.sec.access.permissions_ca", files->permissions_ca);
+  file("dds.sec.access.governance", files->governance);
+  file("dds.sec.access.permissions", files->permissions);
+  return qos;
+}
+
 }  // namespace
 
 template <typename Msg>
@@ -137,7 +170,14 @@ Result<std::shared_ptr<Participant>> Participant::create(const DdsConfig& config
     }
   }
   // From here on the destructor releases whatever was acquired.
-  p->participant_ = dds_create_participant(config.domain_id, nullptr, nullptr);
+  dds_qos_t* participant_qos = nullptr;
+  if (!config.security_dir.empty()) {
+    auto qos = securityQos(config);
+    if (!qos) return qos.error();
+    participant_qos = *qos;
+  }
+  p->participant_ = dds_create_participant(config.domain_id, participant_qos, nullptr);
+  if (participant_qos) dds_delete_qos(participant_qos);
   if (p->participant_ < 0) {
     const dds_return_t rc = p->participant_;
     p->participant_ = 0;
@@ -265,6 +305,42 @@ bool Writer<Msg>::waitForAcks(std::chrono::milliseconds timeout) const {
 
 // ---------------------------------------------------------------- Reader
 
+std::string participantGuidHex(const dds_builtintopic_guid_t& key) {
+  static const char* kHex = "0123456789abcdef";
+  std::string guid;
+  for (uint8_t b : key.v) {
+    guid.push_back(kHex[b >> 4]);
+    guid.push_back(kHex[b & 15]);
+  }
+  return guid;
+}
+
+template <typename Msg>
+struct Reader<Msg>::SenderCache {
+  std::mutex mutex;
+  std::map<uint64_t, std::string> guids;
+
+  std::string lookup(dds_entity_t reader, uint64_t publication_handle) {
+    {
+      std::lock_guard lock(mutex);
+      if (auto it = guids.find(publication_handle); it != guids.end()) return it->second;
+    }
+    dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, publication_handle);
+    if (!ep) return "";
+    std::string guid = participantGuidHex(ep->participant_key);
+    dds_builtintopic_free_endpoint(ep);
+    std::lock_guard lock(mutex);
+    guids[publication_handle] = guid;  // only known writers are cached
+    return guid;
+  }
+  static void onMatched(dds_entity_t reader, const dds_subscription_matched_status_t status,
+                        void* arg) {
+    if (status.current_count_change > 0) {
+      static_cast<SenderCache*>(arg)->lookup(reader, status.last_publication_handle);
+    }
+  }
+};
+
 template <typename Msg>
 Result<Reader<Msg>> Reader<Msg>::create(std::shared_ptr<Participant> participant) {
   if (!participant) return makeError("dds", "null participant");
@@ -273,8 +349,12 @@ Result<Reader<Msg>> Reader<Msg>::create(std::shared_ptr<Participant> participant
   if (!topic) return topic.error();
   Reader reader;
   reader.participant_ = participant;
+  reader.senders_ = std::make_shared<SenderCache>();
   dds_qos_t* qos = makeQos(T::qos(), participant->config());
-  reader.reader_ = dds_create_reader(participant->subscriber(), *topic, qos, nullptr);
+  dds_listener_t* listener = dds_create_listener(reader.senders_.get());
+  dds_lset_subscription_matched(listener, &SenderCache::onMatched);
+  reader.reader_ = dds_create_reader(participant->subscriber(), *topic, qos, listener);
+  dds_delete_listener(listener);
   dds_delete_qos(qos);
   if (reader.reader_ < 0) {
     const dds_return_t rc = reader.reader_;
@@ -396,19 +476,7 @@ Batch<Msg> Reader<Msg>::take(size_t max_samples) {
 
 template <typename Msg>
 std::string Reader<Msg>::senderOf(uint64_t publication_handle) {
-  if (auto it = senders_.find(publication_handle); it != senders_.end()) return it->second;
-  std::string guid;
-  if (dds_builtintopic_endpoint_t* ep =
-          dds_get_matched_publication_data(reader_, publication_handle)) {
-    static const char* kHex = "0123456789abcdef";
-    for (uint8_t b : ep->participant_key.v) {
-      guid.push_back(kHex[b >> 4]);
-      guid.push_back(kHex[b & 15]);
-    }
-    dds_builtintopic_free_endpoint(ep);
-    senders_[publication_handle] = guid;  // only known writers are cached
-  }
-  return guid;
+  return senders_ ? senders_->lookup(reader_, publication_handle) : "";
 }
 
 template <typename Msg>

@@ -4,3 +4,7 @@ gs_add_gtest(test_protocol_idl_convert SOURCES test_idl_convert.cpp LIBS gs_prot
 gs_add_gtest(test_protocol_dds_config SOURCES test_dds_config.cpp LIBS gs_protocol)
 gs_add_gtest(test_protocol_dds SOURCES test_dds.cpp LIBS gs_protocol TIMEOUT 120)
 gs_add_gtest(test_protocol_scenario SOURCES test_scenario.cpp LIBS gs_protocol)
+gs_add_gtest(test_protocol_dds_security SOURCES test_dds_security.cpp LIBS gs_protocol OpenSSL::Crypto TIMEOUT 180)
+add_executable(gs-dds-probe dds_probe_main.cpp)
+target_link_libraries(gs-dds-probe PRIVATE gs_protocol)
+add_dependencies(test_protocol_dds_security gs-dds-probe)

@@ -48,6 +48,11 @@ struct DdsConfig {
   // before the station sees them.
   uint64_t max_sample_bytes = 0;
   ValidationLimits limits;
+  // DDS Security (issue 23, gs/protocol/fleet_keys.h): the fleet's key directory and which of
+  // its identities this participant is ("station", "uav<k>"); empty dir = no security. A
+  // secure participant talks only to participants authenticated by the same identity CA.
+  std::string security_dir;
+  std::string security_identity;
 };
 
 // Highest domain id Cyclone's default port mapping allows.
@@ -178,7 +183,10 @@ class Reader {
   void close();
   std::string senderOf(uint64_t publication_handle);
   std::shared_ptr<Participant> participant_;
-  std::map<uint64_t, std::string> senders_;  // publication handle -> participant GUID
+  // Publication handle -> participant GUID, filled when a writer matches (a listener), so the
+  // sender of a sample stays known after its writer left.
+  struct SenderCache;
+  std::shared_ptr<SenderCache> senders_;
   FramePrecheck precheck_;
   int32_t reader_ = 0;
   int32_t waitset_ = 0;
