@@ -1,5 +1,7 @@
 #include "gs/server/fleet_registry.h"
 
+#include "gs/protocol/fleet_keys.h"
+
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -30,6 +32,16 @@ protocol::Status FleetRegistry::hello(const protocol::UavHello& hello, const std
       return refuse(protocol::makeError("uav_id", uavName(hello.uav_id) +
                                                       " is not in this mission's fleet (ids 0.." +
                                                       std::to_string(fleet_size_ - 1) + ")"));
+    }
+    if (!bound_identities_.empty()) {
+      auto it = bound_identities_.find(hello.uav_id);
+      if (it == bound_identities_.end() || sender.compare(0, 12, it->second) != 0) {
+        return refuse(protocol::makeError(
+            "uav_id", uavName(hello.uav_id) + "'s hello comes from participant " + shortId(sender) +
+                          ", not the one authenticated as " + protocol::uavIdentity(hello.uav_id) +
+                          (it == bound_identities_.end() ? " (no such certificate)"
+                                                         : " (" + it->second + ")")));
+      }
     }
     const UavRecord* before = registry_.find(hello.uav_id);
     is_new = before == nullptr;

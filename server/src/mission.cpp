@@ -21,6 +21,7 @@ Mission::Mission(MissionConfig config, EventBus* events)
       clock_(MissionClockConfig::from(config_), &fleet_, events),
       view_(config_, &clock_, &fleet_, &map_, &planning_) {
   clock_.setFrameAcks([this] { return map_.ackedFrames(); });
+  if (!config_.fleet_identities.empty()) fleet_.bindIdentities(config_.fleet_identities);
 }
 
 Mission::~Mission() = default;

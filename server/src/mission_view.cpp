@@ -90,6 +90,7 @@ json MissionView::status() const {
       {"frames_rejected", frames.rejected},
       {"hellos_refused", refused.hellos},
       {"inputs_refused_identity", refused.identity},
+      {"fleet_authenticated", !config_.fleet_identities.empty()},
       {"ises", ises},
       {"ises_reachable", plans.ises_reachable},
       {"ises_unreachable", plans.ises_unreachable},
@@ -174,6 +175,8 @@ json MissionView::metrics() const {
           {"frames_rejected", frames.rejected},
           {"hellos_refused", refused.hellos},
           {"inputs_refused_identity", refused.identity},
+          // DDS Security: only certified UAVs joined, each as its own id, payloads encrypted.
+          {"fleet_authenticated", !config_.fleet_identities.empty()},
           {"replans", plans.replans},
           {"planning_ms", summary(plans.planning_ms)},
           {"integration_ms", summary(map_->integrationMs())},

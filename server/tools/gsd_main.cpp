@@ -3,6 +3,8 @@
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
+#include "gs/protocol/fleet_keys.h"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -144,11 +146,43 @@ bool parseHostPort(const std::string& s, std::string* host, int* port) {
 
 }  // namespace
 
+// `gsd keys init DIR --uavs N`: the fleet's DDS Security material (gs/protocol/fleet_keys.h).
+int keysMain(int argc, char** argv) {
+  CLI::App app{
+      "gsd keys init — make a fleet's DDS Security keys (CAs, certificates, signed "
+      "governance and permissions)"};
+  auto* init = app.add_subcommand("init", "Create DIR with a new fleet's keys")->required();
+  std::string dir;
+  gs::protocol::FleetKeysOptions o;
+  init->add_option("dir", dir, "Directory to create (must not exist or be empty)")->required();
+  init->add_option("--uavs", o.uavs, "UAV identities uav0 .. uav<N-1>")
+      ->required()
+      ->check(CLI::Range(1, 256));
+  init->add_option("--partition", o.partition,
+                   "DDS partition (expression) the permissions allow; as given to gsd --partition")
+      ->capture_default_str();
+  init->add_option("--fleet", o.fleet, "Organisation (O=) of every certificate subject")
+      ->capture_default_str();
+  init->add_option("--days", o.validity_days, "Validity of certificates and permissions")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 3650));
+  app.require_subcommand(1);
+  CLI11_PARSE(app, argc, argv);
+  if (auto e = gs::protocol::makeFleetKeys(dir, o)) {
+    std::cerr << "gsd keys init: " << e->message() << "\n";
+    return 2;
+  }
+  std::cout << "gsd: fleet keys for the station and " << o.uavs << " UAVs in " << dir
+            << " (keep *_key.pem private; give uav<k>/ and the CA certificates to UAV k)\n";
+  return 0;
+}
+
 int main(int argc, char** argv) {
+  if (argc >= 2 && std::string(argv[1]) == "keys") return keysMain(argc - 1, argv + 1);
   CLI::App app{"gsd — ground station for multi-UAV surface reconstruction (TSDF + TSGA)"};
   std::string config_path, http = "127.0.0.1:8080", token, out_dir, planner = "",
                            log_level = "info";
-  std::string network = "loopback", partition, static_dir, token_file, token_from;
+  std::string network = "loopback", partition, static_dir, token_file, token_from, security_dir;
   uint32_t domain = 0;
   int uavs = 0;
   uint64_t seed = 1;
@@ -169,6 +203,10 @@ int main(int argc, char** argv) {
   app.add_option("--network", network,
                  "DDS network: loopback (default), lan, or env ($CYCLONEDDS_URI)")
       ->check(CLI::IsMember({"loopback", "lan", "env"}));
+  app.add_option("--security", security_dir,
+                 "DDS Security: the fleet's key directory (`gsd keys init`); only UAVs with "
+                 "its certificates may join, each only as its own id")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--out", out_dir, "Directory for mesh.ply, metrics.json, paths.csv, map.gsmap");
   double mesh_every = 0.0;
   app.add_option("--mesh-every", mesh_every,
@@ -277,6 +315,23 @@ int main(int argc, char** argv) {
   if (auto e = gs::protocol::validateDdsConfig(dds)) {
     spdlog::error("DDS: {}", e->message());
     return 2;
+  }
+  if (!security_dir.empty()) {
+    dds.security_dir = security_dir;
+    dds.security_identity = gs::protocol::stationIdentity();
+    auto prefixes = gs::protocol::fleetGuidPrefixes(security_dir);
+    if (!prefixes) {
+      spdlog::error("--security: {}", prefixes.error().message());
+      return 2;
+    }
+    if (prefixes->size() < static_cast<size_t>(mc.expected_uavs)) {
+      spdlog::error("--security: {} has {} UAV identities, the mission expects {}", security_dir,
+                    prefixes->size(), mc.expected_uavs);
+      return 2;
+    }
+    mc.fleet_identities = std::move(*prefixes);
+    spdlog::info("DDS Security on: fleet keys {}, {} UAV identities", security_dir,
+                 mc.fleet_identities.size());
   }
 
   SignalWatcher signals;  // first: every thread below inherits the blocked signals

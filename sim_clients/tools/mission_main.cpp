@@ -2,6 +2,7 @@
 // domain and partition unique to the run — shows its progress, evaluates the reconstruction
 // against the scenario's ground truth and writes metrics.json (DESIGN.md keys).
 // Project headers first: they pull in Eigen, which must not see the POSIX and httplib macros.
+#include "gs/protocol/fleet_keys.h"
 #include "gs/protocol/scenario.h"
 #include "gs/sim/eval.h"
 #include "gs/sim/mesh_io.h"
@@ -243,7 +244,8 @@ int main(int argc, char** argv) {
   int uavs = 3;
   uint64_t seed = 1, start_set = 0;
   double timeout = 3600.0, linger = 0.0, step = 0.2, coverage_every = 0.0;
-  bool no_eval = false, free_running = false, charge = false;
+  bool no_eval = false, free_running = false, charge = false, no_security = false;
+  std::string security_dir;
   run->add_option("--scenario", scenario_file, "scenario YAML")
       ->required()
       ->check(CLI::ExistingFile);
@@ -269,6 +271,13 @@ int main(int argc, char** argv) {
   run->add_flag("--free-running", free_running, "free-running clock instead of lockstep");
   run->add_flag("--charge-planning-time", charge, "UAVs hover while the station plans");
   run->add_flag("--no-eval", no_eval, "skip the evaluation against the ground truth");
+  auto* security_opt =
+      run->add_option("--security", security_dir,
+                      "fleet keys to use (`gsd keys init`; default: a throw-away fleet in "
+                      "OUT/keys, made for this run)")
+          ->check(CLI::ExistingDirectory);
+  run->add_flag("--no-security", no_security, "plain DDS: no authentication, no encryption")
+      ->excludes(security_opt);
   gs::sim::SweepOptions sweep_opt;
   std::string sweep_out;
   auto* sweep = app.add_subcommand(
@@ -359,6 +368,21 @@ int main(int argc, char** argv) {
     fs::remove(out / "scenario.yaml", ec);  // a start set's copy from an earlier run here
   }
 
+  // Secure by default: a fleet of its own for this run, allowed on this run's partition only.
+  if (!no_security && security_dir.empty()) {
+    const fs::path keys = out / "keys";
+    fs::remove_all(keys, ec);
+    gs::protocol::FleetKeysOptions ko;
+    ko.uavs = static_cast<uint32_t>(uavs);
+    ko.partition = partition;
+    ko.domain_min = ko.domain_max = domain;
+    ko.validity_days = 2;
+    if (auto e = gs::protocol::makeFleetKeys(keys, ko)) {
+      std::cerr << "mission: fleet keys: " << e->message() << "\n";
+      return 2;
+    }
+    security_dir = keys.string();
+  }
   const fs::path token_file = out / "rest-token";
   if (!writeTokenFile(token_file, token)) {
     std::cerr << "mission: cannot write " << token_file << "\n";
@@ -387,6 +411,7 @@ int main(int argc, char** argv) {
                                        token_file.string(),
                                        "--step",
                                        fmt(step, 4)};
+  if (!security_dir.empty()) gsd_args.insert(gsd_args.end(), {"--security", security_dir});
   if (free_running) gsd_args.push_back("--free-running");
   if (charge) gsd_args.push_back("--charge-planning-time");
   if (linger > 0) gsd_args.insert(gsd_args.end(), {"--linger", fmt(linger, 1)});
@@ -416,6 +441,7 @@ int main(int argc, char** argv) {
                                   "--seed",
                                   std::to_string(seed)};
     if (!scene_dir.empty()) a.insert(a.end(), {"--scene-dir", fs::absolute(scene_dir).string()});
+    if (!security_dir.empty()) a.insert(a.end(), {"--security", security_dir});
     if (!spawnChild(children.back(), a, logs / ("uav-" + std::to_string(i) + ".log"))) {
       stopAll(children, std::chrono::seconds(2));
       return 1;

@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "gs/protocol/fleet_keys.h"
 #include "gs/protocol/scenario.h"
 #include "gs/sim/depth_camera.h"
 #include "gs/sim/frames.h"
@@ -142,7 +143,11 @@ int main(int argc, char** argv) {
   app.add_option("--liveliness-lease", lease, "DDS liveliness lease, s (as given to gsd)")
       ->capture_default_str();
   app.add_option("--sweep", sweep, "captures of the initial yaw sweep")->capture_default_str();
-  std::string state_file;
+  std::string state_file, security_dir;
+  app.add_option("--security", security_dir,
+                 "DDS Security: the fleet's key directory (`gsd keys init`); this UAV joins as "
+                 "uav<id> with DIR/uav<id>/")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--state-file", state_file,
                  "keep pose and distance here (JSON, after every step); a restarted uav-sim "
                  "resumes from it");
@@ -194,6 +199,10 @@ int main(int argc, char** argv) {
   }
   cfg.dds.liveliness_lease = std::chrono::milliseconds(static_cast<int64_t>(lease * 1000));
   if (auto n = gs::protocol::ddsNetworkFromString(network)) cfg.dds.network = *n;
+  if (!security_dir.empty()) {
+    cfg.dds.security_dir = security_dir;
+    cfg.dds.security_identity = gs::protocol::uavIdentity(cfg.id);
+  }
   if (auto e = gs::protocol::validateDdsConfig(cfg.dds)) {
     std::cerr << "uav-sim: " << e->message() << "\n";
     return 2;

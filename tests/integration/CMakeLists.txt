@@ -12,3 +12,7 @@ gs_add_gtest(test_gsd_rest SOURCES test_gsd_rest.cpp
   LABELS slow integration TIMEOUT 300)
 target_include_directories(test_gsd_rest SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_dependencies(test_gsd_rest gsd)
+gs_add_gtest(test_fleet_security SOURCES test_fleet_security.cpp
+  LIBS gs_protocol PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+  LABELS slow integration TIMEOUT 600)
+add_dependencies(test_fleet_security gsd uav-sim)

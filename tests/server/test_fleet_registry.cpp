@@ -39,6 +39,25 @@ TEST(FleetRegistry, RefusedHelloIsAnnouncedAndRegistersNobody) {
   EXPECT_EQ(fleet.read([](const UavRegistry& r) { return r.activeCount(); }), 1u);
 }
 
+TEST(FleetRegistry, BoundIdentitiesAdmitOnlyTheCertifiedParticipantForEachId) {
+  FleetRegistry fleet(nullptr, 2);
+  // GUIDs as Batch::senders gives them: 12 hex digits of certificate prefix, then the rest.
+  const std::string uav0 = "8a0102030405", uav1 = "8b0102030405";
+  fleet.bindIdentities({{0, uav0}, {1, uav1}});
+  // UAV 1's certificate claiming id 0, and an unbound sender (no certificate): refused.
+  EXPECT_EQ(fleet.hello(hello(0), uav1 + "aaaaaaaaaaaaaaaaaaaa")->field, "uav_id");
+  EXPECT_TRUE(fleet.hello(hello(0), ""));
+  EXPECT_EQ(fleet.refusals().hellos, 2u);
+  EXPECT_EQ(fleet.read([](const UavRegistry& r) { return r.registeredCount(); }), 0u);
+  ASSERT_FALSE(fleet.hello(hello(0), uav0 + "aaaaaaaaaaaaaaaaaaaa"));
+  ASSERT_FALSE(fleet.hello(hello(1), uav1 + "bbbbbbbbbbbbbbbbbbbb"));
+  // A second process with UAV 0's certificate (same prefix, another GUID) is not the holder.
+  protocol::CameraModel cam;
+  EXPECT_TRUE(fleet.acceptFrame(frame(0, 1), &cam, uav0 + "cccccccccccccccccccc"));
+  EXPECT_FALSE(fleet.acceptFrame(frame(0, 1), &cam, uav0 + "aaaaaaaaaaaaaaaaaaaa"));
+  EXPECT_EQ(fleet.refusals().identity, 1u);
+}
+
 TEST(FleetRegistry, FramesAreCheckedAgainstTheRegisteredCamera) {
   FleetRegistry fleet(nullptr);
   protocol::CameraModel cam;

@@ -13,11 +13,14 @@
 // outside the fleet, or from a second participant while the id is live, is refused and leaves
 // the holder alone; so are frames, states and acks from anyone but the holder. A holder that
 // was declared lost and speaks again is re-admitted (liveliness regained); a new participant
-// takes a lost id over with a hello (a restarted process).
+// takes a lost id over with a hello (a restarted process). With DDS Security the ids are bound
+// to certificates beforehand (bindIdentities): a hello for id k from any participant but the
+// one authenticated as uav<k> is refused, whoever held the id before.
 
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <map>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -76,6 +79,13 @@ class FleetRegistry {
     baseline_on_admission_ = true;
   }
 
+  // DDS Security: id -> the GUID prefix its certificate gives (MissionConfig::fleet_identities).
+  // Once bound, only that participant may say hello for the id.
+  void bindIdentities(std::map<uint32_t, std::string> prefixes) {
+    std::lock_guard lock(mutex_);
+    bound_identities_ = std::move(prefixes);
+  }
+
   Refusals refusals() const;
   size_t activeCount() const {
     std::lock_guard lock(mutex_);
@@ -119,6 +129,7 @@ class FleetRegistry {
   mutable std::mutex mutex_;
   Refusals refusals_;
   bool baseline_on_admission_ = false;
+  std::map<uint32_t, std::string> bound_identities_;
   std::condition_variable cv_;
   UavRegistry registry_;
 };

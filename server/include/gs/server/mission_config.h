@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
 
 #include "gs/protocol/scenario.h"
@@ -39,6 +40,10 @@ struct MissionConfig {
   // Every this many sim seconds, the mesh so far goes to out_dir/meshes/mesh_tNNNNNN.ply
   // (coverage against time, evaluated after the mission); 0 = never.
   double mesh_every_s = 0.0;
+  // DDS Security (issue 23): uav_id -> the GUID prefix (12 hex digits) of the participant
+  // authenticated with that UAV's certificate (protocol::fleetGuidPrefixes); a hello for an id
+  // from any other participant is refused. Empty: ids are bound to whoever said hello first.
+  std::map<uint32_t, std::string> fleet_identities;
 };
 
 }  // namespace gs::server
