@@ -1,8 +1,14 @@
 #include "gs/mapping/hit_layer.h"
 
+#include "hash.h"
+
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <istream>
+#include <iterator>
 #include <limits>
+#include <ostream>
 
 namespace gs::mapping {
 namespace {
@@ -61,6 +67,100 @@ std::vector<BlockIndex> HitLayer::blockIndices() const {
   for (const auto& [index, blk] : blocks_) out.push_back(index);
   std::sort(out.begin(), out.end(), Index3Less());
   return out;
+}
+
+namespace {
+constexpr char kHitsMagic[8] = {'G', 'S', 'H', 'I', 'T', 'S', '\0', '\0'};
+constexpr std::uint32_t kHitsVersion = 1;
+constexpr std::size_t kHitsHeader = 8 + 4 + 8 + 4 + 8;
+constexpr std::size_t kHitBlockBytes = 12 + kVoxelsPerBlock * 8;
+
+template <typename T>
+void put(std::vector<char>& buf, const T& v) {
+  const auto* c = reinterpret_cast<const char*>(&v);
+  buf.insert(buf.end(), c, c + sizeof(T));
+}
+template <typename T>
+T get(const char*& p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  p += sizeof(T);
+  return v;
+}
+}  // namespace
+
+Status HitLayer::save(std::ostream& out) const {
+  std::vector<char> buf;
+  const std::vector<BlockIndex> indices = blockIndices();
+  buf.reserve(kHitsHeader + indices.size() * kHitBlockBytes + 8);
+  buf.insert(buf.end(), kHitsMagic, kHitsMagic + sizeof(kHitsMagic));
+  put(buf, kHitsVersion);
+  put(buf, layer_->voxelSize());
+  put(buf, frame_);
+  put(buf, static_cast<std::uint64_t>(indices.size()));
+  for (const BlockIndex& b : indices) {
+    put(buf, static_cast<std::int32_t>(b.x()));
+    put(buf, static_cast<std::int32_t>(b.y()));
+    put(buf, static_cast<std::int32_t>(b.z()));
+    for (const HitVoxel& v : blocks_.at(b)->voxels) {
+      put(buf, v.hits);
+      put(buf, v.misses);
+      put(buf, v.last_hit_frame);
+    }
+  }
+  Fnv1a h;
+  h.addBytes(buf.data(), buf.size());
+  put(buf, h.value());
+  out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
+  if (!out) return Status::error(ErrorCode::kIo, "hit layer: write failed");
+  return Status::success();
+}
+
+Status HitLayer::load(std::istream& in) {
+  const std::vector<char> data((std::istreambuf_iterator<char>(in)),
+                               std::istreambuf_iterator<char>());
+  auto bad = [](const std::string& what) {
+    return Status::error(ErrorCode::kFormat, "hit layer file: " + what);
+  };
+  if (data.size() < kHitsHeader + 8) return bad("truncated header");
+  if (std::memcmp(data.data(), kHitsMagic, sizeof(kHitsMagic)) != 0) return bad("bad magic");
+  std::uint64_t stored;
+  std::memcpy(&stored, data.data() + data.size() - 8, 8);
+  Fnv1a h;
+  h.addBytes(data.data(), data.size() - 8);
+  if (h.value() != stored) return bad("checksum mismatch (corrupt or truncated)");
+  const char* p = data.data() + sizeof(kHitsMagic);
+  const auto version = get<std::uint32_t>(p);
+  if (version != kHitsVersion) return bad("unsupported version " + std::to_string(version));
+  const auto voxel_size = get<double>(p);
+  if (voxel_size != layer_->voxelSize()) {
+    return bad("voxel size " + std::to_string(voxel_size) + " m, the map's is " +
+               std::to_string(layer_->voxelSize()) + " m");
+  }
+  const auto frame = get<std::uint32_t>(p);
+  const auto count = get<std::uint64_t>(p);
+  const std::size_t body = data.size() - kHitsHeader - 8;
+  if (count > body / kHitBlockBytes || count * kHitBlockBytes != body) {
+    return bad("block count does not match file size");
+  }
+  std::unordered_map<BlockIndex, std::unique_ptr<HitBlock>, Index3Hash> blocks;
+  blocks.reserve(count);
+  for (std::uint64_t i = 0; i < count; ++i) {
+    const auto x = get<std::int32_t>(p), y = get<std::int32_t>(p), z = get<std::int32_t>(p);
+    auto block = std::make_unique<HitBlock>();
+    for (HitVoxel& v : block->voxels) {
+      v.hits = get<std::uint16_t>(p);
+      v.misses = get<std::uint16_t>(p);
+      v.last_hit_frame = get<std::uint32_t>(p);
+      if (v.last_hit_frame > frame) return bad("a voxel's last hit is after the last frame");
+    }
+    if (!blocks.emplace(BlockIndex(x, y, z), std::move(block)).second) {
+      return bad("duplicate block");
+    }
+  }
+  blocks_ = std::move(blocks);
+  frame_ = frame;
+  return Status::success();
 }
 
 void HitLayer::clear() {

@@ -68,6 +68,27 @@ Status Mapper::load(const std::string& path) {
   return s;
 }
 
+Status Mapper::saveState(std::ostream& tsdf, std::ostream& hits) const {
+  if (Status s = saveLayer(layer_, tsdf); !s.ok()) return s;
+  return hits_.save(hits);
+}
+
+Status Mapper::loadState(std::istream& tsdf, std::istream& hits) {
+  TsdfLayer layer(layer_.config());
+  if (Status s = loadLayer(tsdf, &layer); !s.ok()) return s;
+  if (layer.voxelSize() != layer_.voxelSize()) {
+    return Status::error(ErrorCode::kFormat, "checkpoint: voxel size differs from the map's");
+  }
+  // The hit layer reads voxel geometry from the live layer (same voxel size, checked above).
+  HitLayer loaded_hits(&layer_, hits_.config());
+  if (Status s = loaded_hits.load(hits); !s.ok()) return s;
+  layer_ = std::move(layer);
+  hits_ = std::move(loaded_hits);
+  config_.layer = layer_.config();
+  rebuildDerived();
+  return Status::success();
+}
+
 void Mapper::rebuildDerived() {
   if (config_.update_ises) ises_.recomputeAll();
   if (config_.update_mesh) mesh_.recomputeAll();

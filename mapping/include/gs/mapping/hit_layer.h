@@ -24,6 +24,7 @@
 
 #include <array>
 #include <cstdint>
+#include <iosfwd>
 #include <memory>
 #include <span>
 #include <unordered_map>
@@ -83,6 +84,13 @@ class HitLayer {
   std::vector<BlockIndex> blockIndices() const;  // sorted by Index3Less
   void clear();
   std::uint64_t framesIntegrated() const { return frame_; }
+
+  // Checkpoints (issue 22): "GSHITS\0\0", u32 version, f64 voxel size (must match the TSDF's
+  // on load), u32 frame counter, u64 block count, per block (sorted) 3×i32 index + 512×(u16
+  // hits, u16 misses, u32 last hit frame), then the u64 FNV-1a of every byte before it. On a
+  // load error nothing changes.
+  Status save(std::ostream& out) const;
+  Status load(std::istream& in);
 
  private:
   HitBlock& allocate(const BlockIndex& b);

@@ -60,6 +60,12 @@ class Mapper {
   // Replaces the layer and rebuilds derived layers. The snapshot holds the TSDF only: the hit
   // evidence starts empty, so thin surfaces are obstacles again once frames see them.
   Status load(const std::string& path);
+  // A checkpoint of everything integration changes (issue 22): the TSDF (saveLayer's format)
+  // and the hit evidence (HitLayer::save). loadState replaces both, then rebuilds the derived
+  // layers; loading a checkpoint and integrating the frames after it gives the same map as
+  // integrating every frame. On error nothing changes.
+  Status saveState(std::ostream& tsdf, std::ostream& hits) const;
+  Status loadState(std::istream& tsdf, std::istream& hits);
 
   double lastDerivedUpdateMs() const { return last_derived_ms_; }  // hits, mesh, ISE, collision
 
