@@ -1,5 +1,8 @@
 #include "gs/server/map_pipeline.h"
 
+#include <fstream>
+#include <sstream>
+
 #include "gs/server/frame_journal.h"
 
 #include <spdlog/spdlog.h>
@@ -95,6 +98,7 @@ void MapPipeline::worker() {
       queue_.pop_front();
       integrating_ = true;
     }
+    uint64_t journal_index = 0;
     if (config_.journal) {
       // Journaled before the map changes: a crash after this point replays it.
       if (auto r = config_.journal->append(item.frame, item.camera); !r) {
@@ -104,11 +108,12 @@ void MapPipeline::worker() {
                         item.frame.uav_id, n, r.error().message());
         }
       } else {
+        journal_index = *r;
         std::lock_guard lock(ack_mutex_);
         pending_ack_[item.frame.uav_id].emplace_back(*r, item.frame.seq);
       }
     }
-    if (integrate(item) && !config_.journal) {
+    if (integrate(item, journal_index) && !config_.journal) {
       std::lock_guard lock(ack_mutex_);
       acked_[item.frame.uav_id] = std::max(acked_[item.frame.uav_id], item.frame.seq);
     }
@@ -121,13 +126,14 @@ void MapPipeline::worker() {
 }
 
 protocol::Status MapPipeline::integrateReplayed(const protocol::DepthFrame& frame,
-                                                const protocol::CameraModel& camera) {
+                                                const protocol::CameraModel& camera,
+                                                uint64_t journal_index) {
   received_.fetch_add(1, std::memory_order_relaxed);
   {
     std::lock_guard lock(ack_mutex_);  // it is in the journal: acknowledged
     acked_[frame.uav_id] = std::max(acked_[frame.uav_id], frame.seq);
   }
-  if (!integrate(QueuedFrame{frame, camera})) {
+  if (!integrate(QueuedFrame{frame, camera}, journal_index)) {
     return protocol::makeError("journal", "frame " + std::to_string(frame.seq) + " of UAV " +
                                               std::to_string(frame.uav_id) +
                                               " refused by the map on replay");
@@ -135,7 +141,7 @@ protocol::Status MapPipeline::integrateReplayed(const protocol::DepthFrame& fram
   return std::nullopt;
 }
 
-bool MapPipeline::integrate(const QueuedFrame& item) {
+bool MapPipeline::integrate(const QueuedFrame& item, uint64_t journal_index) {
   const auto& f = item.frame;
   const auto& cam = item.camera;
   mapping::DepthFrame df;
@@ -150,6 +156,13 @@ bool MapPipeline::integrate(const QueuedFrame& item) {
     result = mapper_->integrate(df);
     changed_since_update_.insert(changed_since_update_.end(), result.changed_blocks.begin(),
                                  result.changed_blocks.end());
+    // A refused frame is covered too: replaying it would be refused again.
+    if (journal_index > 0) covered_.journal_index = std::max(covered_.journal_index, journal_index);
+    if (result.ok()) {
+      ++covered_.frames_integrated;
+      uint64_t& last = covered_.last_seq[f.uav_id];
+      last = std::max(last, f.seq);
+    }
   }
   if (!result.ok()) {
     rejected_.fetch_add(1, std::memory_order_relaxed);
@@ -170,6 +183,66 @@ bool MapPipeline::integrate(const QueuedFrame& item) {
                                {"ms", result.stats.milliseconds}});
   }
   return true;
+}
+
+namespace {
+
+// Through a .tmp and a rename: a crash leaves the old file or the new one, never half of one.
+protocol::Status writeAtomically(const std::filesystem::path& path, const std::string& bytes) {
+  const auto tmp = std::filesystem::path(path.string() + ".tmp");
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    out.flush();
+    if (!out) return protocol::makeError("checkpoint", "cannot write " + tmp.string());
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec)
+    return protocol::makeError("checkpoint", "cannot rename " + tmp.string() + ": " + ec.message());
+  return std::nullopt;
+}
+
+}  // namespace
+
+protocol::Result<MapCheckpointInfo> MapPipeline::writeCheckpoint(
+    const std::filesystem::path& tsdf, const std::filesystem::path& hits) {
+  std::ostringstream tsdf_bytes, hit_bytes;
+  MapCheckpointInfo info;
+  {
+    std::shared_lock lock(map_mutex_);
+    if (auto s = mapper_->saveState(tsdf_bytes, hit_bytes); !s.ok()) {
+      return protocol::makeError("checkpoint", s.message);
+    }
+    info = covered_;
+  }
+  if (auto e = writeAtomically(tsdf, tsdf_bytes.str())) return *e;
+  if (auto e = writeAtomically(hits, hit_bytes.str())) return *e;
+  return info;
+}
+
+protocol::Status MapPipeline::restoreCheckpoint(const std::filesystem::path& tsdf,
+                                                const std::filesystem::path& hits,
+                                                const MapCheckpointInfo& info) {
+  std::ifstream tsdf_in(tsdf, std::ios::binary), hits_in(hits, std::ios::binary);
+  if (!tsdf_in || !hits_in) {
+    return protocol::makeError("checkpoint",
+                               "cannot read " + tsdf.string() + " or " + hits.string());
+  }
+  {
+    std::unique_lock lock(map_mutex_);
+    if (auto s = mapper_->loadState(tsdf_in, hits_in); !s.ok()) {
+      return protocol::makeError("checkpoint", s.message);
+    }
+    covered_ = info;
+    // The planner starts from the whole restored map.
+    changed_since_update_ = mapper_->layer().blockIndices();
+  }
+  integrated_.store(info.frames_integrated);
+  received_.fetch_add(info.frames_integrated);
+  std::lock_guard lock(ack_mutex_);
+  for (const auto& [uav, seq] : info.last_seq) acked_[uav] = std::max(acked_[uav], seq);
+  return std::nullopt;
 }
 
 }  // namespace gs::server

@@ -48,6 +48,7 @@ protocol::Status Mission::openJournal() {
                    old.string());
       std::filesystem::remove_all(old, ec);
       std::filesystem::remove(config_.out_dir / "checkpoint.json", ec);
+      std::filesystem::remove_all(config_.out_dir / "checkpoint", ec);
     }
   }
   auto journal = FrameJournal::open(jc);  // cuts a torn tail left by a crash
@@ -66,30 +67,95 @@ protocol::Status Mission::openJournal() {
     if (cp.is_object()) {
       clock_.restore(cp.value("step", uint64_t{0}), cp.value("sim_time_s", 0.0));
     }
-    const auto t0 = std::chrono::steady_clock::now();
-    auto scan = replay(config_.out_dir, 1, [this](const JournalRecord& r) {
-      return map_.integrateReplayed(r.frame, r.camera);
-    });
-    if (!scan) return scan.error();
-    spdlog::info("resumed: {} journaled frames integrated in {:.1f} s, clock at step {} ({:.1f} s)",
-                 scan->delivered,
-                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
-                 clock_.step(), clock_.simTime());
+    if (auto e = restoreMap(cp)) return e;
   }
   map_.setJournal(journal_.get());
   return std::nullopt;
 }
 
-void Mission::writeCheckpoint() {
+protocol::Status Mission::restoreMap(const nlohmann::json& cp) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto seconds = [&t0] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  uint64_t from_index = 1;
+  const nlohmann::json map = cp.is_object() ? cp.value("map", nlohmann::json()) : nlohmann::json();
+  if (map.is_object()) {
+    MapCheckpointInfo info;
+    info.journal_index = map.value("journal_index", uint64_t{0});
+    info.frames_integrated = map.value("frames_integrated", uint64_t{0});
+    for (const auto& [uav, seq] : map.value("last_seq", nlohmann::json::object()).items()) {
+      if (seq.is_number_unsigned()) info.last_seq[static_cast<uint32_t>(std::stoul(uav))] = seq;
+    }
+    const auto dir = config_.out_dir / "checkpoint";
+    const auto s =
+        map_.restoreCheckpoint(dir / map.value("tsdf", ""), dir / map.value("hits", ""), info);
+    if (s) {
+      spdlog::warn("resume: map checkpoint unusable ({}); replaying the whole journal",
+                   s->message());
+    } else {
+      from_index = info.journal_index + 1;
+      map_checkpoint_ = map;
+      spdlog::info("resume: map checkpoint of step {} ({} frames) loaded in {:.2f} s",
+                   map.value("step", uint64_t{0}), info.frames_integrated, seconds());
+    }
+  }
+  auto scan = replay(config_.out_dir, from_index, [this](const JournalRecord& r) {
+    return map_.integrateReplayed(r.frame, r.camera, r.index);
+  });
+  if (!scan) return scan.error();
+  const uint64_t from_checkpoint =
+      from_index > 1 ? map_checkpoint_.value("frames_integrated", uint64_t{0}) : 0;
+  spdlog::info(
+      "resumed: {} frames in the map ({} from the map checkpoint, {} replayed from the "
+      "journal) in {:.2f} s; clock at step {} ({:.1f} s)",
+      map_.counts().integrated, from_checkpoint, scan->delivered, seconds(), clock_.step(),
+      clock_.simTime());
+  next_map_checkpoint_s_ = clock_.simTime() + config_.checkpoint_every_s;
+  return std::nullopt;
+}
+
+void Mission::writeCheckpoint(bool with_map) {
   if (!journal_) return;
   journal_->flush();
-  const nlohmann::json cp = {{"version", 1},
-                             {"scenario", config_.scenario.name},
-                             {"planner", config_.planner},
-                             {"seed", config_.seed},
-                             {"step", clock_.step()},
-                             {"sim_time_s", clock_.simTime()},
-                             {"journal_last_index", journal_->lastIndex()}};
+  std::string stale_tsdf, stale_hits;
+  if (with_map) {
+    const auto dir = config_.out_dir / "checkpoint";
+    std::error_code mk;
+    std::filesystem::create_directories(dir, mk);
+    const std::string tag = std::to_string(clock_.step());
+    const std::string tsdf = "map-" + tag + ".gsmap", hits = "hits-" + tag + ".gshits";
+    const auto t0 = std::chrono::steady_clock::now();
+    auto info = map_.writeCheckpoint(dir / tsdf, dir / hits);
+    if (!info) {
+      spdlog::warn("map checkpoint: {}", info.error().message());
+    } else {
+      nlohmann::json last_seq = nlohmann::json::object();
+      for (const auto& [uav, seq] : info->last_seq) last_seq[std::to_string(uav)] = seq;
+      if (map_checkpoint_.is_object()) {
+        stale_tsdf = map_checkpoint_.value("tsdf", "");
+        stale_hits = map_checkpoint_.value("hits", "");
+      }
+      map_checkpoint_ = {{"tsdf", tsdf},
+                         {"hits", hits},
+                         {"step", clock_.step()},
+                         {"sim_time_s", clock_.simTime()},
+                         {"journal_index", info->journal_index},
+                         {"frames_integrated", info->frames_integrated},
+                         {"last_seq", last_seq}};
+      spdlog::debug(
+          "map checkpoint at step {}: {} frames, {:.0f} ms", clock_.step(), info->frames_integrated,
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+  }
+  nlohmann::json cp = {{"version", 2},
+                       {"scenario", config_.scenario.name},
+                       {"planner", config_.planner},
+                       {"seed", config_.seed},
+                       {"step", clock_.step()},
+                       {"sim_time_s", clock_.simTime()},
+                       {"journal_last_index", journal_->lastIndex()}};
+  if (!map_checkpoint_.is_null()) cp["map"] = map_checkpoint_;
   const auto path = config_.out_dir / "checkpoint.json";
   const auto tmp = config_.out_dir / "checkpoint.json.tmp";
   {
@@ -102,7 +168,20 @@ void Mission::writeCheckpoint() {
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) spdlog::warn("checkpoint: {}", ec.message());
+  if (ec) {
+    spdlog::warn("checkpoint: {}", ec.message());
+    return;
+  }
+  // The new checkpoint points at the new map files: the old ones can go.
+  const auto dir = config_.out_dir / "checkpoint";
+  if (!stale_tsdf.empty() && map_checkpoint_.is_object() &&
+      stale_tsdf != map_checkpoint_.value("tsdf", "")) {
+    std::filesystem::remove(dir / stale_tsdf, ec);
+    std::filesystem::remove(dir / stale_hits, ec);
+  }
+  if (with_map) {
+    if (auto e = writeOutputs(config_.out_dir)) spdlog::warn("outputs: {}", e->message());
+  }
 }
 
 // ---------------------------------------------------------------- inputs
@@ -207,7 +286,10 @@ MissionPhase Mission::run() {
   steps.after = [this](uint64_t step) {
     if (step % 25 == 0) {
       publishMissionState();
-      writeCheckpoint();
+      const bool with_map =
+          config_.checkpoint_every_s > 0 && clock_.simTime() >= next_map_checkpoint_s_;
+      if (with_map) next_map_checkpoint_s_ = clock_.simTime() + config_.checkpoint_every_s;
+      writeCheckpoint(with_map);
     }
     view_.maybeWriteMeshSnapshot(clock_.simTime());
   };

@@ -29,31 +29,62 @@ void MissionView::maybeWriteMeshSnapshot(double sim_time_s) {
   }
 }
 
+namespace {
+
+// Each output goes to NAME.tmp, then is renamed over NAME: outputs refreshed during the mission
+// (at every map checkpoint) are whole files even if the station is killed while writing.
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::filesystem::path path)
+      : path_(std::move(path)), tmp_(path_.string() + ".tmp") {}
+  std::string tmp() const { return tmp_.string(); }
+  protocol::Status commit(const std::string& field) const {
+    std::error_code ec;
+    std::filesystem::rename(tmp_, path_, ec);
+    if (ec)
+      return protocol::makeError(field, "cannot rename " + tmp_.string() + ": " + ec.message());
+    return std::nullopt;
+  }
+
+ private:
+  std::filesystem::path path_, tmp_;
+};
+
+}  // namespace
+
 protocol::Status MissionView::writeOutputs(const std::filesystem::path& dir) const {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) return protocol::makeError("out", "cannot create " + dir.string() + ": " + ec.message());
+  const AtomicFile mesh(dir / "mesh.ply"), map(dir / "map.gsmap"), bt(dir / "map.bt");
   auto map_files = map_->read([&](const mapping::Mapper& m) -> protocol::Status {
-    if (auto s = mapping::writePly(m.mesh().extract(), (dir / "mesh.ply").string()); !s.ok()) {
+    if (auto s = mapping::writePly(m.mesh().extract(), mesh.tmp()); !s.ok()) {
       return protocol::makeError("mesh.ply", s.message);
     }
-    if (auto s = mapping::saveLayer(m.layer(), (dir / "map.gsmap").string()); !s.ok()) {
+    if (auto s = mapping::saveLayer(m.layer(), map.tmp()); !s.ok()) {
       return protocol::makeError("map.gsmap", s.message);
     }
-    if (auto s = mapping::exportOctomap(m.layer(), (dir / "map.bt").string()); !s.ok()) {
+    if (auto s = mapping::exportOctomap(m.layer(), bt.tmp()); !s.ok()) {
       return protocol::makeError("map.bt", s.message);
     }
     return std::nullopt;
   });
   if (map_files) return map_files;
+  for (const auto& [file, field] :
+       {std::pair{&mesh, "mesh.ply"}, {&map, "map.gsmap"}, {&bt, "map.bt"}}) {
+    if (auto e = file->commit(field)) return e;
+  }
+  const AtomicFile metrics_file(dir / "metrics.json"), timeline(dir / "timeline.csv"),
+      paths(dir / "paths.csv");
   {
-    std::ofstream out(dir / "metrics.json");
+    std::ofstream out(metrics_file.tmp());
     out << std::setw(2) << metrics() << '\n';
     if (!out) return protocol::makeError("metrics.json", "write failed");
   }
+  if (auto e = metrics_file.commit("metrics.json")) return e;
   std::lock_guard lock(history_mutex_);
   {
-    std::ofstream out(dir / "timeline.csv");
+    std::ofstream out(timeline.tmp());
     out << "t,ises,ises_unreachable,frames,replans,path_length_m\n"
         << std::fixed << std::setprecision(3);
     for (const auto& s : timeline_) {
@@ -62,15 +93,16 @@ protocol::Status MissionView::writeOutputs(const std::filesystem::path& dir) con
     }
     if (!out) return protocol::makeError("timeline.csv", "write failed");
   }
+  if (auto e = timeline.commit("timeline.csv")) return e;
   {
-    std::ofstream out(dir / "paths.csv");
+    std::ofstream out(paths.tmp());
     out << "uav,t,x,y,z,yaw\n" << std::fixed << std::setprecision(4);
     for (const auto& s : samples_) {
       out << s.uav << ',' << s.t << ',' << s.x << ',' << s.y << ',' << s.z << ',' << s.yaw << '\n';
     }
     if (!out) return protocol::makeError("paths.csv", "write failed");
   }
-  return std::nullopt;
+  return paths.commit("paths.csv");
 }
 
 }  // namespace gs::server

@@ -241,6 +241,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 86400.0));
   app.add_flag("--resume", resume,
                "Continue the mission whose journal and checkpoint are in --out (after a crash)");
+  double checkpoint_every = 60.0;
+  app.add_option("--checkpoint-every", checkpoint_every,
+                 "Sim seconds between map checkpoints and output refreshes (0: never; a resume "
+                 "then replays the whole journal)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
   app.add_flag("--no-journal", no_journal, "Do not journal frames (no crash safety)");
   app.add_option("--journal-fsync", journal_fsync,
                  "never (survives a gsd crash, not a power loss), every (each frame), group")
@@ -286,6 +292,7 @@ int main(int argc, char** argv) {
   mc.rejoin_timeout_s = rejoin_timeout;
   mc.journal = !no_journal;
   mc.resume = resume;
+  mc.checkpoint_every_s = checkpoint_every;
   mc.journal_fsync = journal_fsync == "never" ? 0 : journal_fsync == "every" ? 1 : 2;
   if (resume && out_dir.empty()) {
     spdlog::error("--resume needs --out (the directory of the mission to continue)");

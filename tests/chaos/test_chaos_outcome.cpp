@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <regex>
 
 #include "gs/protocol/dds.h"
 #include "gsd_fixture.h"
@@ -153,32 +154,40 @@ TEST(ChaosOutcome, ARestartedUavResumesWhereItWasAndItsDistanceAddsUp) {
   fs::remove_all(dir);
 }
 
-TEST(ChaosOutcome, AStationKilledMidMissionResumesFromItsJournalAndCompletes) {
-  const auto dir = tempDir("chaos_resume_gsd");
+// Kills gsd -9 mid-mission, resumes it with --resume and the same `extra` arguments, and
+// checks the mission completes truthfully and no frame went missing. Returns the resumed
+// station's log.
+std::string killAndResume(const std::string& name, const std::vector<std::string>& extra) {
+  const auto dir = tempDir(name);
+  std::vector<std::string> first_args = {"--lost-timeout", "10", "--step", "0.05"};
+  first_args.insert(first_args.end(), extra.begin(), extra.end());
   // Same number of extra arguments: the same DDS domain and partition for both stations.
-  auto first = std::make_unique<Fleet>(
-      dir, 2, std::vector<std::string>{"--lost-timeout", "10", "--step", "0.05"});
-  ASSERT_TRUE(first->gsd.ok()) << first->gsd.process.log();
+  auto first = std::make_unique<Fleet>(dir, 2, first_args);
+  EXPECT_TRUE(first->gsd.ok()) << first->gsd.process.log();
   first->gsd.collectEvents();
   Process u0, u1;
-  ASSERT_TRUE(first->startUav(u0, 0, "0") && first->startUav(u1, 1, "1"));
-  ASSERT_TRUE(first->waitForPlanFor(1, 60s)) << first->gsd.process.log();
+  EXPECT_TRUE(first->startUav(u0, 0, "0") && first->startUav(u1, 1, "1"));
+  EXPECT_TRUE(first->waitForPlanFor(1, 60s)) << first->gsd.process.log();
   std::this_thread::sleep_for(1500ms);
-  ASSERT_TRUE(first->gsd.process.running()) << "the mission ended before the kill";
+  EXPECT_TRUE(first->gsd.process.running()) << "the mission ended before the kill";
   const json before = first->gsd.get("/api/v1/status");
   first->gsd.process.kill(SIGKILL);
   const auto frames_before = before.value("frames_integrated", 0);
-  ASSERT_GT(frames_before, 0) << before.dump();
-  ASSERT_TRUE(fs::exists(dir / "out" / "journal"));
+  EXPECT_GT(frames_before, 0) << before.dump();
+  EXPECT_TRUE(fs::exists(dir / "out" / "journal"));
 
-  Gsd resumed(dir, kBox, 2, {"--resume", "--lost-timeout=10", "--step", "0.05"});
-  ASSERT_TRUE(resumed.ok()) << resumed.process.log();
-  ASSERT_EQ(resumed.domain(), first->gsd.domain());
+  std::vector<std::string> resume_args = {"--resume", "--lost-timeout=10", "--step", "0.05"};
+  resume_args.insert(resume_args.end(), extra.begin(), extra.end());
+  Gsd resumed(dir, kBox, 2, resume_args);
+  EXPECT_TRUE(resumed.ok()) << resumed.process.log();
+  EXPECT_EQ(resumed.domain(), first->gsd.domain());
   EXPECT_EQ(resumed.process.wait(300s), 0) << resumed.process.log();
   const std::string log = resumed.process.log();
   const auto at = log.find("resumed: ");
-  ASSERT_NE(at, std::string::npos) << log;
-  EXPECT_GE(std::stoi(log.substr(at + 9)), frames_before) << log.substr(at, 120);
+  EXPECT_NE(at, std::string::npos) << log;
+  if (at != std::string::npos) {
+    EXPECT_GE(std::stoi(log.substr(at + 9)), frames_before) << log.substr(at, 160);
+  }
   expectComplete(first->metrics());
   EXPECT_EQ(u0.wait(30s), 0) << u0.log();
   EXPECT_EQ(u1.wait(30s), 0) << u1.log();
@@ -186,6 +195,25 @@ TEST(ChaosOutcome, AStationKilledMidMissionResumesFromItsJournalAndCompletes) {
   // What the crashed station had not journaled, the UAVs sent again.
   EXPECT_NE(u0.log().find("unacknowledged frames again"), std::string::npos) << u0.log();
   fs::remove_all(dir);
+  return log;
+}
+
+TEST(ChaosOutcome, AStationKilledMidMissionResumesFromItsJournalAndCompletes) {
+  const std::string log = killAndResume("chaos_resume_gsd", {"--checkpoint-every", "0"});
+  EXPECT_NE(log.find("(0 from the map checkpoint"), std::string::npos) << log;
+}
+
+TEST(ChaosOutcome, AResumeStartsFromTheMapCheckpointAndReplaysOnlyTheJournalAfterIt) {
+  // A map checkpoint at every clock checkpoint (each 25 steps of 0.05 s).
+  const std::string log = killAndResume("chaos_resume_map", {"--checkpoint-every", "0.5"});
+  const auto at = log.find("map checkpoint of step ");
+  ASSERT_NE(at, std::string::npos) << log;
+  const std::regex counts(
+      "resumed: ([0-9]+) frames in the map \\(([0-9]+) from the map checkpoint, ([0-9]+) replayed");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(log, m, counts)) << log;
+  EXPECT_GT(std::stoi(m[2]), 0) << m[0];
+  EXPECT_EQ(std::stoi(m[1]), std::stoi(m[2]) + std::stoi(m[3])) << m[0];
 }
 
 TEST(ChaosOutcome, UavsStartedSecondsApartAreNotLost) {

@@ -14,6 +14,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <deque>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -38,6 +39,14 @@ struct MapPipelineConfig {
   FrameJournal* journal = nullptr;
 };
 
+// What a map checkpoint covers: every journal record up to journal_index is in it (and none
+// after), with the newest sequence number integrated per UAV.
+struct MapCheckpointInfo {
+  uint64_t journal_index = 0;
+  uint64_t frames_integrated = 0;
+  std::map<uint32_t, uint64_t> last_seq;
+};
+
 // Frame accounting across the station (received counts every frame offered, valid or not).
 struct FrameCounts {
   uint64_t received = 0, integrated = 0, dropped = 0, rejected = 0;
@@ -60,9 +69,20 @@ class MapPipeline {
   // Blocks until the queue is empty and no frame is being integrated.
   void waitIdle();
   // Resume: integrates `frame` at once on the calling thread (not journaled again: it came
-  // from the journal). Call before any submit().
+  // from the journal, record `journal_index`). Call before any submit().
   protocol::Status integrateReplayed(const protocol::DepthFrame& frame,
-                                     const protocol::CameraModel& camera);
+                                     const protocol::CameraModel& camera,
+                                     uint64_t journal_index = 0);
+  // Crash safety: writes the map (TSDF + hit evidence, Mapper::saveState) to the two files
+  // (each through a .tmp and a rename), consistent with the journal index it returns. The map
+  // is read under the shared lock (integration waits for the copy, not for the disk).
+  protocol::Result<MapCheckpointInfo> writeCheckpoint(const std::filesystem::path& tsdf,
+                                                      const std::filesystem::path& hits);
+  // Resume: replaces the map with a checkpoint's and takes its acknowledgements and counts;
+  // then replay the journal after info.journal_index. Call before any submit().
+  protocol::Status restoreCheckpoint(const std::filesystem::path& tsdf,
+                                     const std::filesystem::path& hits,
+                                     const MapCheckpointInfo& info);
   uint64_t journalErrors() const { return journal_errors_.load(); }
   // Per UAV, the newest frame sequence number that is safe: journaled and durable (or, with no
   // journal, integrated). Sent to the UAVs in every clock tick (PlanRef::frames_acked).
@@ -97,8 +117,8 @@ class MapPipeline {
     protocol::CameraModel camera;
   };
   void worker();
-  // false: refused by the map (counted).
-  bool integrate(const QueuedFrame& item);
+  // false: refused by the map (counted). journal_index: the item's record (0 = none).
+  bool integrate(const QueuedFrame& item, uint64_t journal_index);
 
   MapPipelineConfig config_;
   EventBus* events_;
@@ -106,6 +126,7 @@ class MapPipeline {
   mutable std::shared_mutex map_mutex_;
   std::unique_ptr<mapping::Mapper> mapper_;
   std::vector<mapping::BlockIndex> changed_since_update_;  // guarded by map_mutex_
+  MapCheckpointInfo covered_;                              // guarded by map_mutex_
 
   mutable std::mutex queue_mutex_;
   std::condition_variable queue_cv_;

@@ -93,7 +93,11 @@ class Mission : public MissionService {
  private:
   // The mission state to the fleet (DDS) and the dashboard (SSE), and a timeline row.
   void publishMissionState();
-  void writeCheckpoint();
+  // checkpoint.json (clock, journal position) and, with_map, a map checkpoint it points to
+  // (TSDF + hit evidence under OUT/checkpoint/) plus refreshed outputs.
+  void writeCheckpoint(bool with_map);
+  // Resume: the map from the last map checkpoint, then the journal after it (or all of it).
+  protocol::Status restoreMap(const nlohmann::json& checkpoint);
 
   MissionConfig config_;
   EventBus* events_;
@@ -101,6 +105,8 @@ class Mission : public MissionService {
 
   // Declared in dependency order: each part may point at the ones above it.
   std::unique_ptr<FrameJournal> journal_;
+  nlohmann::json map_checkpoint_;     // what checkpoint.json says of the last map checkpoint
+  double next_map_checkpoint_s_ = 0;  // sim time
   FleetRegistry fleet_;
   MapPipeline map_;
   PlanningStep planning_;

@@ -37,6 +37,10 @@ struct MissionConfig {
   bool journal = true;
   int journal_fsync = 2;  // 0 never (survives kill -9, not power loss), 1 every frame, 2 group
   bool resume = false;
+  // Every this many sim seconds the map (TSDF + hit evidence) is checkpointed beside the
+  // journal and the outputs are refreshed, so a resume replays only the journal after it and a
+  // crash still leaves results; 0 = never (a resume then replays the whole journal).
+  double checkpoint_every_s = 60.0;
   // Every this many sim seconds, the mesh so far goes to out_dir/meshes/mesh_tNNNNNN.ply
   // (coverage against time, evaluated after the mission); 0 = never.
   double mesh_every_s = 0.0;
