@@ -169,6 +169,15 @@ int main(int argc, char** argv) {
   app.add_option("--network", network,
                  "DDS network: loopback (default), lan, or env ($CYCLONEDDS_URI)")
       ->check(CLI::IsMember({"loopback", "lan", "env"}));
+  std::string dds_interface;
+  std::vector<std::string> dds_peers;
+  bool no_multicast = false;
+  app.add_option("--interface", dds_interface,
+                 "--network lan: the network interface (name or address; default: automatic)");
+  app.add_option("--peer", dds_peers,
+                 "--network lan: a unicast discovery peer (address or host; repeatable)");
+  app.add_flag("--no-multicast", no_multicast,
+               "--network lan: no multicast discovery (then give the UAVs' hosts with --peer)");
   app.add_option("--out", out_dir, "Directory for mesh.ply, metrics.json, paths.csv, map.gsmap");
   double mesh_every = 0.0;
   app.add_option("--mesh-every", mesh_every,
@@ -274,6 +283,14 @@ int main(int argc, char** argv) {
   dds.network = network == "lan"   ? gs::protocol::DdsNetwork::kLan
                 : network == "env" ? gs::protocol::DdsNetwork::kEnvironment
                                    : gs::protocol::DdsNetwork::kLoopback;
+  if (dds.network != gs::protocol::DdsNetwork::kLan &&
+      (!dds_interface.empty() || !dds_peers.empty() || no_multicast)) {
+    spdlog::error("--interface, --peer and --no-multicast need --network lan");
+    return 2;
+  }
+  dds.network_interface = dds_interface;
+  dds.peers = dds_peers;
+  dds.lan_multicast = !no_multicast;
   if (auto e = gs::protocol::validateDdsConfig(dds)) {
     spdlog::error("DDS: {}", e->message());
     return 2;

@@ -139,6 +139,15 @@ int main(int argc, char** argv) {
   app.add_option("--partition", partition, "DDS partition, as given to gsd");
   app.add_option("--network", network, "DDS network: loopback, lan or env")
       ->check(CLI::IsMember({"loopback", "lan", "env"}));
+  std::string dds_interface;
+  std::vector<std::string> dds_peers;
+  bool no_multicast = false;
+  app.add_option("--interface", dds_interface,
+                 "--network lan: the network interface (name or address; default: automatic)");
+  app.add_option("--peer", dds_peers,
+                 "--network lan: a unicast discovery peer, e.g. the station's host (repeatable)");
+  app.add_flag("--no-multicast", no_multicast,
+               "--network lan: no multicast discovery (then give the station's host with --peer)");
   app.add_option("--liveliness-lease", lease, "DDS liveliness lease, s (as given to gsd)")
       ->capture_default_str();
   app.add_option("--sweep", sweep, "captures of the initial yaw sweep")->capture_default_str();
@@ -194,6 +203,14 @@ int main(int argc, char** argv) {
   }
   cfg.dds.liveliness_lease = std::chrono::milliseconds(static_cast<int64_t>(lease * 1000));
   if (auto n = gs::protocol::ddsNetworkFromString(network)) cfg.dds.network = *n;
+  if (cfg.dds.network != gs::protocol::DdsNetwork::kLan &&
+      (!dds_interface.empty() || !dds_peers.empty() || no_multicast)) {
+    std::cerr << "uav-sim: --interface, --peer and --no-multicast need --network lan\n";
+    return 2;
+  }
+  cfg.dds.network_interface = dds_interface;
+  cfg.dds.peers = dds_peers;
+  cfg.dds.lan_multicast = !no_multicast;
   if (auto e = gs::protocol::validateDdsConfig(cfg.dds)) {
     std::cerr << "uav-sim: " << e->message() << "\n";
     return 2;
