@@ -233,6 +233,113 @@ std::string writeStartSet(const gs::protocol::Scenario& scenario, const std::str
   return copy.string();
 }
 
+// The evaluation of a mission's outputs in `out` (mesh.ply, paths.csv) against the ground
+// truth: coverage and error (also OUT/eval.json), and the flown paths' clearance, into metrics.
+void evaluateOutputs(const gs::protocol::Scenario& scenario, const std::string& scene_dir,
+                     uint64_t seed, double coverage_every, const fs::path& out,
+                     std::optional<gs::sim::TriangleMesh> gt_mesh, json& metrics) {
+  auto gt = gt_mesh ? gs::protocol::Result<gs::sim::TriangleMesh>(std::move(*gt_mesh))
+                    : gs::sim::loadScene(scenario, scene_dir);
+  auto rec = gs::sim::loadMesh(out / "mesh.ply");
+  // gsd writes a valid PLY with no faces when nothing was reconstructed; Assimp refuses to
+  // read those, and the honest evaluation of nothing is an empty mesh.
+  if (!rec && fs::exists(out / "mesh.ply") && metrics.value("frames", 0) == 0) {
+    rec = gs::sim::TriangleMesh{};
+  }
+  if (!gt || !rec) {
+    std::cerr << "mission: evaluation skipped: "
+              << (!gt ? gt.error().message() : rec.error().message()) << "\n";
+    return;
+  }
+  gs::sim::EvalConfig cfg = gs::sim::evalConfigFor(scenario);
+  cfg.seed = seed;
+  auto ref = gs::sim::EvalReference::build(*gt, cfg);
+  auto r = ref ? ref->evaluate(*rec) : gs::protocol::Result<gs::sim::EvalResult>(ref.error());
+  if (ref && coverage_every > 0) writeCoverageSeries(*ref, out, metrics, r ? &*r : nullptr);
+  if (!r) {
+    std::cerr << "mission: evaluation failed: " << r.error().message() << "\n";
+  } else {
+    metrics["coverage_pct"] = r->coverage_pct;
+    metrics["error_mean_cm"] = r->error_mean_cm;
+    metrics["error_std_cm"] = r->error_std_cm;
+    metrics["rmse_cm"] = r->rmse_cm;
+    metrics["c2m_mean_cm"] = r->c2m_mean_cm;
+    metrics["spurious_pct"] = r->spurious_pct;
+    metrics["eval_wall_time_s"] = r->wall_time_s;
+    std::ofstream(out / "eval.json") << gs::sim::evalResultJson(*r) << "\n";
+  }
+  if (ref) {
+    gs::sim::writeClearance(ref->groundTruth(), out, scenario.uav.collision_radius, metrics);
+  }
+}
+
+void printSummary(const json& metrics, const gs::protocol::Scenario& scenario, int uavs,
+                  const std::string& planner, const fs::path& out) {
+  auto num = [&](const char* key, int prec = 1) {
+    return metrics.contains(key) && metrics[key].is_number() ? fmt(metrics[key].get<double>(), prec)
+                                                             : std::string("-");
+  };
+  const std::string unsafe = gs::sim::unsafeLine(metrics);
+  const std::string reason = metrics.value("end_reason", "");
+  std::cout << "mission " << metrics.value("state", "?") << (unsafe.empty() ? "" : " (UNSAFE)")
+            << (metrics.value("state", "") == "complete" || reason.empty() ? ""
+                                                                           : " (" + reason + ")")
+            << ": " << scenario.name << ", " << uavs << " UAVs, " << planner << "\n"
+            << gs::sim::startLine(metrics) << "  completion time      " << num("completion_time_s")
+            << " s (sim)\n"
+            << "  path length          " << num("path_length_m") << " m total\n"
+            << "  coverage             " << num("coverage_pct", 2) << " %\n"
+            << "  error mean / std     " << num("error_mean_cm", 2) << " / "
+            << num("error_std_cm", 2) << " cm\n"
+            << "  RMSE                 " << num("rmse_cm", 2) << " cm\n"
+            << "  closest approach     " << num("min_clearance_m", 2) << " m ("
+            << metrics.value("surface_crossings", 0) << " surface crossings)\n"
+            << gs::sim::separationLine(metrics, scenario.uav.collision_radius)
+            << "  frames, replans      " << metrics.value("frames", 0) << ", "
+            << metrics.value("replans", 0) << "\n"
+            << "  ISEs left / given up " << metrics.value("ises_remaining", 0) << " / "
+            << metrics.value("ises_unreachable", 0) << "\n"
+            << "  wall time            " << num("mission_wall_time_s") << " s\n"
+            << "  mesh                 " << (out / "mesh.ply").string() << "\n"
+            << "  metrics              " << (out / "metrics.json").string() << std::endl;
+  if (!unsafe.empty()) std::cout << "mission " << unsafe << std::flush;
+}
+
+// `mission eval`: the evaluation `mission run` does after its processes end, on the outputs of
+// a gsd started by other means (scripts/chaos.sh, the network-namespace test). gsd's
+// metrics.json in OUT gets the evaluation's keys; the exit code is `mission run`'s.
+int evalOutputs(const std::string& scenario_file, const fs::path& out, const std::string& scene_dir,
+                uint64_t seed) {
+  auto scenario = gs::protocol::loadScenario(scenario_file);
+  if (!scenario) {
+    std::cerr << "mission: " << scenario.error().message() << "\n";
+    return 2;
+  }
+  json metrics;
+  {
+    std::ifstream in(out / "metrics.json");
+    metrics = json::parse(in, nullptr, false);
+  }
+  if (metrics.is_discarded() || !metrics.is_object()) {
+    std::cerr << "mission: no readable metrics.json in " << out << "\n";
+    return 1;
+  }
+  const int uavs = metrics.value("uavs", static_cast<int>(scenario->uavs.size()));
+  evaluateOutputs(*scenario, scene_dir, seed, 0.0, out, std::nullopt, metrics);
+  gs::sim::writeSeparation(out, metrics);
+  if (!metrics.contains("starts")) {
+    const size_t n =
+        std::min<size_t>(static_cast<size_t>(std::max(uavs, 0)), scenario->uavs.size());
+    const std::vector<gs::protocol::UavStartSpec> starts(scenario->uavs.begin(),
+                                                         scenario->uavs.begin() + n);
+    gs::sim::recordStarts(metrics, 0, starts);
+  }
+  metrics["scenario"] = scenario->name;
+  std::ofstream(out / "metrics.json") << metrics.dump(2) << "\n";
+  printSummary(metrics, *scenario, uavs, metrics.value("planner", "?"), out);
+  return gs::sim::missionExitCode(0, metrics);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -294,7 +401,20 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1000000));
   bool no_oracle = false;
   sweep->add_flag("--no-oracle", no_oracle, "skip gs-oracle (no \"÷ oracle\" columns)");
+  auto* eval = app.add_subcommand(
+      "eval",
+      "evaluate the outputs of a gsd run in --out (as `mission run` does at its end) and add the "
+      "results to its metrics.json");
+  eval->add_option("--scenario", scenario_file, "scenario YAML the mission flew")
+      ->required()
+      ->check(CLI::ExistingFile);
+  eval->add_option("--out", out_dir, "gsd's --out directory")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  eval->add_option("--scene-dir", scene_dir, "directory of real scene meshes (else GS_SCENE_DIR)");
+  eval->add_option("--seed", seed, "seed of the evaluation's sampling")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  if (*eval) return evalOutputs(scenario_file, fs::absolute(out_dir), scene_dir, seed);
   if (*sweep) {
     sweep_opt.out = fs::absolute(sweep_out);
     sweep_opt.self = selfDir() / "mission";
@@ -507,73 +627,13 @@ int main(int argc, char** argv) {
     metrics["end_reason"] = child_failure;
   }
   if (!no_eval) {
-    auto gt = gt_mesh ? gs::protocol::Result<gs::sim::TriangleMesh>(std::move(*gt_mesh))
-                      : gs::sim::loadScene(*scenario, scene_dir);
-    auto rec = gs::sim::loadMesh(out / "mesh.ply");
-    // gsd writes a valid PLY with no faces when nothing was reconstructed; Assimp refuses to
-    // read those, and the honest evaluation of nothing is an empty mesh.
-    if (!rec && fs::exists(out / "mesh.ply") && metrics.value("frames", 0) == 0) {
-      rec = gs::sim::TriangleMesh{};
-    }
-    if (!gt || !rec) {
-      std::cerr << "mission: evaluation skipped: "
-                << (!gt ? gt.error().message() : rec.error().message()) << "\n";
-    } else {
-      gs::sim::EvalConfig cfg = gs::sim::evalConfigFor(*scenario);
-      cfg.seed = seed;
-      auto ref = gs::sim::EvalReference::build(*gt, cfg);
-      auto r = ref ? ref->evaluate(*rec) : gs::protocol::Result<gs::sim::EvalResult>(ref.error());
-      if (ref && coverage_every > 0) writeCoverageSeries(*ref, out, metrics, r ? &*r : nullptr);
-      if (!r) {
-        std::cerr << "mission: evaluation failed: " << r.error().message() << "\n";
-      } else {
-        metrics["coverage_pct"] = r->coverage_pct;
-        metrics["error_mean_cm"] = r->error_mean_cm;
-        metrics["error_std_cm"] = r->error_std_cm;
-        metrics["rmse_cm"] = r->rmse_cm;
-        metrics["c2m_mean_cm"] = r->c2m_mean_cm;
-        metrics["spurious_pct"] = r->spurious_pct;
-        metrics["eval_wall_time_s"] = r->wall_time_s;
-        std::ofstream(out / "eval.json") << gs::sim::evalResultJson(*r) << "\n";
-      }
-      if (ref) {
-        gs::sim::writeClearance(ref->groundTruth(), out, scenario->uav.collision_radius, metrics);
-      }
-    }
+    evaluateOutputs(*scenario, scene_dir, seed, coverage_every, out, std::move(gt_mesh), metrics);
   }
   gs::sim::writeSeparation(out, metrics);
   gs::sim::recordStarts(metrics, start_set, starts);
   metrics["scenario"] = scenario->name;
   metrics["mission_wall_time_s"] = std::chrono::duration<double>(Clock::now() - t0).count();
   std::ofstream(out / "metrics.json") << metrics.dump(2) << "\n";
-
-  auto num = [&](const char* key, int prec = 1) {
-    return metrics.contains(key) && metrics[key].is_number() ? fmt(metrics[key].get<double>(), prec)
-                                                             : std::string("-");
-  };
-  const std::string unsafe = gs::sim::unsafeLine(metrics);
-  const std::string reason = metrics.value("end_reason", "");
-  std::cout << "mission " << metrics.value("state", "?") << (unsafe.empty() ? "" : " (UNSAFE)")
-            << (metrics.value("state", "") == "complete" || reason.empty() ? ""
-                                                                           : " (" + reason + ")")
-            << ": " << scenario->name << ", " << uavs << " UAVs, " << planner << "\n"
-            << gs::sim::startLine(metrics) << "  completion time      " << num("completion_time_s")
-            << " s (sim)\n"
-            << "  path length          " << num("path_length_m") << " m total\n"
-            << "  coverage             " << num("coverage_pct", 2) << " %\n"
-            << "  error mean / std     " << num("error_mean_cm", 2) << " / "
-            << num("error_std_cm", 2) << " cm\n"
-            << "  RMSE                 " << num("rmse_cm", 2) << " cm\n"
-            << "  closest approach     " << num("min_clearance_m", 2) << " m ("
-            << metrics.value("surface_crossings", 0) << " surface crossings)\n"
-            << gs::sim::separationLine(metrics, scenario->uav.collision_radius)
-            << "  frames, replans      " << metrics.value("frames", 0) << ", "
-            << metrics.value("replans", 0) << "\n"
-            << "  ISEs left / given up " << metrics.value("ises_remaining", 0) << " / "
-            << metrics.value("ises_unreachable", 0) << "\n"
-            << "  wall time            " << num("mission_wall_time_s") << " s\n"
-            << "  mesh                 " << (out / "mesh.ply").string() << "\n"
-            << "  metrics              " << (out / "metrics.json").string() << std::endl;
-  if (!unsafe.empty()) std::cout << "mission " << unsafe << std::flush;
+  printSummary(metrics, *scenario, uavs, planner, out);
   return gs::sim::missionExitCode(rc, metrics);
 }
