@@ -25,6 +25,7 @@ packages=(
   libopen3d-dev
   nodejs chromium
   gnuplot-nox
+  nftables iproute2 jq curl
 )
 
 missing=()

@@ -6,3 +6,11 @@ gs_add_gtest(test_chaos_outcome SOURCES test_chaos_outcome.cpp
   LABELS slow integration chaos TIMEOUT 900)
 target_include_directories(test_chaos_outcome PRIVATE ${CMAKE_SOURCE_DIR}/tests/integration)
 add_dependencies(test_chaos_outcome gsd uav-sim mission)
+
+# gsd and the UAVs in two network namespaces joined by a veth pair, 10 % random loss by
+# nftables (issue 22, item 6). Skips without root / CAP_NET_ADMIN or without nft.
+gs_add_gtest(test_chaos_network SOURCES test_chaos_network.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS slow integration chaos TIMEOUT 900)
+target_include_directories(test_chaos_network PRIVATE ${CMAKE_SOURCE_DIR}/tests/integration)
+add_dependencies(test_chaos_network gsd uav-sim mission)
