@@ -170,7 +170,10 @@ void PlanningStep::publish(const planner::FleetPlan& plan, double sim_time_s) {
         // Kept apart in time from the plans already sent; a plan that cannot be is not sent.
         std::vector<planner::PlannedWaypoint> waypoints = path.waypoints;
         bool shortened = false;
-        if (!separation_->deconflict(path.id, registry, sim_time_s, &waypoints, &shortened)) {
+        // A plan the check shortens to nothing is refused too: sent empty, it would read as
+        // "given nothing" and end the mission with the planner's work left undone.
+        if (!separation_->deconflict(path.id, registry, sim_time_s, &waypoints, &shortened) ||
+            (waypoints.empty() && !path.waypoints.empty())) {
           // Kept its previous plan. If that plan is finished, this round counted its visits:
           // they must not be counted again at the next round (max_visits_per_ise).
           if (idleOnNewestPlan(*r)) r->scheduled_ises.clear();

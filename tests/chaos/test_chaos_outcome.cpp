@@ -224,6 +224,28 @@ TEST(ChaosOutcome, StoppingTheStationForLongerThanTheLeaseLosesNobodyForGood) {
   fs::remove_all(dir);
 }
 
+// Found by scripts/chaos.sh: a UAV stopped (SIGSTOP) at its first plan is lost by its lease;
+// the other UAV's next plan was then emptied by the separation check against the lost UAV's
+// last plan, and that empty plan counted as "given nothing": "complete" at 37 % coverage with
+// 111 ISEs left. A plan the separation check empties is not sent, as one it refuses.
+TEST(ChaosOutcome, StoppingAUavAtItsFirstPlanDoesNotCompleteWithWorkLeft) {
+  const auto dir = tempDir("chaos_uav_sigstop");
+  Fleet f(dir, 2);
+  ASSERT_TRUE(f.gsd.ok()) << f.gsd.process.log();
+  f.gsd.collectEvents();
+  Process u0, u1;
+  ASSERT_TRUE(f.startUav(u0, 0, "0") && f.startUav(u1, 1, "1"));
+  ASSERT_TRUE(f.waitForPlanFor(0, 60s)) << f.gsd.process.log();
+  u0.kill(SIGSTOP);
+  std::this_thread::sleep_for(5s);  // longer than the 3 s lease: lost, then back
+  u0.kill(SIGCONT);
+  EXPECT_EQ(f.gsd.process.wait(300s), 0) << f.gsd.process.log();
+  const json m = f.metrics();
+  expectComplete(m);
+  EXPECT_GT(m["completion_time_s"].get<double>(), 30.0) << m.dump();  // undisturbed: 57.6 s
+  fs::remove_all(dir);
+}
+
 // Writes a hello for `id` from a participant of its own (a ghost, or a second process).
 std::shared_ptr<protocol::Participant> sayHello(
     const Gsd& gsd, uint32_t id, std::unique_ptr<protocol::Writer<protocol::UavHello>>* keep) {
