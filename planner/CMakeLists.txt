@@ -18,6 +18,7 @@ set(GS_PLANNER_SOURCES
   src/allocation/nnb_allocator.cpp
   src/allocation/replan_policy.cpp
   src/separation/separation.cpp
+  src/exploration/frontiers.cpp
 )
 
 gs_add_library(gs_planner SOURCES ${GS_PLANNER_SOURCES}

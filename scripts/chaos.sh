@@ -156,6 +156,7 @@ sim_time() {  # the station's sim time, or "" when it does not answer
 run_trial() {
   local n="$1" kind="$2"
   gsd_rc=""
+  restart_plan_s=""
   dir="$out/trial-$(printf %02d "$n")"
   rm -rf "$dir"
   mkdir -p "$dir/logs"
@@ -224,7 +225,19 @@ run_trial() {
           signal KILL "$gsd_pid"
           wait "$gsd_pid" 2>/dev/null || true
           sleep "$pause"
+          local t_restart
+          t_restart="$(date +%s.%N)"
           start_gsd "$dir/logs/gsd-resumed.log" --resume
+          # Restart to first plan, as the fleet sees it: from the command to the plan's log line.
+          local w
+          for w in $(seq 1 1200); do
+            grep -q "resume: first plan" "$dir/logs/gsd-resumed.log" 2>/dev/null && break
+            alive "$gsd_pid" || break
+            sleep 0.05
+          done
+          if grep -q "resume: first plan" "$dir/logs/gsd-resumed.log" 2>/dev/null; then
+            restart_plan_s="$(awk -v a="$t_restart" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }')"
+          fi
           fault_desc="kill -9 gsd, --resume after ${pause}s"
           ;;
         dup-uav)
@@ -303,25 +316,42 @@ judge() {
   why="${why%; }"
 }
 
+# Frames a UAV was told are safe (journaled) that the final map lacks, summed over the UAVs:
+# UAV i numbers its frames 1, 2, ... and logs the newest acknowledged one when the mission
+# completes; the map must hold at least that many of its frames. "-" when a UAV was restarted
+# (its numbering starts again) or did not log it.
+acked_lost() {
+  local lost=0 i a got
+  for ((i = 0; i < uavs; i++)); do
+    [ -f "$dir/logs/uav-$i-restarted.log" ] && { echo -; return; }
+    a="$(sed -n 's/.*acknowledged up to \([0-9]*\).*/\1/p' "$dir/logs/uav-$i.log" | tail -1)"
+    [ -n "$a" ] || { echo -; return; }
+    got="$(jq -r ".frames_per_uav[\"$i\"].integrated // 0" "$dir/out/metrics.json" 2>/dev/null || echo 0)"
+    [ "$got" -lt "$a" ] && lost=$((lost + a - got))
+  done
+  echo "$lost"
+}
+
 fmt2() { if [ -n "$1" ]; then printf '%.2f' "$1"; else echo -; fi; }
 
 table="$out/trials.tsv"
-printf 'trial\tkind\tfault\tat_sim_s\tstate\treason\tcoverage_pct\tsurface_crossings\tcompletion_s\tframes\twall_s\tverdict\twhy\n' >"$table"
+printf 'trial\tkind\tfault\tat_sim_s\tstate\treason\tcoverage_pct\tsurface_crossings\tcompletion_s\tframes\twall_s\tacked_lost\trestart_to_plan_s\tverdict\twhy\n' >"$table"
 row() {  # row N KIND: prints and records the current trial
-  local state reason cov cross ct frames
+  local state reason cov cross ct frames lost
   state="$(m state)" reason="$(m end_reason)" cov="$(m coverage_pct)"
   cross="$(m surface_crossings)" ct="$(m completion_time_s)" frames="$(m frames)"
-  printf '%-3s %-40s %7s  %-9s %-28s %7s %5s %8s %6s %5ss  %s%s\n' "$1" "$fault_desc" "$fault_at" \
-    "${state:--}" "${reason:--}" "$(fmt2 "$cov")" "${cross:--}" "$(fmt2 "$ct")" "${frames:--}" \
-    "$trial_wall" "$verdict" "${why:+ ($why)}"
-  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$1" "$2" "$fault_desc" "$fault_at" \
-    "${state:-}" "${reason:-}" "${cov:-}" "${cross:-}" "${ct:-}" "${frames:-}" "$trial_wall" \
-    "$verdict" "$why" >>"$table"
+  lost="$(acked_lost)"
+  printf '%-3s %-40s %7s  %-9s %-28s %7s %5s %8s %6s %5ss %5s %6s  %s%s\n' "$1" "$fault_desc" \
+    "$fault_at" "${state:--}" "${reason:--}" "$(fmt2 "$cov")" "${cross:--}" "$(fmt2 "$ct")" \
+    "${frames:--}" "$trial_wall" "$lost" "${restart_plan_s:--}" "$verdict" "${why:+ ($why)}"
+  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$1" "$2" "$fault_desc" \
+    "$fault_at" "${state:-}" "${reason:-}" "${cov:-}" "${cross:-}" "${ct:-}" "${frames:-}" \
+    "$trial_wall" "$lost" "${restart_plan_s:-}" "$verdict" "$why" >>"$table"
 }
 
 echo "chaos: $faults faults (seed $seed) over $(basename "$scenario"), $uavs UAVs, step $step, in $out"
-printf '%-3s %-40s %7s  %-9s %-28s %7s %5s %8s %6s %6s  %s\n' "#" fault "at (s)" state reason \
-  "cov %" cross "t (s)" frames wall verdict
+printf '%-3s %-40s %7s  %-9s %-28s %7s %5s %8s %6s %6s %5s %6s  %s\n' "#" fault "at (s)" state \
+  reason "cov %" cross "t (s)" frames wall lost plan_s verdict
 
 # Trial 0: the undisturbed reference.
 ref_cov="" ref_time=60
@@ -352,6 +382,8 @@ echo "chaos: summary of $faults faulted missions (reference: complete at ${ref_t
 tail -n +3 "$table" | awk -F'\t' '
   { n++; if ($5 == "complete") c++; else if ($5 != "") { a++; r[$5 ": " $6]++ } else e++ }
   { kinds[$2]++; if ($5 == "complete") kc[$2]++ }
+  $12 != "-" && $12 != "" { nl++; lost += $12 }
+  $13 != "" { np++; psum += $13; if ($13 > pmax) pmax = $13 }
   END {
     printf "  complete   %d of %d\n", c, n
     printf "  aborted    %d\n", a
@@ -359,6 +391,8 @@ tail -n +3 "$table" | awk -F'\t' '
     if (e) printf "  no result  %d\n", e
     printf "  by fault (complete / trials):\n"
     for (k in kinds) printf "    %-10s %d / %d\n", k, kc[k], kinds[k]
+    if (nl) printf "  acknowledged frames lost %d (over %d missions counted)\n", lost, nl
+    if (np) printf "  restart to first plan: max %.2f s, mean %.2f s (%d resumes)\n", pmax, psum / np, np
   }'
 if [ ${#covs[@]} -gt 0 ]; then
   mapfile -t sorted < <(printf '%s\n' "${covs[@]}" | sort -g)

@@ -10,6 +10,7 @@
 #include "gs/planner/allocation/nnb_allocator.h"
 #include "gs/planner/allocation/replan_policy.h"
 #include "gs/planner/allocation/tsga_allocator.h"
+#include "gs/planner/exploration/frontiers.h"
 #include "gs/planner/round.h"
 #include "gs/planner/tsp/atsp.h"
 
@@ -138,6 +139,7 @@ struct MissionPlanner::State {
   std::unordered_map<mapping::GlobalVoxelIndex, int, mapping::Index3Hash> visits;
   std::unordered_set<mapping::Index3, mapping::Index3Hash> swept;  // recovery sweeps done
   std::unordered_map<uint32_t, int> relocations;  // per UAV, since it last had a cluster
+  std::unordered_set<mapping::Index3, mapping::Index3Hash> explored;  // frontier cells flown to
   // Per ISE: plans in which a pose seeing it was skipped for having no path from the pose before.
   std::unordered_map<mapping::GlobalVoxelIndex, int, mapping::Index3Hash> dead_ends;
   uint64_t rounds = 0;
@@ -334,6 +336,73 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
     }
     path.recovery_sweep = true;
   };
+  // Others' spheres block only the first leg, and not where a UAV already is inside one.
+  auto firstLegObstacles = [&](int k, const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
+    std::vector<SphereObstacle> obstacles;
+    for (size_t j = 0; j < uavs.size(); ++j) {
+      if (static_cast<int>(j) == k) continue;
+      const SphereObstacle o{uavs[j].pose.position_W, 2.0 * config_.collision_radius};
+      if ((o.center_W - from).norm() > o.radius && (o.center_W - to).norm() > o.radius) {
+        obstacles.push_back(o);
+      }
+    }
+    return obstacles;
+  };
+  // No surface seen yet: nothing for the ISE pipeline to plan, so explore the bounds. Each
+  // asking UAV, in input order, takes the nearest (roadmap length) frontier cell not flown to
+  // before nor taken this round, flies there and looks around on the spot.
+  if (out.nothing_left && config_.explore_without_surface && !planned.empty() &&
+      !surfaceSeen(layer, map.config().hit_obstacles ? &map.hits() : nullptr)) {
+    FrontierConfig fc;
+    fc.cell_size = config_.frontier_cell;
+    const double clearance =
+        config_.unknown_clearance >= 0.0 ? config_.unknown_clearance : config_.collision_radius;
+    const std::vector<FrontierTarget> targets = frontierTargets(layer, *st.view, clearance, fc);
+    std::vector<QueryId> target_query;
+    std::vector<size_t> target_of;
+    for (size_t i = 0; i < targets.size(); ++i) {
+      QueryId q = 0;
+      if (st.explored.count(targets[i].cell)) continue;
+      if (!st.round->addQuery(targets[i].pose.position_W, &q).ok()) continue;
+      target_query.push_back(q);
+      target_of.push_back(i);
+    }
+    out.frontiers = target_query.size();
+    std::vector<char> taken(target_query.size(), 0);
+    for (size_t a = 0; a < planned.size() && !target_query.empty(); ++a) {
+      const int k = planned[a];
+      const QueryId src[1] = {round.uav_query[k]};
+      const SearchResult s = st.round->roadmap().searchTargets(src, target_query);
+      int best = -1;
+      for (size_t t = 0; t < target_query.size(); ++t) {
+        const double d = s.query_distance[target_query[t]];
+        if (taken[t] || !std::isfinite(d)) continue;
+        if (best < 0 || d < s.query_distance[target_query[best]]) best = static_cast<int>(t);
+      }
+      if (best < 0) continue;
+      const FrontierTarget& target = targets[target_of[best]];
+      RoadmapPath leg;
+      const auto obstacles = firstLegObstacles(
+          k, st.round->roadmap().queryPosition(round.uav_query[k]), target.pose.position_W);
+      if (!st.round->roadmap().findPath(round.uav_query[k], target_query[best], obstacles, &leg)
+               .ok()) {
+        continue;  // another UAV in the way now: a later round
+      }
+      taken[best] = 1;
+      st.explored.insert(target.cell);
+      UavPath& path = out.paths[a];
+      for (size_t w = 1; w + 1 < leg.waypoints_W.size(); ++w) {
+        path.waypoints.push_back({leg.waypoints_W[w], target.pose.yaw, false});
+      }
+      for (int i = 0; i < 4; ++i) {
+        path.waypoints.push_back({target.pose.position_W,
+                                  wrapAngle(target.pose.yaw + i * 1.5707963267948966), true});
+      }
+      path.length_m = leg.length;
+      path.exploring = true;
+      out.nothing_left = false;
+    }
+  }
   if (M == 0 || planned.empty()) {
     for (size_t a = 0; a < planned.size(); ++a) sweepIfStuck(planned[a], out.paths[a]);
     out.ms_total = msSince(t_start);
@@ -401,11 +470,6 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
     for (int c = 0; c < M; ++c) {
       path.reachable_clusters += std::isfinite(round.uav_cluster_links[k][c].distance) ? 1 : 0;
     }
-    std::vector<SphereObstacle> obstacles;
-    for (int j = 0; j < N; ++j) {
-      if (j == k) continue;
-      obstacles.push_back({uavs[j].pose.position_W, 2.0 * config_.collision_radius});
-    }
     QueryId at = round.uav_query[k];
     int prev_node = M + k;
     std::set<uint32_t> seen_ises;
@@ -426,13 +490,8 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
         // cannot avoid it by planning, so such spheres are left out rather than blocking it.
         std::vector<SphereObstacle> leg_obstacles;
         if (path.waypoints.empty()) {
-          const Eigen::Vector3d from = st.round->roadmap().queryPosition(at);
-          const Eigen::Vector3d to = round.viewpoints[vp].pose.position_W;
-          for (const auto& o : obstacles) {
-            if ((o.center_W - from).norm() > o.radius && (o.center_W - to).norm() > o.radius) {
-              leg_obstacles.push_back(o);
-            }
-          }
+          leg_obstacles = firstLegObstacles(k, st.round->roadmap().queryPosition(at),
+                                            round.viewpoints[vp].pose.position_W);
         }
         if (!st.round->roadmap()
                  .findPath(at, round.viewpoint_query[vp], leg_obstacles, &leg)

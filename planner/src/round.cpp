@@ -48,6 +48,10 @@ RoundPlanner::~RoundPlanner() = default;
 const Status& RoundPlanner::status() const { return status_; }
 const Roadmap& RoundPlanner::roadmap() const { return *roadmap_; }
 
+Status RoundPlanner::addQuery(const Eigen::Vector3d& p_W, QueryId* id) {
+  return roadmap_->addQuery(p_W, id);
+}
+
 void RoundPlanner::mapChanged(std::span<const mapping::BlockIndex> blocks, double block_size) {
   roadmap_->invalidate(blocks, block_size);
 }

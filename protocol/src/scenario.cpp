@@ -180,7 +180,7 @@ void parsePlanner(const YAML::Node& n, PlannerSpec& pl) {
                     {"delta_pose", "d_v", "d_v_max", "lambda_tc", "lambda_ic", "replan_fraction",
                      "aggregation_eps", "aggregation_angle", "algorithm", "horizon_clusters",
                      "max_visits_per_ise", "fleet_allocation", "first_cluster", "frontier_shift",
-                     "min_member_ises"});
+                     "min_member_ises", "explore"});
   optional(n, p, "delta_pose", pl.delta_pose, readDouble);
   optional(n, p, "d_v", pl.d_v, readDouble);
   optional(n, p, "d_v_max", pl.d_v_max, readDouble);
@@ -196,6 +196,7 @@ void parsePlanner(const YAML::Node& n, PlannerSpec& pl) {
   optional(n, p, "first_cluster", pl.first_cluster, readString);
   optional(n, p, "frontier_shift", pl.frontier_shift, readDouble);
   optional(n, p, "min_member_ises", pl.min_member_ises, readInt);
+  optional(n, p, "explore", pl.explore, readBool);
 }
 
 void parseUavs(const YAML::Node& n, std::vector<UavStartSpec>& uavs) {

@@ -66,7 +66,12 @@ size_t MapPipeline::queued() const {
   return queue_.size() + held_.size();
 }
 
-std::map<uint32_t, uint64_t> MapPipeline::ackedFrames() {
+MapCheckpointInfo MapPipeline::covered() const {
+  std::shared_lock lock(map_mutex_);
+  return covered_;
+}
+
+std::map<uint32_t, uint64_t> MapPipeline::ackedFrames() const {
   const uint64_t durable = config_.journal ? config_.journal->durableIndex() : 0;
   std::lock_guard lock(ack_mutex_);
   for (auto& [uav, pending] : pending_ack_) {
@@ -160,6 +165,7 @@ bool MapPipeline::integrate(const QueuedFrame& item, uint64_t journal_index) {
     if (journal_index > 0) covered_.journal_index = std::max(covered_.journal_index, journal_index);
     if (result.ok()) {
       ++covered_.frames_integrated;
+      ++covered_.frames_per_uav[f.uav_id];
       uint64_t& last = covered_.last_seq[f.uav_id];
       last = std::max(last, f.seq);
     }

@@ -11,6 +11,24 @@ namespace gs::server {
 
 using protocol::MissionPhase;
 
+namespace {
+
+// A checkpoint's per-UAV counters ({"<id>": n}); keys that are not UAV ids are skipped (the
+// file is ours, but a damaged one must not throw).
+void readPerUav(const nlohmann::json& map, const char* key, std::map<uint32_t, uint64_t>* out) {
+  const auto it = map.find(key);
+  if (it == map.end() || !it->is_object()) return;
+  for (const auto& [uav, n] : it->items()) {
+    if (uav.empty() || uav.size() > 9 || !n.is_number_unsigned() ||
+        uav.find_first_not_of("0123456789") != std::string::npos) {
+      continue;
+    }
+    (*out)[static_cast<uint32_t>(std::stoul(uav))] = n.get<uint64_t>();
+  }
+}
+
+}  // namespace
+
 Mission::Mission(MissionConfig config, EventBus* events)
     : config_(std::move(config)),
       events_(events),
@@ -84,9 +102,8 @@ protocol::Status Mission::restoreMap(const nlohmann::json& cp) {
     MapCheckpointInfo info;
     info.journal_index = map.value("journal_index", uint64_t{0});
     info.frames_integrated = map.value("frames_integrated", uint64_t{0});
-    for (const auto& [uav, seq] : map.value("last_seq", nlohmann::json::object()).items()) {
-      if (seq.is_number_unsigned()) info.last_seq[static_cast<uint32_t>(std::stoul(uav))] = seq;
-    }
+    readPerUav(map, "last_seq", &info.last_seq);
+    readPerUav(map, "frames_per_uav", &info.frames_per_uav);
     const auto dir = config_.out_dir / "checkpoint";
     const auto s =
         map_.restoreCheckpoint(dir / map.value("tsdf", ""), dir / map.value("hits", ""), info);
@@ -130,8 +147,9 @@ void Mission::writeCheckpoint(bool with_map) {
     if (!info) {
       spdlog::warn("map checkpoint: {}", info.error().message());
     } else {
-      nlohmann::json last_seq = nlohmann::json::object();
+      nlohmann::json last_seq = nlohmann::json::object(), per_uav = nlohmann::json::object();
       for (const auto& [uav, seq] : info->last_seq) last_seq[std::to_string(uav)] = seq;
+      for (const auto& [uav, n] : info->frames_per_uav) per_uav[std::to_string(uav)] = n;
       if (map_checkpoint_.is_object()) {
         stale_tsdf = map_checkpoint_.value("tsdf", "");
         stale_hits = map_checkpoint_.value("hits", "");
@@ -142,7 +160,8 @@ void Mission::writeCheckpoint(bool with_map) {
                          {"sim_time_s", clock_.simTime()},
                          {"journal_index", info->journal_index},
                          {"frames_integrated", info->frames_integrated},
-                         {"last_seq", last_seq}};
+                         {"last_seq", last_seq},
+                         {"frames_per_uav", per_uav}};
       spdlog::debug(
           "map checkpoint at step {}: {} frames, {:.0f} ms", clock_.step(), info->frames_integrated,
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
@@ -270,15 +289,22 @@ MissionPhase Mission::run() {
   };
   steps.record = [this](double t) { view_.recordPoses(t); };
   steps.plan = [this](double t) -> std::optional<MissionEnd> {
-    if (!planning_.step(t)) return std::nullopt;
+    const bool done = planning_.step(t);
+    if (config_.resume && !first_plan_logged_ && planning_.stats().replans > 0) {
+      first_plan_logged_ = true;
+      spdlog::info("resume: first plan {:.2f} s after the station started",
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - started_)
+                       .count());
+    }
+    if (!done) return std::nullopt;
     // Complete only if the fleet built a map: a fleet that saw no surface is not done.
     const size_t triangles =
         map_.read([](const mapping::Mapper& m) { return m.mesh().extract().triangles.size(); });
     if (triangles == 0) {
       return MissionEnd{MissionPhase::kAborted,
                         "no surface found: " + std::to_string(map_.counts().integrated) +
-                            " frames integrated, no surface within camera range of the "
-                            "reachable space"};
+                            " frames integrated; the fleet explored every reachable frontier "
+                            "of the bounds and saw no surface"};
     }
     return MissionEnd{MissionPhase::kComplete, "no reachable ISE left"};
   };

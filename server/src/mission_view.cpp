@@ -164,6 +164,21 @@ json MissionView::metrics() const {
   const auto plans = planning_->stats();
   const auto refused = fleet_->refusals();
   const auto phase = clock_->phase();
+  // Per UAV: frames in the map, the newest of them, and how far the UAV was told its frames
+  // are safe (journaled): a crash may lose nothing up to "acked".
+  json per_uav_frames = json::object();
+  {
+    const MapCheckpointInfo covered = map_->covered();
+    for (const auto& [id, n] : covered.frames_per_uav) {
+      per_uav_frames[std::to_string(id)]["integrated"] = n;
+    }
+    for (const auto& [id, seq] : covered.last_seq) {
+      per_uav_frames[std::to_string(id)]["last_seq"] = seq;
+    }
+    for (const auto& [id, seq] : map_->ackedFrames()) {
+      per_uav_frames[std::to_string(id)]["acked"] = seq;
+    }
+  }
   return {{"completion_time_s", clock_->completionTime()},
           {"completed", phase == protocol::MissionPhase::kComplete},
           {"state", protocol::toString(phase)},
@@ -171,6 +186,7 @@ json MissionView::metrics() const {
           {"path_length_m", total},
           {"path_length_per_uav_m", per},
           {"frames", frames.integrated},
+          {"frames_per_uav", per_uav_frames},
           {"frames_dropped", frames.dropped},
           {"frames_rejected", frames.rejected},
           {"hellos_refused", refused.hellos},
@@ -178,6 +194,7 @@ json MissionView::metrics() const {
           // DDS Security: only certified UAVs joined, each as its own id, payloads encrypted.
           {"fleet_authenticated", !config_.fleet_identities.empty()},
           {"replans", plans.replans},
+          {"exploration_plans", plans.exploration_plans},
           {"planning_ms", summary(plans.planning_ms)},
           {"integration_ms", summary(map_->integrationMs())},
           {"wall_time_s",

@@ -70,6 +70,7 @@ planner::MissionPlannerConfig plannerConfig(const MissionConfig& mc) {
   c.first_cluster = s.planner.first_cluster;
   c.frontier_shift = s.planner.frontier_shift;
   c.min_member_ises = s.planner.min_member_ises;
+  c.explore_without_surface = s.planner.explore;
   c.seed = mc.seed;
   return c;
 }
@@ -139,12 +140,18 @@ bool PlanningStep::step(double sim_time_s) {
   }
   bool any_work = false;
   std::string per_uav;
+  uint64_t exploring = 0;
   for (const auto& p : plan.paths) {
     any_work = any_work || !p.waypoints.empty();
+    exploring += p.exploring ? 1 : 0;
     per_uav += " uav" + std::to_string(p.id) + ":" + std::to_string(p.clusters.size()) + "c/" +
                std::to_string(p.waypoints.size()) + "w(a" + std::to_string(p.allocated_clusters) +
                ",r" + std::to_string(p.reachable_clusters) + (p.blocked ? ",blocked" : "") +
-               (p.recovery_sweep ? ",sweep" : "") + ")";
+               (p.recovery_sweep ? ",sweep" : "") + (p.exploring ? ",explore" : "") + ")";
+  }
+  if (exploring > 0) {
+    std::lock_guard lock(mutex_);
+    stats_.exploration_plans += exploring;
   }
   const bool complete = all_idle && plan.nothing_left && !any_work && !inputs.empty();
   if (!complete) publish(plan, sim_time_s);

@@ -129,6 +129,7 @@ int UavClient::run() {
   kin.setPath(yawSweep(start, config_.sweep_captures));
   uint64_t plan_id = 0, seq = 0, last_step = 0;
   uint64_t last_sent_seq = 0;  // newest frame the writer accepted
+  uint64_t acked_seq = 0;      // newest frame the station said is journaled
   // Frames the station has not acknowledged (journaled) yet: a restarted station gets them
   // again. Bounded; the oldest go first.
   constexpr size_t kKeepUnacked = 64;
@@ -195,8 +196,8 @@ int UavClient::run() {
     for (const auto& m : missions.messages) {
       if (m.phase == protocol::MissionPhase::kComplete) {
         saveState();
-        spdlog::info("UAV {}: mission complete, {:.1f} m flown, {} frames", id,
-                     distance_before + kin.distanceFlown(), seq);
+        spdlog::info("UAV {}: mission complete, {:.1f} m flown, {} frames, acknowledged up to {}",
+                     id, distance_before + kin.distanceFlown(), seq, acked_seq);
         return 0;
       }
       if (m.phase == protocol::MissionPhase::kAborted) {
@@ -240,6 +241,7 @@ int UavClient::run() {
       if (ref.uav_id != id) continue;
       required = ref.plan_id;
       listed = true;
+      acked_seq = std::max(acked_seq, ref.frames_acked);
       while (!unacked.empty() && unacked.front().seq <= ref.frames_acked) unacked.pop_front();
     }
     if (resend_unacked && listed) {

@@ -394,29 +394,61 @@ void writeCube(const fs::path& path, double cx, double cy) {
   for (const auto& f : faces) out << "3 " << f[0] << ' ' << f[1] << ' ' << f[2] << '\n';
 }
 
-TEST(ChaosOutcome, AFleetThatSeesNoSurfaceIsNotComplete) {
-  const auto dir = tempDir("chaos_no_surface");
-  fs::create_directories(dir);
-  writeCube(dir / "far_cube.ply", 25, 25);
-  const fs::path scenario = dir / "far.yaml";
+// A one-UAV scenario over `bounds` (min x y z, max x y z) with a 2 m cube at (cx, cy).
+fs::path cubeScenario(const fs::path& dir, double cx, double cy, const std::string& bounds,
+                      const std::string& start) {
+  writeCube(dir / "cube.ply", cx, cy);
+  const fs::path scenario = dir / "cube.yaml";
   std::ofstream(scenario)
-      << "name: far_cube\nscene: {mesh: " << (dir / "far_cube.ply").string()
-      << ", scale: 1.0, up: z}\nbounds: {min: [-30, -30, 0], max: [30, 30, 6]}\n"
-         "map: {voxel: 0.3, w_th: 0.3, truncation_voxels: 4}\n"
+      << "name: cube\nscene: {mesh: " << (dir / "cube.ply").string()
+      << ", scale: 1.0, up: z}\nbounds: " << bounds
+      << "\nmap: {voxel: 0.3, w_th: 0.3, truncation_voxels: 4}\n"
          "camera: {range: [1.0, 6.0], noise: false, smoothing: false}\n"
          "uav: {speed: 1.0, collision_radius: 0.5, sensing_time: 0.5, yaw_rate: 90}\n"
          "planner: {delta_pose: 3.0, d_v: 2.0, d_v_max: 5.0, lambda_tc: 0.3, lambda_ic: 0.03}\n"
-         "uavs:\n  - {start: [-25, -25, 1.5, 45]}\ntimeout: 600\n";
+         "uavs:\n  - {start: "
+      << start << "}\ntimeout: 900\n";
+  return scenario;
+}
+
+// The structure is 9 m away, beyond the camera's 6 m: the first look around maps only free
+// space. The fleet explores the frontiers of the bounds until it sees the cube, then maps it.
+TEST(ChaosOutcome, AFleetBeyondCameraRangeOfTheStructureExploresUntilItSeesIt) {
+  const auto dir = tempDir("chaos_explore");
+  fs::create_directories(dir);
+  const fs::path scenario =
+      cubeScenario(dir, 8, 0, "{min: [-6, -6, 0], max: [14, 6, 4]}", "[-2, 0, 1.5, 180]");
   Fleet f(dir, 1, {}, scenario.string());
   ASSERT_TRUE(f.gsd.ok()) << f.gsd.process.log();
   Process u0;
   ASSERT_TRUE(f.startUav(u0, 0, "0"));
-  EXPECT_EQ(f.gsd.process.wait(120s), 3) << f.gsd.process.log();
+  EXPECT_EQ(f.gsd.process.wait(240s), 0) << f.gsd.process.log();
+  const json m = f.metrics();
+  expectComplete(m);
+  EXPECT_GT(m["exploration_plans"].get<int>(), 0) << m.dump();
+  EXPECT_GT(m["replans"].get<int>(), m["exploration_plans"].get<int>()) << m.dump();
+  fs::remove_all(dir);
+}
+
+// No surface inside the bounds at all (the scene's cube lies outside them): the fleet explores
+// every reachable frontier, then ends aborted with the reason, never complete.
+TEST(ChaosOutcome, AFleetWhoseBoundsHoldNoSurfaceExploresThemThenAbortsNoSurfaceFound) {
+  const auto dir = tempDir("chaos_no_surface");
+  fs::create_directories(dir);
+  const fs::path scenario =
+      cubeScenario(dir, 40, 40, "{min: [-8, -8, 0], max: [8, 8, 4]}", "[0, 0, 1.5, 0]");
+  Fleet f(dir, 1, {}, scenario.string());
+  ASSERT_TRUE(f.gsd.ok()) << f.gsd.process.log();
+  Process u0;
+  ASSERT_TRUE(f.startUav(u0, 0, "0"));
+  EXPECT_EQ(f.gsd.process.wait(240s), 3) << f.gsd.process.log();
   const json m = f.metrics();
   ASSERT_FALSE(m.is_discarded());
   EXPECT_EQ(m["state"], "aborted");
+  EXPECT_EQ(m["completed"], false);
   EXPECT_NE(m["end_reason"].get<std::string>().find("no surface found"), std::string::npos)
       << m.dump();
+  EXPECT_GT(m["exploration_plans"].get<int>(), 1) << m.dump();
   fs::remove_all(dir);
 }
 

@@ -1,7 +1,10 @@
-// coveringMembers: the subset of a cluster's poses a UAV flies to; MissionPlanner's config checks.
+// coveringMembers: the subset of a cluster's poses a UAV flies to; MissionPlanner's config checks;
+// exploration of a map with no surface.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
+#include <vector>
 
 #include "gs/planner/mission_planner.h"
 
@@ -87,6 +90,119 @@ TEST(MissionPlannerConfig, BadAlgorithmFirstClusterShiftOrMemberThresholdThrows)
   EXPECT_NO_THROW(MissionPlanner{c});
   c.min_member_ises = 0;
   EXPECT_THROW(MissionPlanner{c}, std::invalid_argument);
+}
+
+
+// A map with no surface: four no-return frames (the camera saw nothing within range) from a
+// UAV at `at`, one per compass direction.
+std::unique_ptr<mapping::Mapper> emptyLookAround(const Eigen::Vector3d& at, const Aabb& bounds) {
+  mapping::Mapper::Config mc;
+  mc.layer.voxel_size = 0.3;
+  mc.layer.bounds = bounds;
+  auto map = std::make_unique<mapping::Mapper>(mc);
+  const int w = 752, h = 434;
+  const std::vector<float> depth(static_cast<size_t>(w) * h, 0.0f);
+  for (int i = 0; i < 4; ++i) {
+    const double yaw = i * 1.5707963267948966;
+    mapping::DepthFrame f;
+    f.width = w;
+    f.height = h;
+    f.depth_m = depth;
+    f.intrinsics.min_range = 1.0;
+    f.intrinsics.max_range = 6.0;
+    Eigen::Matrix3d R;  // optical frame: z forward (yaw), x right, y down
+    R.col(2) = Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0.0);
+    R.col(1) = -Eigen::Vector3d::UnitZ();
+    R.col(0) = R.col(1).cross(R.col(2));
+    f.T_W_C.linear() = R;
+    f.T_W_C.translation() = at;
+    EXPECT_TRUE(map->integrate(f).status.ok());
+  }
+  return map;
+}
+
+MissionPlannerConfig exploringConfig(const Aabb& bounds) {
+  MissionPlannerConfig c;
+  c.collision_radius = 0.5;
+  c.min_range = 1.0;
+  c.max_range = 6.0;
+  c.bounds = bounds;
+  return c;
+}
+
+TEST(MissionPlannerExploration, AFleetThatSeesNoSurfaceFliesToAFrontierAndLooksAround) {
+  Aabb bounds;
+  bounds.min = Eigen::Vector3d(-30, -30, 0);
+  bounds.max = Eigen::Vector3d(30, 30, 6);
+  const Eigen::Vector3d start(-25, -25, 1.5);
+  const auto map_ptr = emptyLookAround(start, bounds);
+  const mapping::Mapper& map = *map_ptr;
+  ASSERT_TRUE(map.ises().ises().empty());
+  MissionPlanner planner(exploringConfig(bounds));
+  UavPlanningInput u;
+  u.id = 0;
+  u.pose.position_W = start;
+  u.needs_plan = true;
+  std::vector<Eigen::Vector3d> targets;
+  for (int round = 0; round < 3; ++round) {
+    const FleetPlan plan = planner.plan(map, {u});
+    ASSERT_EQ(plan.paths.size(), 1u);
+    const UavPath& p = plan.paths[0];
+    EXPECT_FALSE(plan.nothing_left);
+    EXPECT_GT(plan.frontiers, 0u);
+    ASSERT_TRUE(p.exploring);
+    ASSERT_GE(p.waypoints.size(), 4u);
+    // Ends with a look around on one spot: four captures a quarter turn apart.
+    const auto& last = p.waypoints.back();
+    for (size_t i = p.waypoints.size() - 4; i < p.waypoints.size(); ++i) {
+      EXPECT_TRUE(p.waypoints[i].capture);
+      EXPECT_EQ(p.waypoints[i].position_W, last.position_W);
+    }
+    EXPECT_TRUE(bounds.contains(last.position_W));
+    EXPECT_GT((last.position_W - start).norm(), 1.0);
+    for (const auto& t : targets) EXPECT_GT((t - last.position_W).norm(), 0.5);  // a new cell
+    targets.push_back(last.position_W);
+  }
+}
+
+TEST(MissionPlannerExploration, OffOrWithNoFrontierLeftNothingIsLeft) {
+  Aabb bounds;
+  bounds.min = Eigen::Vector3d(-30, -30, 0);
+  bounds.max = Eigen::Vector3d(30, 30, 6);
+  const Eigen::Vector3d start(-25, -25, 1.5);
+  const auto map_ptr = emptyLookAround(start, bounds);
+  const mapping::Mapper& map = *map_ptr;
+  UavPlanningInput u;
+  u.id = 0;
+  u.pose.position_W = start;
+  u.needs_plan = true;
+  auto off = exploringConfig(bounds);
+  off.explore_without_surface = false;
+  MissionPlanner planner_off(off);
+  const FleetPlan plan_off = planner_off.plan(map, {u});
+  EXPECT_TRUE(plan_off.nothing_left);
+  EXPECT_TRUE(plan_off.paths[0].waypoints.empty());
+  // Exploration ends: each round takes a frontier cell not taken before, so with the map
+  // unchanged (no frame came back from those flights) the cells run out and nothing is left.
+  Aabb small;
+  small.min = start - Eigen::Vector3d(4.0, 4.0, 1.0);
+  small.max = start + Eigen::Vector3d(4.0, 4.0, 2.0);
+  MissionPlanner planner_small(exploringConfig(small));
+  const auto small_map = emptyLookAround(start, small);
+  int rounds = 0;
+  std::size_t first_frontiers = 0;
+  for (; rounds < 200; ++rounds) {
+    const FleetPlan p = planner_small.plan(*small_map, {u});
+    if (rounds == 0) first_frontiers = p.frontiers;
+    if (p.nothing_left) {  // what frontier is left (if any) has no path from the UAV
+      EXPECT_FALSE(p.paths[0].exploring);
+      EXPECT_LT(p.frontiers, first_frontiers);
+      break;
+    }
+    EXPECT_TRUE(p.paths[0].exploring);
+  }
+  EXPECT_GT(rounds, 1);
+  EXPECT_LE(static_cast<std::size_t>(rounds), first_frontiers);  // one new cell per round
 }
 
 }  // namespace

@@ -67,6 +67,12 @@ struct MissionPlannerConfig {
   // around again, at most max_relocations times between plans that give it a cluster.
   double relocation_step = 2.0;  // [m]
   int max_relocations = 6;
+  // A fleet that has seen no surface yet has no ISEs to plan for. It explores instead: each
+  // asking UAV flies to the nearest reachable volumetric frontier (exploration/frontiers.h)
+  // not yet visited and looks around there, until a surface appears; when no frontier is
+  // reachable the bounds are known and nothing is left (the station ends "no surface found").
+  bool explore_without_surface = true;
+  double frontier_cell = 2.0;  // [m] FrontierConfig::cell_size
 };
 
 struct PlannedWaypoint {
@@ -95,6 +101,7 @@ struct UavPath {
   int reachable_clusters = 0;   // clusters with a finite roadmap distance from this UAV
   bool blocked = false;         // a leg had no collision-free path (e.g. another UAV in the way)
   bool recovery_sweep = false;  // nothing reachable: a yaw sweep on the spot instead
+  bool exploring = false;       // no surface seen yet: to a frontier, looking around there
 };
 
 // What a round decided, as plain data for the REST API and the dashboard.
@@ -121,7 +128,9 @@ struct FleetPlan {
   std::size_t ises_held = 0;         // scheduled by UAVs that kept their plans
   std::size_t ises_given_up = 0;     // visited max_visits_per_ise times, or a pose seeing it
                                      // had no path from its cluster's previous pose 3 times
-  bool nothing_left = false;         // no reachable ISE outside the held ones
+  bool nothing_left = false;         // no reachable ISE outside the held ones (and, with no
+                                     // surface seen, no reachable frontier)
+  std::size_t frontiers = 0;         // frontier targets this round (exploring only)
   double ms_total = 0.0;
   std::vector<std::pair<std::string, double>> ms_by_stage;
 };

@@ -106,6 +106,9 @@ class RoundPlanner {
                   const ParallelFor& parallel_for = {});
 
   const Roadmap& roadmap() const;
+  // One more roadmap query for the last run (e.g. an exploration target), valid like the
+  // run's own until the next run(). Fails as Roadmap::addQuery does.
+  Status addQuery(const Eigen::Vector3d& p_W, QueryId* id);
 
   // Collision-free, shortcut path for UAV `uav_index` (into the last run's UAVs) to viewpoint
   // `viewpoint`, avoiding the other UAVs' current positions (their collision radius plus ours).

@@ -94,6 +94,7 @@ struct PlannerSpec {
   std::string first_cluster = "best";   // best | tour: which allocated cluster a UAV flies first
   double frontier_shift = 0.0;          // aim viewpoints past their ISE (× image half-height)
   int min_member_ises = 1;              // a cluster member is flown if it adds this many ISEs
+  bool explore = true;                  // no surface seen yet: fly to volumetric frontiers
 };
 
 struct UavStartSpec {

@@ -45,6 +45,7 @@ struct MapCheckpointInfo {
   uint64_t journal_index = 0;
   uint64_t frames_integrated = 0;
   std::map<uint32_t, uint64_t> last_seq;
+  std::map<uint32_t, uint64_t> frames_per_uav;  // integrated, per UAV
 };
 
 // Frame accounting across the station (received counts every frame offered, valid or not).
@@ -83,10 +84,12 @@ class MapPipeline {
   protocol::Status restoreCheckpoint(const std::filesystem::path& tsdf,
                                      const std::filesystem::path& hits,
                                      const MapCheckpointInfo& info);
+  // What the map holds now: frames integrated, per UAV too, and the journal index covered.
+  MapCheckpointInfo covered() const;
   uint64_t journalErrors() const { return journal_errors_.load(); }
   // Per UAV, the newest frame sequence number that is safe: journaled and durable (or, with no
   // journal, integrated). Sent to the UAVs in every clock tick (PlanRef::frames_acked).
-  std::map<uint32_t, uint64_t> ackedFrames();
+  std::map<uint32_t, uint64_t> ackedFrames() const;
   // Sets the journal (before any frame is submitted).
   void setJournal(FrameJournal* journal) { config_.journal = journal; }
   size_t queued() const;
@@ -138,9 +141,10 @@ class MapPipeline {
   std::atomic<uint64_t> received_{0}, integrated_{0}, dropped_{0}, rejected_{0};
   std::atomic<uint64_t> journal_errors_{0};
 
-  std::mutex ack_mutex_;
-  std::map<uint32_t, std::deque<std::pair<uint64_t, uint64_t>>> pending_ack_;  // (index, seq)
-  std::map<uint32_t, uint64_t> acked_;
+  // Promoted to acked_ as the journal becomes durable, by ackedFrames() (logically const).
+  mutable std::mutex ack_mutex_;
+  mutable std::map<uint32_t, std::deque<std::pair<uint64_t, uint64_t>>> pending_ack_;  // (index, seq)
+  mutable std::map<uint32_t, uint64_t> acked_;
   std::thread worker_;
 };
 

@@ -1,4 +1,6 @@
 #pragma once
+
+#include <chrono>
 // Mission: the ground station's mission, a thin facade over the parts that each do one job
 // (DESIGN.md "Inside the station"):
 //
@@ -107,6 +109,10 @@ class Mission : public MissionService {
   std::unique_ptr<FrameJournal> journal_;
   nlohmann::json map_checkpoint_;     // what checkpoint.json says of the last map checkpoint
   double next_map_checkpoint_s_ = 0;  // sim time
+  // When the station started (construction): a resumed mission logs how long until its first
+  // plan, the time a crash costs the fleet (issue 22: <= 5 s on an S1-sized map).
+  std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
+  bool first_plan_logged_ = false;
   FleetRegistry fleet_;
   MapPipeline map_;
   PlanningStep planning_;

@@ -36,6 +36,7 @@ struct PlanningStats {
   uint64_t replans = 0;
   std::vector<double> planning_ms;
   size_t ises_reachable = 0, ises_unreachable = 0;
+  uint64_t exploration_plans = 0;  // paths to a frontier sent while no surface was seen
 };
 
 class PlanningStep {
