@@ -384,7 +384,8 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
       RoadmapPath leg;
       const auto obstacles = firstLegObstacles(
           k, st.round->roadmap().queryPosition(round.uav_query[k]), target.pose.position_W);
-      if (!st.round->roadmap().findPath(round.uav_query[k], target_query[best], obstacles, &leg)
+      if (!st.round->roadmap()
+               .findPath(round.uav_query[k], target_query[best], obstacles, &leg)
                .ok()) {
         continue;  // another UAV in the way now: a later round
       }
@@ -395,8 +396,8 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
         path.waypoints.push_back({leg.waypoints_W[w], target.pose.yaw, false});
       }
       for (int i = 0; i < 4; ++i) {
-        path.waypoints.push_back({target.pose.position_W,
-                                  wrapAngle(target.pose.yaw + i * 1.5707963267948966), true});
+        path.waypoints.push_back(
+            {target.pose.position_W, wrapAngle(target.pose.yaw + i * 1.5707963267948966), true});
       }
       path.length_m = leg.length;
       path.exploring = true;

@@ -292,9 +292,9 @@ MissionPhase Mission::run() {
     const bool done = planning_.step(t);
     if (config_.resume && !first_plan_logged_ && planning_.stats().replans > 0) {
       first_plan_logged_ = true;
-      spdlog::info("resume: first plan {:.2f} s after the station started",
-                   std::chrono::duration<double>(std::chrono::steady_clock::now() - started_)
-                       .count());
+      spdlog::info(
+          "resume: first plan {:.2f} s after the station started",
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count());
     }
     if (!done) return std::nullopt;
     // Complete only if the fleet built a map: a fleet that saw no surface is not done.

@@ -15,10 +15,9 @@ using test::box;
 using test::makeWorld;
 
 // Bounds 12 x 12 x 6 m at 0.3 m voxels; known empty for x < known_x, unknown beyond.
-test::TestWorld halfKnown(double known_x, const std::function<bool(const Eigen::Vector3d&)>&
-                                              occupied = [](const Eigen::Vector3d&) {
-                                                return false;
-                                              }) {
+test::TestWorld halfKnown(
+    double known_x, const std::function<bool(const Eigen::Vector3d&)>& occupied =
+                        [](const Eigen::Vector3d&) { return false; }) {
   return makeWorld(0.3, box({0, 0, 0}, {12, 12, 6}), {0, 0, 0}, {40, 40, 20},
                    [&](const Eigen::Vector3d& c) {
                      if (c.x() >= known_x) return VoxelState::kUnknown;
@@ -32,9 +31,9 @@ TEST(Frontiers, TargetsLookIntoTheUnknownFromFreePosesOnTheKnownSide) {
   ASSERT_FALSE(targets.empty());
   for (const auto& t : targets) {
     EXPECT_TRUE(w.view->isPoseFree(t.pose.position_W)) << t.pose.position_W.transpose();
-    EXPECT_LT(t.pose.position_W.x(), 6.0 - 1.0);     // clear of the unknown by the radius
+    EXPECT_LT(t.pose.position_W.x(), 6.0 - 1.0);        // clear of the unknown by the radius
     EXPECT_GT(t.pose.position_W.x(), 6.0 - 4.0 - 1.0);  // within the standoff limit
-    EXPECT_NEAR(t.pose.yaw, 0.0, 1e-9);                   // facing +x, the unknown
+    EXPECT_NEAR(t.pose.yaw, 0.0, 1e-9);                 // facing +x, the unknown
     EXPECT_GE(t.voxels, 3u);
   }
   // Deterministic and sorted by cell.

@@ -92,7 +92,6 @@ TEST(MissionPlannerConfig, BadAlgorithmFirstClusterShiftOrMemberThresholdThrows)
   EXPECT_THROW(MissionPlanner{c}, std::invalid_argument);
 }
 
-
 // A map with no surface: four no-return frames (the camera saw nothing within range) from a
 // UAV at `at`, one per compass direction.
 std::unique_ptr<mapping::Mapper> emptyLookAround(const Eigen::Vector3d& at, const Aabb& bounds) {

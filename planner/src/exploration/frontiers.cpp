@@ -36,9 +36,8 @@ bool surfaceSeen(const mapping::TsdfLayer& layer, const mapping::HitLayer* hits)
   return seen;
 }
 
-std::vector<FrontierTarget> frontierTargets(const mapping::TsdfLayer& layer,
-                                            const PlannerMap& view, double clearance,
-                                            const FrontierConfig& config) {
+std::vector<FrontierTarget> frontierTargets(const mapping::TsdfLayer& layer, const PlannerMap& view,
+                                            double clearance, const FrontierConfig& config) {
   const Aabb& bounds = view.bounds();
   const double cell_size = std::max(config.cell_size, layer.voxelSize());
   static const mapping::Index3 kSteps[6] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},

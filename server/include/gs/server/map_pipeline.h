@@ -143,7 +143,8 @@ class MapPipeline {
 
   // Promoted to acked_ as the journal becomes durable, by ackedFrames() (logically const).
   mutable std::mutex ack_mutex_;
-  mutable std::map<uint32_t, std::deque<std::pair<uint64_t, uint64_t>>> pending_ack_;  // (index, seq)
+  mutable std::map<uint32_t, std::deque<std::pair<uint64_t, uint64_t>>>
+      pending_ack_;  // (index, seq)
   mutable std::map<uint32_t, uint64_t> acked_;
   std::thread worker_;
 };

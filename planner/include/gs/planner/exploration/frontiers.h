@@ -22,14 +22,14 @@ struct FrontierConfig {
   // [m] targets stand back from their cell's frontier along the direction to the unknown, at
   // the first of these distances beyond the UAV's clearance where the pose is free.
   double standoff_step = 0.5;
-  double max_standoff = 4.0;  // [m] beyond it the camera would see little of the unknown
+  double max_standoff = 4.0;   // [m] beyond it the camera would see little of the unknown
   std::size_t min_voxels = 3;  // cells with fewer frontier voxels give no target (noise)
 };
 
 struct FrontierTarget {
-  Pose4 pose;                      // free pose, yaw towards the unknown (horizontal part)
-  mapping::Index3 cell;            // the frontier cell (floor(p / cell_size))
-  std::size_t voxels = 0;          // frontier voxels in the cell
+  Pose4 pose;              // free pose, yaw towards the unknown (horizontal part)
+  mapping::Index3 cell;    // the frontier cell (floor(p / cell_size))
+  std::size_t voxels = 0;  // frontier voxels in the cell
 };
 
 // True when the map holds any surface: a known occupied TSDF voxel, or (hits given) a voxel
@@ -39,8 +39,7 @@ bool surfaceSeen(const mapping::TsdfLayer& layer, const mapping::HitLayer* hits 
 // Targets for every frontier cell that has a free pose, sorted by cell index (deterministic).
 // `view` decides pose validity (PlannerMap::isPoseFree); `clearance` [m] is how far from the
 // unknown a pose must be (the view's collision rule), the first standoff tried.
-std::vector<FrontierTarget> frontierTargets(const mapping::TsdfLayer& layer,
-                                            const PlannerMap& view, double clearance,
-                                            const FrontierConfig& config = {});
+std::vector<FrontierTarget> frontierTargets(const mapping::TsdfLayer& layer, const PlannerMap& view,
+                                            double clearance, const FrontierConfig& config = {});
 
 }  // namespace gs::planner
