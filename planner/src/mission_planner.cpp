@@ -142,6 +142,8 @@ struct MissionPlanner::State {
   std::unordered_set<mapping::Index3, mapping::Index3Hash> explored;  // frontier cells flown to
   // Per ISE: plans in which a pose seeing it was skipped for having no path from the pose before.
   std::unordered_map<mapping::GlobalVoxelIndex, int, mapping::Index3Hash> dead_ends;
+  // Per ISE: plans seeing it that the station could not send (planRefused).
+  std::unordered_map<mapping::GlobalVoxelIndex, int, mapping::Index3Hash> refusals;
   uint64_t rounds = 0;
 };
 
@@ -160,6 +162,10 @@ MissionPlanner::MissionPlanner(const MissionPlannerConfig& config, ParallelFor p
 }
 
 MissionPlanner::~MissionPlanner() = default;
+
+void MissionPlanner::planRefused(const std::vector<mapping::GlobalVoxelIndex>& scheduled) {
+  for (const auto& v : scheduled) ++state_->refusals[v];
+}
 
 void MissionPlanner::mapChanged(std::span<const mapping::BlockIndex> blocks) {
   state_->pending_changes.insert(state_->pending_changes.end(), blocks.begin(), blocks.end());
@@ -224,8 +230,10 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
     if (held.count(v)) continue;
     const auto it = st.visits.find(v);
     const auto dead = st.dead_ends.find(v);
+    const auto refused = st.refusals.find(v);
     if ((it != st.visits.end() && it->second >= config_.max_visits_per_ise) ||
-        (dead != st.dead_ends.end() && dead->second >= kMaxDeadEnds)) {
+        (dead != st.dead_ends.end() && dead->second >= kMaxDeadEnds) ||
+        (refused != st.refusals.end() && refused->second >= kMaxRefusals)) {
       ++out.ises_given_up;
       continue;
     }

@@ -33,6 +33,9 @@ FleetSeparation::FleetSeparation(const protocol::Scenario& s, const FleetSeparat
 
 planner::Trajectory FleetSeparation::predicted(const UavRecord& r, double now_s) const {
   const Eigen::Vector3d p = r.state.T_W_B.translation;
+  // A lost UAV flies no plan (it may have crashed, or hover where it lost the link): it is
+  // where it was last seen.
+  if (r.lost) return planner::Trajectory::hover(p, now_s);
   if (!config_.free_running) {
     const auto it = sent_.find(r.id);
     if (it != sent_.end()) return it->second;

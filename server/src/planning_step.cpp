@@ -184,6 +184,7 @@ void PlanningStep::publish(const planner::FleetPlan& plan, double sim_time_s) {
           // Kept its previous plan. If that plan is finished, this round counted its visits:
           // they must not be counted again at the next round (max_visits_per_ise).
           if (idleOnNewestPlan(*r)) r->scheduled_ises.clear();
+          planner_->planRefused(path.scheduled_ises);
           continue;
         }
         separation_->planSent(path.id, *r, sim_time_s, waypoints);

@@ -98,6 +98,27 @@ TEST_F(FleetSeparationTest, RefusesWhatCannotBeMadeSafe) {
   EXPECT_EQ(sep.statsJson()["plans_refused"], 1);
 }
 
+// A lost UAV flies no plan: it is where it was last seen, not where its last plan would have
+// taken it. UAV 0 was sent a plan to (6, 0, 2) and lost at (-6, 0, 2): a plan for UAV 1 ending
+// at (6, 0, 2) needs no wait, one passing (-6, 0, 2) is shortened before it.
+TEST_F(FleetSeparationTest, ALostUavIsWhereItWasLastSeen) {
+  FleetSeparation sep(scenario(), {});
+  sep.planSent(0, *registry_.find(0), 0.0, first_);
+  registry_.markLost(0);
+  std::vector<PlannedWaypoint> to_its_plan_end = {{{6, -3, 2}, 0.0, true, 0.0},
+                                                  {{6, 0, 2}, 0.0, true, 0.0}};
+  bool shortened = true;
+  ASSERT_TRUE(sep.deconflict(1, registry_, 0.0, &to_its_plan_end, &shortened));
+  EXPECT_FALSE(shortened);
+  EXPECT_EQ(to_its_plan_end.size(), 2u);
+  EXPECT_EQ(to_its_plan_end[0].hold_s, 0.0);
+  std::vector<PlannedWaypoint> by_its_spot = {{{-3, -6, 2}, 0.0, true, 0.0},
+                                              {{-6, -0.5, 2}, 0.0, true, 0.0}};
+  ASSERT_TRUE(sep.deconflict(1, registry_, 0.0, &by_its_spot, &shortened));
+  EXPECT_TRUE(shortened);
+  EXPECT_EQ(by_its_spot.size(), 1u);
+}
+
 TEST_F(FleetSeparationTest, DisabledLeavesPlansAlone) {
   FleetSeparationConfig config;
   config.enabled = false;

@@ -160,6 +160,13 @@ class MissionPlanner {
   // must be passed every round: the roadmap reads it between rounds.
   FleetPlan plan(const mapping::Mapper& map, const std::vector<UavPlanningInput>& uavs);
 
+  // The station could not send a plan of a round (the separation check found no way to keep
+  // it apart from the other UAVs). Its ISEs count a refusal each; an ISE whose plans were
+  // refused kMaxRefusals times is given up (C_rem), so that a viewpoint a lost UAV hovers
+  // beside cannot be planned, and refused, forever.
+  void planRefused(const std::vector<mapping::GlobalVoxelIndex>& scheduled);
+  static constexpr int kMaxRefusals = 10;
+
   // Replanning policy (paper end of IV-C): true when at least replan_fraction of the ISEs a
   // plan was scheduled to see are done (no longer ISEs).
   bool shouldReplan(const std::vector<mapping::GlobalVoxelIndex>& scheduled,
