@@ -508,5 +508,31 @@ TEST(MissionRun, BadArgumentsFailClearly) {
   fs::remove_all(dir);
 }
 
+// A scenario whose mesh file is missing: every uav-sim fails at start. `mission run` ends the
+// run at once (not after its wait for the fleet) with that process's error as the reason.
+TEST(MissionRun, AChildThatFailsEndsTheRunAtOnceWithItsError) {
+  const auto dir = tempDir("mission_child_fails");
+  fs::create_directories(dir);
+  std::ofstream(dir / "missing.yaml")
+      << "name: missing_mesh\nscene: {mesh: " << (dir / "none.ply").string()
+      << ", scale: 1.0, up: z}\nbounds: {min: [-8, -8, 0], max: [8, 8, 4]}\n"
+         "uavs:\n  - {start: [0, 0, 1.5, 0]}\n";
+  Process p;
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(p.start(
+      {(binDir() / "mission").string(), "run", "--scenario", (dir / "missing.yaml").string(),
+       "--uavs", "1", "--out", (dir / "o").string(), "--no-security"},
+      dir / "log"));
+  EXPECT_EQ(p.wait(std::chrono::seconds(60)), 3) << p.log();
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(30));
+  const json m = json::parse(readFile(dir / "o" / "metrics.json"), nullptr, false);
+  ASSERT_FALSE(m.is_discarded()) << p.log();
+  EXPECT_EQ(m["state"], "aborted");
+  const std::string reason = m["end_reason"];
+  EXPECT_NE(reason.find("uav-sim 0 failed"), std::string::npos) << reason;
+  EXPECT_NE(reason.find("none.ply"), std::string::npos) << reason;
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace gs::testing
