@@ -228,15 +228,26 @@ run_trial() {
           local t_restart
           t_restart="$(date +%s.%N)"
           start_gsd "$dir/logs/gsd-resumed.log" --resume
-          # Restart to first plan, as the fleet sees it: from the command to the plan's log line.
-          local w
+          # Restart to running again (map restored, journal replayed, the UAVs back in the
+          # clock), from the command to gsd's "mission running"; then the first planning
+          # round's own time (its "plan #1" line). The UAVs keep flying the plans they had, so
+          # the first round comes when one of them finishes; its wall time is not the station's.
+          local w log="$dir/logs/gsd-resumed.log"
           for w in $(seq 1 1200); do
-            grep -q "resume: first plan" "$dir/logs/gsd-resumed.log" 2>/dev/null && break
+            grep -q "mission running" "$log" 2>/dev/null && break
             alive "$gsd_pid" || break
             sleep 0.05
           done
-          if grep -q "resume: first plan" "$dir/logs/gsd-resumed.log" 2>/dev/null; then
+          if grep -q "mission running" "$log" 2>/dev/null; then
             restart_plan_s="$(awk -v a="$t_restart" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }')"
+            for w in $(seq 1 1200); do
+              grep -q "plan #1:" "$log" 2>/dev/null && break
+              alive "$gsd_pid" || break
+              sleep 0.05
+            done
+            local round_ms
+            round_ms="$(sed -n 's/.*plan #1:.* \([0-9]*\) ms;.*/\1/p' "$log" | head -1)"
+            [ -n "$round_ms" ] && restart_plan_s="$(awk -v a="$restart_plan_s" -v b="$round_ms" 'BEGIN { printf "%.2f", a + b / 1000 }')"
           fi
           fault_desc="kill -9 gsd, --resume after ${pause}s"
           ;;
@@ -392,7 +403,7 @@ tail -n +3 "$table" | awk -F'\t' '
     printf "  by fault (complete / trials):\n"
     for (k in kinds) printf "    %-10s %d / %d\n", k, kc[k], kinds[k]
     if (nl) printf "  acknowledged frames lost %d (over %d missions counted)\n", lost, nl
-    if (np) printf "  restart to first plan: max %.2f s, mean %.2f s (%d resumes)\n", pmax, psum / np, np
+    if (np) printf "  restart to running again + first round: max %.2f s, mean %.2f s (%d resumes)\n", pmax, psum / np, np
   }'
 if [ ${#covs[@]} -gt 0 ]; then
   mapfile -t sorted < <(printf '%s\n' "${covs[@]}" | sort -g)

@@ -135,6 +135,24 @@ int UavClient::run() {
   constexpr size_t kKeepUnacked = 64;
   std::deque<protocol::DepthFrame> unacked;
   bool resend_unacked = false;
+  // Sends the kept frames not sent yet, oldest first, stopping at the first failed write: the
+  // station acknowledges the newest frame journaled, so a frame must never overtake one that
+  // did not go out (it would be acknowledged with it, and lost). A failed write (e.g. a
+  // reliable writer blocked by a crashed station's reader) is retried at the next step.
+  auto sendPending = [&] {
+    size_t sent = 0;
+    for (const auto& f : unacked) {
+      if (f.seq <= last_sent_seq) continue;
+      if (auto e = frame_w->write(f)) {
+        spdlog::warn("UAV {}: frame {} not sent (again at the next step): {}", id, f.seq,
+                     e->message());
+        break;
+      }
+      last_sent_seq = f.seq;
+      ++sent;
+    }
+    return sent;
+  };
   double sim_time = 0.0;  // mission clock (kinematics time plus hover holds)
   double held = 0.0;      // sim seconds spent hovering while the station planned
   auto last_tick_wall = Clock::now();
@@ -237,22 +255,23 @@ int UavClient::run() {
     // Hold the plan the station says we have before simulating this step.
     uint64_t required = 0;
     bool listed = false;
+    uint64_t station_acked = 0;
     for (const auto& ref : tick->plans) {
       if (ref.uav_id != id) continue;
       required = ref.plan_id;
       listed = true;
+      station_acked = ref.frames_acked;
       acked_seq = std::max(acked_seq, ref.frames_acked);
       while (!unacked.empty() && unacked.front().seq <= ref.frames_acked) unacked.pop_front();
     }
     if (resend_unacked && listed) {
-      // What the crashed station had not journaled is gone there: send it again.
-      size_t resent = 0;
-      for (const auto& f : unacked) {
-        if (!frame_w->write(f)) ++resent;
-      }
+      // What the crashed station had not journaled is gone there: send it again, in order.
+      last_sent_seq = std::min(last_sent_seq, station_acked);
       spdlog::info("UAV {}: sent {} unacknowledged frames again to the restarted station", id,
-                   resent);
+                   sendPending());
       resend_unacked = false;
+    } else {
+      sendPending();  // frames a failed write left behind go first, in order
     }
     // Not in the station's fleet (its hello was refused while an earlier process of this id
     // was still live, or the station restarted): say hello again, at most once a second.
@@ -291,18 +310,15 @@ int UavClient::run() {
       f.image.width = static_cast<uint32_t>(image.width);
       f.image.height = static_cast<uint32_t>(image.height);
       f.image.depth_mm = toMillimetres(image);
-      if (auto e = frame_w->write(f)) {
-        spdlog::warn("UAV {}: frame {} not sent: {}", id, f.seq, e->message());
-      } else {
-        last_sent_seq = f.seq;
-      }
       // Kept until acknowledged, sent or not: a restarted station gets it again.
       if (unacked.size() == kKeepUnacked) {
         spdlog::warn("UAV {}: {} frames unacknowledged; frame {} is no longer kept", id,
                      kKeepUnacked, unacked.front().seq);
+        if (unacked.front().seq > last_sent_seq) last_sent_seq = unacked.front().seq;
         unacked.pop_front();
       }
       unacked.push_back(std::move(f));
+      sendPending();
     }
     sim_time = std::max(sim_time, target);
     const auto state = currentState();
