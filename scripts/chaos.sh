@@ -388,34 +388,51 @@ for ((n = 1; n <= faults; n++)); do
   [ -n "$c" ] && covs+=("$c")
 done
 
-echo
-echo "chaos: summary of $faults faulted missions (reference: complete at ${ref_time} s, $(fmt2 "$ref_cov") % coverage)"
-tail -n +3 "$table" | awk -F'\t' '
-  { n++; if ($5 == "complete") c++; else if ($5 != "") { a++; r[$5 ": " $6]++ } else e++ }
-  { kinds[$2]++; if ($5 == "complete") kc[$2]++ }
-  $12 != "-" && $12 != "" { nl++; lost += $12 }
-  $13 != "" { np++; psum += $13; if ($13 > pmax) pmax = $13 }
-  END {
-    printf "  complete   %d of %d\n", c, n
-    printf "  aborted    %d\n", a
-    for (x in r) printf "    %-40s %d\n", x, r[x]
-    if (e) printf "  no result  %d\n", e
-    printf "  by fault (complete / trials):\n"
-    for (k in kinds) printf "    %-10s %d / %d\n", k, kc[k], kinds[k]
-    if (nl) printf "  acknowledged frames lost %d (over %d missions counted)\n", lost, nl
-    if (np) printf "  restart to running again + first round: max %.2f s, mean %.2f s (%d resumes)\n", pmax, psum / np, np
-  }'
-if [ ${#covs[@]} -gt 0 ]; then
-  mapfile -t sorted < <(printf '%s\n' "${covs[@]}" | sort -g)
-  k=${#sorted[@]}
-  if ((k % 2)); then
-    median="${sorted[k / 2]}"
-  else
-    median="$(awk -v a="${sorted[k / 2 - 1]}" -v b="${sorted[k / 2]}" 'BEGIN { print (a + b) / 2 }')"
+summary() {
+  echo "chaos: summary of $faults faulted missions (reference: complete at ${ref_time} s, $(fmt2 "$ref_cov") % coverage)"
+  tail -n +3 "$table" | awk -F'\t' '
+    { n++; if ($5 == "complete") c++; else if ($5 != "") { a++; r[$5 ": " $6]++ } else e++ }
+    { kinds[$2]++; if ($5 == "complete") kc[$2]++ }
+    $12 != "-" && $12 != "" { nl++; lost += $12 }
+    $13 != "" { np++; psum += $13; if ($13 > pmax) pmax = $13 }
+    END {
+      printf "  complete   %d of %d\n", c, n
+      printf "  aborted    %d\n", a
+      for (x in r) printf "    %-40s %d\n", x, r[x]
+      if (e) printf "  no result  %d\n", e
+      printf "  by fault (complete / trials):\n"
+      for (k in kinds) printf "    %-10s %d / %d\n", k, kc[k], kinds[k]
+      if (nl) printf "  acknowledged frames lost %d (over %d missions counted)\n", lost, nl
+      if (np) printf "  restart to running again + first round: max %.2f s, mean %.2f s (%d resumes)\n", pmax, psum / np, np
+    }'
+  if [ ${#covs[@]} -gt 0 ]; then
+    mapfile -t sorted < <(printf '%s\n' "${covs[@]}" | sort -g)
+    k=${#sorted[@]}
+    if ((k % 2)); then
+      median="${sorted[k / 2]}"
+    else
+      median="$(awk -v a="${sorted[k / 2 - 1]}" -v b="${sorted[k / 2]}" 'BEGIN { print (a + b) / 2 }')"
+    fi
+    echo "  coverage   min $(fmt2 "${sorted[0]}") / median $(fmt2 "$median") / max $(fmt2 "${sorted[k - 1]}") %"
   fi
-  echo "  coverage   min $(fmt2 "${sorted[0]}") / median $(fmt2 "$median") / max $(fmt2 "${sorted[k - 1]}") %"
-fi
-echo "  untruthful $untruthful, without a result $errors  (trials: $table)"
+  echo "  untruthful $untruthful, without a result $errors"
+}
+
+echo
+summary
+echo "  (trials: $table; summary: $out/summary.md)"
+# The same as Markdown, for docs/: the command, every trial, the summary.
+{
+  echo "Written by \`scripts/chaos.sh --faults $faults --seed $seed --kinds $kinds --scenario $(basename "$scenario") --uavs $uavs --step $step --mission-seed $mission_seed\`."
+  echo
+  echo "| # | fault | at sim s | state | reason | coverage % | crossings | completion s | frames | wall s | acked frames lost | restart to running + first round s | verdict |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+  tail -n +2 "$table" | awk -F'\t' '{ printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s%s |\n", $1, $3, $4, $5, $6, ($7 == "" ? "-" : sprintf("%.2f", $7)), $8, ($9 == "" ? "-" : sprintf("%.1f", $9)), $10, $11, $12, ($13 == "" ? "-" : $13), $14, ($15 == "" ? "" : " (" $15 ")") }'
+  echo
+  echo '```'
+  summary
+  echo '```'
+} >"$out/summary.md"
 [ "$untruthful" -eq 0 ] || exit 1
 [ "$errors" -eq 0 ] || exit 3
 exit 0
