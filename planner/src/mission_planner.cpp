@@ -163,6 +163,40 @@ MissionPlanner::MissionPlanner(const MissionPlannerConfig& config, ParallelFor p
 
 MissionPlanner::~MissionPlanner() = default;
 
+namespace {
+
+template <class Map>
+std::vector<std::pair<mapping::GlobalVoxelIndex, int>> sortedCounts(const Map& m) {
+  std::vector<std::pair<mapping::GlobalVoxelIndex, int>> out(m.begin(), m.end());
+  std::sort(out.begin(), out.end(),
+            [](const auto& a, const auto& b) { return mapping::Index3Less()(a.first, b.first); });
+  return out;
+}
+
+template <class Set>
+std::vector<mapping::Index3> sortedSet(const Set& s) {
+  std::vector<mapping::Index3> out(s.begin(), s.end());
+  std::sort(out.begin(), out.end(), mapping::Index3Less());
+  return out;
+}
+
+}  // namespace
+
+PlannerMemory MissionPlanner::memory() const {
+  const State& st = *state_;
+  return {sortedCounts(st.visits), sortedCounts(st.dead_ends), sortedCounts(st.refusals),
+          sortedSet(st.explored), sortedSet(st.swept)};
+}
+
+void MissionPlanner::restoreMemory(const PlannerMemory& memory) {
+  State& st = *state_;
+  st.visits = {memory.visits.begin(), memory.visits.end()};
+  st.dead_ends = {memory.dead_ends.begin(), memory.dead_ends.end()};
+  st.refusals = {memory.refusals.begin(), memory.refusals.end()};
+  st.explored = {memory.explored.begin(), memory.explored.end()};
+  st.swept = {memory.swept.begin(), memory.swept.end()};
+}
+
 void MissionPlanner::planRefused(const std::vector<mapping::GlobalVoxelIndex>& scheduled) {
   for (const auto& v : scheduled) ++state_->refusals[v];
 }

@@ -100,21 +100,39 @@ protocol::Status Mission::restoreMap(const nlohmann::json& cp) {
   const nlohmann::json map = cp.is_object() ? cp.value("map", nlohmann::json()) : nlohmann::json();
   if (map.is_object()) {
     MapCheckpointInfo info;
-    info.journal_index = map.value("journal_index", uint64_t{0});
-    info.frames_integrated = map.value("frames_integrated", uint64_t{0});
+    std::string tsdf, hits;
+    uint64_t step = 0;
+    protocol::Status s;
+    try {  // a damaged checkpoint (wrong types) is unusable, not a crash
+      step = map.value("step", uint64_t{0});
+      info.journal_index = map.value("journal_index", uint64_t{0});
+      info.frames_integrated = map.value("frames_integrated", uint64_t{0});
+      tsdf = map.value("tsdf", "");
+      hits = map.value("hits", "");
+    } catch (const nlohmann::json::exception& e) {
+      s = protocol::makeError("checkpoint.map", e.what());
+    }
     readPerUav(map, "last_seq", &info.last_seq);
     readPerUav(map, "frames_per_uav", &info.frames_per_uav);
     const auto dir = config_.out_dir / "checkpoint";
-    const auto s =
-        map_.restoreCheckpoint(dir / map.value("tsdf", ""), dir / map.value("hits", ""), info);
+    if (!s) s = map_.restoreCheckpoint(dir / tsdf, dir / hits, info);
     if (s) {
       spdlog::warn("resume: map checkpoint unusable ({}); replaying the whole journal",
                    s->message());
     } else {
       from_index = info.journal_index + 1;
       map_checkpoint_ = map;
-      spdlog::info("resume: map checkpoint of step {} ({} frames) loaded in {:.2f} s",
-                   map.value("step", uint64_t{0}), info.frames_integrated, seconds());
+      spdlog::info("resume: map checkpoint of step {} ({} frames) loaded in {:.2f} s", step,
+                   info.frames_integrated, seconds());
+      // What the planner had given up by then (saved with the map).
+      const auto memory = cp.find("planner_memory");
+      if (memory != cp.end()) {
+        if (auto e = planning_.restoreMemory(*memory)) {
+          spdlog::warn("resume: planner memory unusable ({}); planning without it", e->message());
+        } else {
+          planner_memory_ = *memory;
+        }
+      }
     }
   }
   auto scan = replay(config_.out_dir, from_index, [this](const JournalRecord& r) {
@@ -154,6 +172,7 @@ void Mission::writeCheckpoint(bool with_map) {
         stale_tsdf = map_checkpoint_.value("tsdf", "");
         stale_hits = map_checkpoint_.value("hits", "");
       }
+      planner_memory_ = planning_.memoryJson();
       map_checkpoint_ = {{"tsdf", tsdf},
                          {"hits", hits},
                          {"step", clock_.step()},
@@ -175,6 +194,7 @@ void Mission::writeCheckpoint(bool with_map) {
                        {"sim_time_s", clock_.simTime()},
                        {"journal_last_index", journal_->lastIndex()}};
   if (!map_checkpoint_.is_null()) cp["map"] = map_checkpoint_;
+  if (!planner_memory_.is_null()) cp["planner_memory"] = planner_memory_;
   const auto path = config_.out_dir / "checkpoint.json";
   const auto tmp = config_.out_dir / "checkpoint.json.tmp";
   {

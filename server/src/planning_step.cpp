@@ -242,3 +242,76 @@ json PlanningStep::separationJson() const {
 }
 
 }  // namespace gs::server
+
+namespace gs::server {
+namespace {
+
+json countsJson(const std::vector<std::pair<mapping::GlobalVoxelIndex, int>>& counts) {
+  json out = json::array();
+  for (const auto& [v, n] : counts) out.push_back({v.x(), v.y(), v.z(), n});
+  return out;
+}
+
+json indicesJson(const std::vector<mapping::Index3>& indices) {
+  json out = json::array();
+  for (const auto& v : indices) out.push_back({v.x(), v.y(), v.z()});
+  return out;
+}
+
+// [[x, y, z(, n)], ...] of ints: `with_count` entries have a fourth, positive element.
+protocol::Status readEntries(const json& memory, const char* key, bool with_count,
+                             std::vector<std::pair<mapping::Index3, int>>* out) {
+  const auto it = memory.find(key);
+  if (it == memory.end()) return std::nullopt;
+  const std::string field = std::string("planner_memory.") + key;
+  if (!it->is_array()) return protocol::makeError(field, "must be an array");
+  if (it->size() > 10'000'000) return protocol::makeError(field, "too many entries");
+  const size_t arity = with_count ? 4 : 3;
+  for (const auto& e : *it) {
+    if (!e.is_array() || e.size() != arity) {
+      return protocol::makeError(field, "entries must be arrays of " + std::to_string(arity));
+    }
+    for (const auto& x : e) {
+      if (!x.is_number_integer() || x.get<int64_t>() < -(int64_t{1} << 30) ||
+          x.get<int64_t>() > (int64_t{1} << 30)) {
+        return protocol::makeError(field, "entries must be integers within ±2^30");
+      }
+    }
+    const int n = with_count ? e[3].get<int>() : 1;
+    if (n < 1) return protocol::makeError(field, "counts must be >= 1");
+    out->push_back({mapping::Index3(e[0].get<int>(), e[1].get<int>(), e[2].get<int>()), n});
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+json PlanningStep::memoryJson() const {
+  const planner::PlannerMemory m = planner_->memory();
+  return {{"visits", countsJson(m.visits)},
+          {"dead_ends", countsJson(m.dead_ends)},
+          {"refusals", countsJson(m.refusals)},
+          {"explored", indicesJson(m.explored)},
+          {"swept", indicesJson(m.swept)}};
+}
+
+protocol::Status PlanningStep::restoreMemory(const json& memory) {
+  if (!memory.is_object()) return protocol::makeError("planner_memory", "must be an object");
+  std::vector<std::pair<mapping::Index3, int>> visits, dead_ends, refusals, explored, swept;
+  for (auto [key, counted, out] :
+       {std::tuple{"visits", true, &visits}, std::tuple{"dead_ends", true, &dead_ends},
+        std::tuple{"refusals", true, &refusals}, std::tuple{"explored", false, &explored},
+        std::tuple{"swept", false, &swept}}) {
+    if (auto e = readEntries(memory, key, counted, out)) return e;
+  }
+  planner::PlannerMemory m;
+  m.visits = std::move(visits);
+  m.dead_ends = std::move(dead_ends);
+  m.refusals = std::move(refusals);
+  for (const auto& [v, _] : explored) m.explored.push_back(v);
+  for (const auto& [v, _] : swept) m.swept.push_back(v);
+  planner_->restoreMemory(m);
+  return std::nullopt;
+}
+
+}  // namespace gs::server

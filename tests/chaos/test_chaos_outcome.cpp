@@ -194,6 +194,29 @@ std::string killAndResume(const std::string& name, const std::vector<std::string
   EXPECT_NE(u0.log().find("the station restarted"), std::string::npos) << u0.log();
   // What the crashed station had not journaled, the UAVs sent again.
   EXPECT_NE(u0.log().find("unacknowledged frames again"), std::string::npos) << u0.log();
+  // No acknowledged frame lost: each UAV numbers its frames 1, 2, ... and the map holds at
+  // least as many of its frames as the newest one it was told is journaled.
+  const json m = first->metrics();
+  for (const auto* u : {&u0, &u1}) {
+    const std::string ulog = u->log();
+    const std::regex acked("UAV ([0-9]+): mission complete.*acknowledged up to ([0-9]+)");
+    std::smatch a;
+    if (!std::regex_search(ulog, a, acked)) {
+      ADD_FAILURE() << "no 'acknowledged up to' line: " << ulog;
+      continue;
+    }
+    const auto& per = m["frames_per_uav"][a[1].str()];
+    EXPECT_GE(per.value("integrated", 0), std::stoi(a[2])) << a[0] << " vs " << per.dump();
+    EXPECT_EQ(per.value("integrated", 0), per.value("last_seq", 0)) << per.dump();  // no gap
+  }
+  // The planner's memory goes with each map checkpoint.
+  const json cp = json::parse(readFile(dir / "out" / "checkpoint.json"), nullptr, false);
+  EXPECT_TRUE(cp.is_object());
+  if (cp.is_object() && cp.contains("map")) {
+    EXPECT_TRUE(cp["planner_memory"].is_object()) << cp.dump();
+    EXPECT_TRUE(cp["planner_memory"]["visits"].is_array()) << cp.dump();
+  }
+  EXPECT_EQ(log.find("planner memory unusable"), std::string::npos) << log;
   fs::remove_all(dir);
   return log;
 }

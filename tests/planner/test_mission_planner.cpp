@@ -204,5 +204,33 @@ TEST(MissionPlannerExploration, OffOrWithNoFrontierLeftNothingIsLeft) {
   EXPECT_LE(static_cast<std::size_t>(rounds), first_frontiers);  // one new cell per round
 }
 
+// The memory a station checkpoints: a planner given another's memory plans as that one would.
+TEST(MissionPlannerExploration, ARestoredMemoryPlansAsTheOriginalWould) {
+  Aabb bounds;
+  bounds.min = Eigen::Vector3d(-30, -30, 0);
+  bounds.max = Eigen::Vector3d(30, 30, 6);
+  const Eigen::Vector3d start(-25, -25, 1.5);
+  const auto map = emptyLookAround(start, bounds);
+  UavPlanningInput u;
+  u.id = 0;
+  u.pose.position_W = start;
+  u.needs_plan = true;
+  MissionPlanner original(exploringConfig(bounds));
+  for (int i = 0; i < 2; ++i) ASSERT_TRUE(original.plan(*map, {u}).paths[0].exploring);
+  const PlannerMemory memory = original.memory();
+  EXPECT_EQ(memory.explored.size(), 2u);
+  MissionPlanner restored(exploringConfig(bounds));
+  restored.restoreMemory(memory);
+  const FleetPlan a = original.plan(*map, {u});
+  const FleetPlan b = restored.plan(*map, {u});
+  ASSERT_FALSE(a.paths[0].waypoints.empty());
+  ASSERT_EQ(a.paths[0].waypoints.size(), b.paths[0].waypoints.size());
+  EXPECT_EQ(a.paths[0].waypoints.back().position_W, b.paths[0].waypoints.back().position_W);
+  // Without the memory a fresh planner goes back to the first cell.
+  MissionPlanner fresh(exploringConfig(bounds));
+  EXPECT_NE(fresh.plan(*map, {u}).paths[0].waypoints.back().position_W,
+            a.paths[0].waypoints.back().position_W);
+}
+
 }  // namespace
 }  // namespace gs::planner

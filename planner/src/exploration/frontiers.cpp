@@ -22,7 +22,6 @@ mapping::Index3 cellOf(const Eigen::Vector3d& p_W, double cell_size) {
 }  // namespace
 
 bool surfaceSeen(const mapping::TsdfLayer& layer, const mapping::HitLayer* hits) {
-  if (hits && hits->numObstacleVoxels() > 0) return true;
   bool seen = false;
   layer.forEachBlock([&](const mapping::BlockIndex&, const mapping::TsdfBlock& block) {
     if (seen) return;
@@ -33,7 +32,8 @@ bool surfaceSeen(const mapping::TsdfLayer& layer, const mapping::HitLayer* hits)
       }
     }
   });
-  return seen;
+  // The TSDF first: it stops at the first occupied voxel; the hit count visits every block.
+  return seen || (hits != nullptr && hits->numObstacleVoxels() > 0);
 }
 
 std::vector<FrontierTarget> frontierTargets(const mapping::TsdfLayer& layer, const PlannerMap& view,

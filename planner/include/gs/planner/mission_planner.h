@@ -145,6 +145,14 @@ std::vector<int> coveringMembers(const Cluster& cluster,
                                  const std::vector<std::vector<std::uint32_t>>& visible, int entry,
                                  int min_new_ises = 1);
 
+// What rounds remember of earlier rounds: visits and dead ends per ISE, refused plans, frontier
+// cells flown to and spots looked around at. The station saves it with its checkpoint so that a
+// resumed mission does not chase again what it had given up. Lists sorted by Index3Less.
+struct PlannerMemory {
+  std::vector<std::pair<mapping::GlobalVoxelIndex, int>> visits, dead_ends, refusals;
+  std::vector<mapping::Index3> explored, swept;
+};
+
 class MissionPlanner {
  public:
   explicit MissionPlanner(const MissionPlannerConfig& config, ParallelFor parallel_for = {});
@@ -173,6 +181,9 @@ class MissionPlanner {
                     const mapping::IseTracker& ises) const;
 
   const MissionPlannerConfig& config() const { return config_; }
+
+  PlannerMemory memory() const;
+  void restoreMemory(const PlannerMemory& memory);  // replaces what the rounds remember
 
  private:
   struct State;

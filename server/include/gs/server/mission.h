@@ -108,6 +108,7 @@ class Mission : public MissionService {
   // Declared in dependency order: each part may point at the ones above it.
   std::unique_ptr<FrameJournal> journal_;
   nlohmann::json map_checkpoint_;     // what checkpoint.json says of the last map checkpoint
+  nlohmann::json planner_memory_;     // the planner's memory at that checkpoint
   double next_map_checkpoint_s_ = 0;  // sim time
   // When the station started (construction): a resumed mission logs how long until its first
   // plan, the time a crash costs the fleet (issue 22: <= 5 s on an S1-sized map).

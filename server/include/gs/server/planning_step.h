@@ -58,6 +58,11 @@ class PlanningStep {
   PlanningStats stats() const;
   nlohmann::json lastRound() const;  // viewpoints, clusters, stage times of the newest round
   nlohmann::json separationJson() const;
+  // The planner's memory of earlier rounds (planner::PlannerMemory) for the checkpoint, and
+  // back: {"visits": [[x, y, z, n], ...], "dead_ends", "refusals", "explored": [[x, y, z]],
+  // "swept"}. restoreMemory checks every entry and changes nothing on a bad one.
+  nlohmann::json memoryJson() const;
+  protocol::Status restoreMemory(const nlohmann::json& memory);
 
  private:
   void publish(const planner::FleetPlan& plan, double sim_time_s);
