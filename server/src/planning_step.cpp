@@ -164,6 +164,18 @@ bool PlanningStep::step(double sim_time_s) {
   return complete;
 }
 
+namespace {
+
+bool anyLost(const UavRegistry& registry) {
+  for (const auto& [id, _] : registry.distancesFlown()) {
+    const auto* r = registry.find(id);
+    if (r != nullptr && r->lost) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 void PlanningStep::publish(const planner::FleetPlan& plan, double sim_time_s) {
   json plan_summary = json::array();
   std::vector<protocol::PathAssignment> out;
@@ -184,7 +196,9 @@ void PlanningStep::publish(const planner::FleetPlan& plan, double sim_time_s) {
           // Kept its previous plan. If that plan is finished, this round counted its visits:
           // they must not be counted again at the next round (max_visits_per_ise).
           if (idleOnNewestPlan(*r)) r->scheduled_ises.clear();
-          planner_->planRefused(path.scheduled_ises);
+          // Live UAVs move on, so a refusal for them is a wait; a lost UAV stays where it was
+          // last seen, and what only a pose beside it sees must be given up in the end.
+          if (anyLost(registry)) planner_->planRefused(path.scheduled_ises);
           continue;
         }
         separation_->planSent(path.id, *r, sim_time_s, waypoints);

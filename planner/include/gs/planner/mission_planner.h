@@ -169,9 +169,10 @@ class MissionPlanner {
   FleetPlan plan(const mapping::Mapper& map, const std::vector<UavPlanningInput>& uavs);
 
   // The station could not send a plan of a round (the separation check found no way to keep
-  // it apart from the other UAVs). Its ISEs count a refusal each; an ISE whose plans were
-  // refused kMaxRefusals times is given up (C_rem), so that a viewpoint a lost UAV hovers
-  // beside cannot be planned, and refused, forever.
+  // it apart from a UAV that will not move: the station calls this only while one is lost).
+  // Its ISEs count a refusal each; an ISE whose plans were refused kMaxRefusals times is given
+  // up (C_rem), so that a viewpoint a lost UAV hovers beside is not planned, and refused,
+  // forever.
   void planRefused(const std::vector<mapping::GlobalVoxelIndex>& scheduled);
   static constexpr int kMaxRefusals = 10;
 
