@@ -22,6 +22,7 @@
 #include <thread>
 
 #include "gs/protocol/dds.h"
+#include "gs/protocol/dds_cli.h"
 #include "gs/protocol/scenario.h"
 #include "gs/server/dds_bridge.h"
 #include "gs/server/http_api.h"
@@ -182,7 +183,7 @@ int main(int argc, char** argv) {
   CLI::App app{"gsd — ground station for multi-UAV surface reconstruction (TSDF + TSGA)"};
   std::string config_path, http = "127.0.0.1:8080", token, out_dir, planner = "",
                            log_level = "info";
-  std::string network = "loopback", partition, static_dir, token_file, token_from, security_dir;
+  std::string partition, static_dir, token_file, token_from, security_dir;
   uint32_t domain = 0;
   int uavs = 0;
   uint64_t seed = 1;
@@ -200,22 +201,12 @@ int main(int argc, char** argv) {
   app.add_flag("--no-http", no_http, "Do not serve REST");
   app.add_option("--domain", domain, "DDS domain id (0..230)")->capture_default_str();
   app.add_option("--partition", partition, "DDS partition isolating this mission's traffic");
-  app.add_option("--network", network,
-                 "DDS network: loopback (default), lan, or env ($CYCLONEDDS_URI)")
-      ->check(CLI::IsMember({"loopback", "lan", "env"}));
+  gs::protocol::DdsNetworkOptions net;
+  gs::protocol::addDdsNetworkOptions(app, &net, "the UAVs' hosts");
   app.add_option("--security", security_dir,
                  "DDS Security: the fleet's key directory (`gsd keys init`); only UAVs with "
                  "its certificates may join, each only as its own id")
       ->check(CLI::ExistingDirectory);
-  std::string dds_interface;
-  std::vector<std::string> dds_peers;
-  bool no_multicast = false;
-  app.add_option("--interface", dds_interface,
-                 "--network lan: the network interface (name or address; default: automatic)");
-  app.add_option("--peer", dds_peers,
-                 "--network lan: a unicast discovery peer (address or host; repeatable)");
-  app.add_flag("--no-multicast", no_multicast,
-               "--network lan: no multicast discovery (then give the UAVs' hosts with --peer)");
   app.add_option("--out", out_dir, "Directory for mesh.ply, metrics.json, paths.csv, map.gsmap");
   double mesh_every = 0.0;
   app.add_option("--mesh-every", mesh_every,
@@ -325,17 +316,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   dds.liveliness_lease = std::chrono::milliseconds(static_cast<int64_t>(lease * 1000));
-  dds.network = network == "lan"   ? gs::protocol::DdsNetwork::kLan
-                : network == "env" ? gs::protocol::DdsNetwork::kEnvironment
-                                   : gs::protocol::DdsNetwork::kLoopback;
-  if (dds.network != gs::protocol::DdsNetwork::kLan &&
-      (!dds_interface.empty() || !dds_peers.empty() || no_multicast)) {
-    spdlog::error("--interface, --peer and --no-multicast need --network lan");
+  if (auto e = gs::protocol::applyDdsNetworkOptions(net, &dds)) {
+    spdlog::error("{}", e->reason);
     return 2;
   }
-  dds.network_interface = dds_interface;
-  dds.peers = dds_peers;
-  dds.lan_multicast = !no_multicast;
   if (auto e = gs::protocol::validateDdsConfig(dds)) {
     spdlog::error("DDS: {}", e->message());
     return 2;

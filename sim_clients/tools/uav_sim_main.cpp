@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "gs/protocol/dds_cli.h"
 #include "gs/protocol/fleet_keys.h"
 #include "gs/protocol/scenario.h"
 #include "gs/sim/depth_camera.h"
@@ -122,7 +123,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 0;
   bool list = false;
   int id = -1;
-  std::string start_text, partition, network = "loopback", log_level = "info";
+  std::string start_text, partition, log_level = "info";
   uint32_t domain = 0;
   int sweep = 6, threads = 1;
   double lease = 3.0;
@@ -138,17 +139,8 @@ int main(int argc, char** argv) {
                  "x,y,z,yaw_deg start pose (default: the scenario's uavs[id])");
   app.add_option("--domain", domain, "DDS domain id (0..230), as given to gsd");
   app.add_option("--partition", partition, "DDS partition, as given to gsd");
-  app.add_option("--network", network, "DDS network: loopback, lan or env")
-      ->check(CLI::IsMember({"loopback", "lan", "env"}));
-  std::string dds_interface;
-  std::vector<std::string> dds_peers;
-  bool no_multicast = false;
-  app.add_option("--interface", dds_interface,
-                 "--network lan: the network interface (name or address; default: automatic)");
-  app.add_option("--peer", dds_peers,
-                 "--network lan: a unicast discovery peer, e.g. the station's host (repeatable)");
-  app.add_flag("--no-multicast", no_multicast,
-               "--network lan: no multicast discovery (then give the station's host with --peer)");
+  gs::protocol::DdsNetworkOptions net;
+  gs::protocol::addDdsNetworkOptions(app, &net, "the station's host");
   app.add_option("--liveliness-lease", lease, "DDS liveliness lease, s (as given to gsd)")
       ->capture_default_str();
   app.add_option("--sweep", sweep, "captures of the initial yaw sweep")->capture_default_str();
@@ -207,19 +199,14 @@ int main(int argc, char** argv) {
     return 2;
   }
   cfg.dds.liveliness_lease = std::chrono::milliseconds(static_cast<int64_t>(lease * 1000));
-  if (auto n = gs::protocol::ddsNetworkFromString(network)) cfg.dds.network = *n;
+  if (auto e = gs::protocol::applyDdsNetworkOptions(net, &cfg.dds)) {
+    std::cerr << "uav-sim: " << e->reason << "\n";
+    return 2;
+  }
   if (!security_dir.empty()) {
     cfg.dds.security_dir = security_dir;
     cfg.dds.security_identity = gs::protocol::uavIdentity(cfg.id);
   }
-  if (cfg.dds.network != gs::protocol::DdsNetwork::kLan &&
-      (!dds_interface.empty() || !dds_peers.empty() || no_multicast)) {
-    std::cerr << "uav-sim: --interface, --peer and --no-multicast need --network lan\n";
-    return 2;
-  }
-  cfg.dds.network_interface = dds_interface;
-  cfg.dds.peers = dds_peers;
-  cfg.dds.lan_multicast = !no_multicast;
   if (auto e = gs::protocol::validateDdsConfig(cfg.dds)) {
     std::cerr << "uav-sim: " << e->message() << "\n";
     return 2;

@@ -120,6 +120,22 @@ std::unique_ptr<mapping::Mapper> emptyLookAround(const Eigen::Vector3d& at, cons
   return map;
 }
 
+// 60 x 60 x 6 m of bounds, a UAV asking for a plan near one corner, the map of its look around.
+struct EmptySite {
+  Aabb bounds;
+  Eigen::Vector3d start{-25, -25, 1.5};
+  std::unique_ptr<mapping::Mapper> map;
+  UavPlanningInput uav;
+  EmptySite() {
+    bounds.min = Eigen::Vector3d(-30, -30, 0);
+    bounds.max = Eigen::Vector3d(30, 30, 6);
+    map = emptyLookAround(start, bounds);
+    uav.id = 0;
+    uav.pose.position_W = start;
+    uav.needs_plan = true;
+  }
+};
+
 MissionPlannerConfig exploringConfig(const Aabb& bounds) {
   MissionPlannerConfig c;
   c.collision_radius = 0.5;
@@ -130,18 +146,11 @@ MissionPlannerConfig exploringConfig(const Aabb& bounds) {
 }
 
 TEST(MissionPlannerExploration, AFleetThatSeesNoSurfaceFliesToAFrontierAndLooksAround) {
-  Aabb bounds;
-  bounds.min = Eigen::Vector3d(-30, -30, 0);
-  bounds.max = Eigen::Vector3d(30, 30, 6);
-  const Eigen::Vector3d start(-25, -25, 1.5);
-  const auto map_ptr = emptyLookAround(start, bounds);
+  const EmptySite site;
+  const auto& [bounds, start, map_ptr, u] = site;
   const mapping::Mapper& map = *map_ptr;
   ASSERT_TRUE(map.ises().ises().empty());
   MissionPlanner planner(exploringConfig(bounds));
-  UavPlanningInput u;
-  u.id = 0;
-  u.pose.position_W = start;
-  u.needs_plan = true;
   std::vector<Eigen::Vector3d> targets;
   for (int round = 0; round < 3; ++round) {
     const FleetPlan plan = planner.plan(map, {u});
@@ -165,16 +174,9 @@ TEST(MissionPlannerExploration, AFleetThatSeesNoSurfaceFliesToAFrontierAndLooksA
 }
 
 TEST(MissionPlannerExploration, OffOrWithNoFrontierLeftNothingIsLeft) {
-  Aabb bounds;
-  bounds.min = Eigen::Vector3d(-30, -30, 0);
-  bounds.max = Eigen::Vector3d(30, 30, 6);
-  const Eigen::Vector3d start(-25, -25, 1.5);
-  const auto map_ptr = emptyLookAround(start, bounds);
+  const EmptySite site;
+  const auto& [bounds, start, map_ptr, u] = site;
   const mapping::Mapper& map = *map_ptr;
-  UavPlanningInput u;
-  u.id = 0;
-  u.pose.position_W = start;
-  u.needs_plan = true;
   auto off = exploringConfig(bounds);
   off.explore_without_surface = false;
   MissionPlanner planner_off(off);
@@ -206,15 +208,8 @@ TEST(MissionPlannerExploration, OffOrWithNoFrontierLeftNothingIsLeft) {
 
 // The memory a station checkpoints: a planner given another's memory plans as that one would.
 TEST(MissionPlannerExploration, ARestoredMemoryPlansAsTheOriginalWould) {
-  Aabb bounds;
-  bounds.min = Eigen::Vector3d(-30, -30, 0);
-  bounds.max = Eigen::Vector3d(30, 30, 6);
-  const Eigen::Vector3d start(-25, -25, 1.5);
-  const auto map = emptyLookAround(start, bounds);
-  UavPlanningInput u;
-  u.id = 0;
-  u.pose.position_W = start;
-  u.needs_plan = true;
+  const EmptySite site;
+  const auto& [bounds, start, map, u] = site;
   MissionPlanner original(exploringConfig(bounds));
   for (int i = 0; i < 2; ++i) ASSERT_TRUE(original.plan(*map, {u}).paths[0].exploring);
   const PlannerMemory memory = original.memory();
