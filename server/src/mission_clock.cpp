@@ -258,8 +258,9 @@ void MissionClock::runFreeRunning(const MissionSteps& steps) {
     double t = 0.0;
     {
       std::lock_guard lock(mutex_);
-      sim_time_s_ =
-          std::chrono::duration<double>(Clock::now() - t_start).count() * config_.time_scale;
+      // A resumed mission's clock goes on from where it left off, never back.
+      sim_time_s_ = t0_sim + std::chrono::duration<double>(Clock::now() - t_start).count() *
+                                 config_.time_scale;
       t = sim_time_s_;
     }
     if (abortIfOver()) return;

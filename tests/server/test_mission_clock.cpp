@@ -220,5 +220,30 @@ TEST(MissionClock, ChargedPlanningTimeAdvancesSimTimeAndIsAnnouncedInTheTick) {
   EXPECT_GE(clock.simTime(), 0.6 + 2 * 0.03 - 1e-9);
 }
 
+// A resumed free-running mission goes on from the restored clock: sim time never goes back.
+TEST(MissionClock, AResumedFreeRunningClockGoesOnFromWhereItLeftOff) {
+  FleetRegistry fleet(nullptr);
+  ASSERT_FALSE(fleet.hello(test::hello(0)));
+  AnsweringFleet link(&fleet, {0});
+  MissionClockConfig c = lockstep(1);
+  c.mode = ClockMode::kFreeRunning;
+  c.time_scale = 10.0;
+  c.sim_timeout_s = 1000;
+  MissionClock clock(c, &fleet, nullptr);
+  clock.setFleetLink(&link);
+  clock.restore(500, 100.0);
+  double first = -1.0, last = -1.0;
+  MissionSteps steps;
+  steps.plan = [&](double t) {
+    if (first < 0) first = t;
+    last = t;
+    return t > 101.0 ? std::optional<MissionEnd>(MissionEnd{}) : std::nullopt;
+  };
+  EXPECT_EQ(clock.run(steps), protocol::MissionPhase::kComplete);
+  EXPECT_GE(first, 100.0);
+  EXPECT_GT(last, 101.0);
+  EXPECT_GT(clock.step(), 500u);
+}
+
 }  // namespace
 }  // namespace gs::server
