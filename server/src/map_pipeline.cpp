@@ -83,6 +83,11 @@ std::map<uint32_t, uint64_t> MapPipeline::ackedFrames() const {
   return acked_;
 }
 
+void MapPipeline::restoreCounts(uint64_t dropped, uint64_t rejected) {
+  dropped_.store(dropped);
+  rejected_.store(rejected);
+}
+
 FrameCounts MapPipeline::counts() const {
   return {received_.load(), integrated_.load(), dropped_.load(), rejected_.load()};
 }

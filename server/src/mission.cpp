@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <fstream>
 
 #include "gs/protocol/validation.h"
@@ -135,6 +136,7 @@ protocol::Status Mission::restoreMap(const nlohmann::json& cp) {
       }
     }
   }
+  restoreCounters(cp);
   auto scan = replay(config_.out_dir, from_index, [this](const JournalRecord& r) {
     return map_.integrateReplayed(r.frame, r.camera, r.index);
   });
@@ -148,6 +150,29 @@ protocol::Status Mission::restoreMap(const nlohmann::json& cp) {
       clock_.simTime());
   next_map_checkpoint_s_ = clock_.simTime() + config_.checkpoint_every_s;
   return std::nullopt;
+}
+
+void Mission::restoreCounters(const nlohmann::json& cp) {
+  const auto it = cp.is_object() ? cp.find("counters") : cp.end();
+  if (!cp.is_object() || it == cp.end() || !it->is_object()) return;
+  const nlohmann::json& c = *it;
+  auto count = [&](const char* key) -> uint64_t {
+    const auto v = c.find(key);
+    return v != c.end() && v->is_number_unsigned() ? v->get<uint64_t>() : 0;
+  };
+  PlanningStats stats;
+  stats.replans = count("replans");
+  stats.exploration_plans = count("exploration_plans");
+  const auto ms = c.find("planning_ms");
+  if (ms != c.end() && ms->is_array() && ms->size() <= 10'000'000) {
+    for (const auto& x : *ms) {
+      if (x.is_number() && std::isfinite(x.get<double>()) && x.get<double>() >= 0.0) {
+        stats.planning_ms.push_back(x.get<double>());
+      }
+    }
+  }
+  planning_.restoreStats(stats);
+  map_.restoreCounts(count("frames_dropped"), count("frames_rejected"));
 }
 
 void Mission::writeCheckpoint(bool with_map) {
@@ -195,6 +220,15 @@ void Mission::writeCheckpoint(bool with_map) {
                        {"journal_last_index", journal_->lastIndex()}};
   if (!map_checkpoint_.is_null()) cp["map"] = map_checkpoint_;
   if (!planner_memory_.is_null()) cp["planner_memory"] = planner_memory_;
+  {
+    const PlanningStats plans = planning_.stats();
+    const FrameCounts frames = map_.counts();
+    cp["counters"] = {{"replans", plans.replans},
+                      {"exploration_plans", plans.exploration_plans},
+                      {"planning_ms", plans.planning_ms},
+                      {"frames_dropped", frames.dropped},
+                      {"frames_rejected", frames.rejected}};
+  }
   const auto path = config_.out_dir / "checkpoint.json";
   const auto tmp = config_.out_dir / "checkpoint.json.tmp";
   {

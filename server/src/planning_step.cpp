@@ -240,6 +240,13 @@ void PlanningStep::delayAll(double t_s, double hold_s) {
   separation_->delayAll(t_s, hold_s);
 }
 
+void PlanningStep::restoreStats(const PlanningStats& stats) {
+  std::lock_guard lock(mutex_);
+  stats_.replans = stats.replans;
+  stats_.planning_ms = stats.planning_ms;
+  stats_.exploration_plans = stats.exploration_plans;
+}
+
 PlanningStats PlanningStep::stats() const {
   std::lock_guard lock(mutex_);
   return stats_;

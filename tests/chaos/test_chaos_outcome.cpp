@@ -209,6 +209,10 @@ std::string killAndResume(const std::string& name, const std::vector<std::string
     EXPECT_GE(per.value("integrated", 0), std::stoi(a[2])) << a[0] << " vs " << per.dump();
     EXPECT_EQ(per.value("integrated", 0), per.value("last_seq", 0)) << per.dump();  // no gap
   }
+  // The counters go on from the checkpoint: no fewer replans than the station had made, but
+  // for those of the up to 25 steps after its last checkpoint (made again after the resume).
+  EXPECT_GE(m["replans"].get<int>(), before.value("replans", 0) - 25) << before.dump();
+  EXPECT_GT(m["replans"].get<int>(), 0);
   // The planner's memory goes with each map checkpoint.
   const json cp = json::parse(readFile(dir / "out" / "checkpoint.json"), nullptr, false);
   EXPECT_TRUE(cp.is_object());

@@ -97,6 +97,9 @@ class MapPipeline {
   void countReceived() { received_.fetch_add(1, std::memory_order_relaxed); }
   void countRejected() { rejected_.fetch_add(1, std::memory_order_relaxed); }
   FrameCounts counts() const;
+  // Resume: frames dropped and refused before the crash (checkpoint.json "counters"); the
+  // integrated and received counts come back with the map and the replayed journal.
+  void restoreCounts(uint64_t dropped, uint64_t rejected);
   std::vector<double> integrationMs() const;
 
   // f(const Mapper&) under a shared lock: REST views, exports, mission state.

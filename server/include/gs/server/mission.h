@@ -100,6 +100,9 @@ class Mission : public MissionService {
   void writeCheckpoint(bool with_map);
   // Resume: the map from the last map checkpoint, then the journal after it (or all of it).
   protocol::Status restoreMap(const nlohmann::json& checkpoint);
+  // Resume: the counters metrics.json reports (replans, planning times, frames dropped and
+  // refused) as they were at the checkpoint; entries of the wrong type are skipped.
+  void restoreCounters(const nlohmann::json& checkpoint);
 
   MissionConfig config_;
   EventBus* events_;

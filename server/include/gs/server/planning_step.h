@@ -56,6 +56,8 @@ class PlanningStep {
   void delayAll(double t_s, double hold_s);
 
   PlanningStats stats() const;
+  // Resume: the counters of the mission before the crash (checkpoint.json "counters").
+  void restoreStats(const PlanningStats& stats);
   nlohmann::json lastRound() const;  // viewpoints, clusters, stage times of the newest round
   nlohmann::json separationJson() const;
   // The planner's memory of earlier rounds (planner::PlannerMemory) for the checkpoint, and
