@@ -7,7 +7,7 @@ gs_add_library(gs_map_config SOURCES src/map_config.cpp PUBLIC_LIBS gs_protocol 
 find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
-gs_add_library(gs_frame_journal SOURCES src/frame_journal.cpp PUBLIC_LIBS gs_protocol
+gs_add_library(gs_frame_journal SOURCES src/frame_journal.cpp src/frame_journal_reader.cpp PUBLIC_LIBS gs_protocol
   Threads::Threads PRIVATE_LIBS ZLIB::ZLIB PkgConfig::ZSTD)
 
 # The REST front end is Boost.Beast on Asio (header-only, libboost-dev) and hashes tokens
