@@ -47,6 +47,9 @@ class LazyPrmStarGraph : public ompl::geometric::LazyPRMstar {
  public:
   explicit LazyPrmStarGraph(const ompl::base::SpaceInformationPtr& si)
       : ompl::geometric::LazyPRMstar(si) {}
+  // OMPL 1.5's ~LazyPRM leaves the milestones' states allocated (LeakSanitizer: 40 bytes a
+  // milestone); freeMemory() frees them with the graph.
+  ~LazyPrmStarGraph() override { freeMemory(); }
 
   // Adds a milestone at p_W; OMPL connects it to its k nearest milestones (no collision check).
   // Returns the new milestone's index (0, 1, 2, ... in insertion order), fills the indices of
