@@ -22,6 +22,10 @@ function(gs_add_gtest name)
   # is started through env(1) with the paths tests may need (discovery and runs alike).
   set_target_properties(${name} PROPERTIES CROSSCOMPILING_EMULATOR
     "/usr/bin/env;GS_SCENE_DIR=${GS_SCENE_DIR};GS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;GS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+  # gtest_discover_tests (CMake 3.25) flattens a list-valued property into its argument list:
+  # LABELS would keep the first label and read the others as property names. One label made
+  # of all of them ("slow-integration-chaos") still answers ctest's -L / -LE, which are regexes.
+  string(REPLACE ";" "-" labels "${labels}")
   gtest_discover_tests(${name}
     DISCOVERY_MODE PRE_TEST
     DISCOVERY_TIMEOUT 60
