@@ -40,10 +40,12 @@ asan_stage() {
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:detect_stack_use_after_return=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   # Unit tests two at a time; the integration tests (real gsd / uav-sim processes with DDS
-  # liveliness leases, slower under ASan) one at a time.
+  # liveliness leases, slower under ASan) one at a time, and a failed one once more: a lease
+  # lost to a process ~3x slower is not a memory error (an ASan report fails both runs, its
+  # process exits 1 either way).
   (cd "$b" && ctest --output-on-failure --parallel "${GS_TEST_JOBS:-2}" -L unit ${GS_CTEST_ARGS:-})
-  (cd "$b" && ctest --output-on-failure --parallel 1 -L integration -LE 'chaos|browser' \
-    ${GS_CTEST_ARGS:-})
+  (cd "$b" && ctest --output-on-failure --parallel 1 --repeat until-pass:2 \
+    -L integration -LE 'chaos|browser' ${GS_CTEST_ARGS:-})
   unset ASAN_OPTIONS UBSAN_OPTIONS
 }
 
