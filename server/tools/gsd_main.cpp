@@ -407,6 +407,13 @@ int main(int argc, char** argv) {
     }
   }
   (*bridge)->stop();
-  if (api) api->stop();
+  if (api) {
+    // The request that ended the mission (a REST stop) is still being answered on an I/O
+    // thread: give its reply a moment to reach the client before the server goes (under
+    // load the dashboard saw the connection close instead of its "ok"). A drain of the
+    // answers in flight in HttpApi::stop would be exact; this is the small fix.
+    if (linger <= 0) std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    api->stop();
+  }
   return phase == gs::protocol::MissionPhase::kComplete ? 0 : 3;
 }
