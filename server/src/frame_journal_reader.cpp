@@ -19,13 +19,8 @@
 
 namespace gs::server {
 
-namespace fs = std::filesystem;
-using protocol::Error;
-using protocol::makeError;
-using protocol::Result;
-using protocol::Status;
-
-using namespace journal;  // NOLINT: the format helpers of this module
+// The format helpers, with the fs / Error / makeError / Result / Status names they use.
+using namespace journal;  // NOLINT
 
 // ---------------------------------------------------------------------------------------------
 // Reader
