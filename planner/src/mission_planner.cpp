@@ -45,27 +45,37 @@ RoundConfig roundConfig(const MissionPlannerConfig& c) {
   return r;
 }
 
-// Open path through a cluster's covering members from each possible entry member.
-struct IntraPaths {
-  std::vector<std::vector<int>> order;  // per entry member: member indices, entry first
-  std::vector<double> length;           // per entry member
-};
+// Open paths through a cluster's covering members, per entry member, solved on demand: the
+// cluster graph and the path expansion read the path from a link's entry pose alone, and the
+// entries no link uses would be thrown away. Each entry's solve depends on nothing but the
+// cluster and the seed, so solving fewer of them changes none of the others.
+class IntraPaths {
+ public:
+  IntraPaths() = default;
+  IntraPaths(const Cluster* cluster, const std::vector<std::vector<std::uint32_t>>* visible,
+             uint64_t seed, int min_new_ises)
+      : cluster_(cluster),
+        visible_(visible),
+        seed_(seed),
+        min_new_ises_(min_new_ises),
+        order_(cluster->viewpoints.size()),
+        length_(cluster->viewpoints.size(), 0.0),
+        solved_(cluster->viewpoints.size(), 0) {}
 
-IntraPaths intraPaths(const Cluster& cluster,
-                      const std::vector<std::vector<std::uint32_t>>& visible, uint64_t seed,
-                      int min_new_ises) {
-  const int m = static_cast<int>(cluster.viewpoints.size());
-  IntraPaths out;
-  out.order.resize(m);
-  out.length.assign(m, 0.0);
-  tsp::SolverConfig sc;
-  sc.seed = seed;
-  for (int s = 0; s < m; ++s) {
-    const std::vector<int> members = coveringMembers(cluster, visible, s, min_new_ises);
+  const std::vector<int>& order(int entry) { return solve(entry), order_[entry]; }
+  double length(int entry) { return solve(entry), length_[entry]; }
+
+ private:
+  void solve(int s) {
+    if (solved_[s]) return;
+    solved_[s] = 1;
+    const Cluster& cluster = *cluster_;
+    const int m = static_cast<int>(cluster.viewpoints.size());
+    const std::vector<int> members = coveringMembers(cluster, *visible_, s, min_new_ises_);
     const int k = static_cast<int>(members.size());
     if (k == 1) {
-      out.order[s] = {s};
-      continue;
+      order_[s] = {s};
+      return;
     }
     tsp::CostMatrix costs(k);
     for (int i = 0; i < k; ++i) {
@@ -75,13 +85,22 @@ IntraPaths intraPaths(const Cluster& cluster,
                    : cluster.member_distance[static_cast<size_t>(members[i]) * m + members[j]];
       }
     }
+    tsp::SolverConfig sc;
+    sc.seed = seed_;
     sc.max_kicks = k <= 3 ? 0 : 20;
     const auto r = tsp::solveOpenPath(costs, 0, sc);
-    for (int i : r.order) out.order[s].push_back(members[i]);
-    out.length[s] = r.feasible ? r.cost : kUnreachable;
+    for (int i : r.order) order_[s].push_back(members[i]);
+    length_[s] = r.feasible ? r.cost : kUnreachable;
   }
-  return out;
-}
+
+  const Cluster* cluster_ = nullptr;
+  const std::vector<std::vector<std::uint32_t>>* visible_ = nullptr;
+  uint64_t seed_ = 0;
+  int min_new_ises_ = 1;
+  std::vector<std::vector<int>> order_;  // per entry member: member indices, entry first
+  std::vector<double> length_;           // per entry member
+  std::vector<char> solved_;
+};
 
 }  // namespace
 
@@ -455,22 +474,23 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
   // Cluster graph (eq. 2-3): inter lengths from clusters and UAV starts, intra lengths from
   // the entry pose each predecessor leads to.
   const auto t_graph = Clock::now();
-  std::vector<IntraPaths> intra(M);
-  for (int c = 0; c < M; ++c)
-    intra[c] =
-        intraPaths(round.clusters[c], round.visible, config_.seed + c, config_.min_member_ises);
   auto memberIndex = [&](int c, uint32_t viewpoint) {
     const auto& vps = round.clusters[c].viewpoints;
     return static_cast<int>(std::lower_bound(vps.begin(), vps.end(), viewpoint) - vps.begin());
   };
   const int N = static_cast<int>(uavs.size());
+  auto entryOf = [&](int from_node, int to) -> const ClusterLink& {
+    return from_node < M ? round.link(from_node, to) : round.uav_cluster_links[from_node - M][to];
+  };
+  std::vector<IntraPaths> intra;
+  intra.reserve(M);
+  for (int c = 0; c < M; ++c)
+    intra.emplace_back(&round.clusters[c], &round.visible, config_.seed + c,
+                       config_.min_member_ises);
   auto graph = allocation::ClusterGraph::sized(M, N);
   graph.lambda_tc = config_.lambda_tc;
   graph.lambda_ic = config_.lambda_ic;
   for (int c = 0; c < M; ++c) graph.gain[c] = round.clusters[c].gain;
-  auto entryOf = [&](int from_node, int to) -> const ClusterLink& {
-    return from_node < M ? round.link(from_node, to) : round.uav_cluster_links[from_node - M][to];
-  };
   for (int from = 0; from < M + N; ++from) {
     for (int to = 0; to < M; ++to) {
       if (from == to) {
@@ -481,10 +501,12 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
       const ClusterLink& link = entryOf(from, to);
       graph.inter(from, to) = link.distance;
       graph.intra(from, to) = std::isfinite(link.distance)
-                                  ? intra[to].length[memberIndex(to, link.entry_viewpoint)]
+                                  ? intra[to].length(memberIndex(to, link.entry_viewpoint))
                                   : kUnreachable;
     }
   }
+  out.ms_by_stage.push_back({"intra_paths", msSince(t_graph)});
+  const auto t_alloc = Clock::now();
   std::unique_ptr<allocation::Allocator> allocator;
   if (config_.algorithm == "nnb") {
     allocator = std::make_unique<allocation::NnbAllocator>();
@@ -497,7 +519,7 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
   // (TSGA; NNB, the baseline, plans each asking UAV's nearest cluster alone).
   allocation::Allocation alloc = allocation::allocateFor(
       *allocator, graph, planned, config_.fleet_allocation && config_.algorithm != "nnb");
-  out.ms_by_stage.push_back({"allocation", msSince(t_graph)});
+  out.ms_by_stage.push_back({"allocation", msSince(t_alloc)});
   // The allocation decides which clusters are whose; with "best" a UAV then flies the best of
   // its own first rather than a stepping stone into it (see leadWithBestUtility).
   if (config_.first_cluster == "best") allocation::leadWithBestUtility(graph, alloc);
@@ -522,7 +544,7 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
         break;
       }
       const ClusterLink& link = entryOf(prev_node, c);
-      const auto& order = intra[c].order[memberIndex(c, link.entry_viewpoint)];
+      const std::vector<int> order = intra[c].order(memberIndex(c, link.entry_viewpoint));
       int members_reached = 0;
       bool blocked_by_uav = false;
       for (int member : order) {

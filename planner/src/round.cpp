@@ -150,9 +150,15 @@ RoundResult RoundPlanner::run(std::span<const IseInput> ises, std::span<const Ua
   // 5. Distances: from each UAV to every pose; pose neighbourhoods within d_v_max.
   t = Clock::now();
   r.uav_distance.assign(uavs.size(), std::vector<double>(r.viewpoints.size(), kUnreachable));
+  // Searches stop once every pose is settled: Dijkstra's distances to settled vertices are
+  // final, and the roadmap beyond the last pose (most of the known free space) is not needed.
+  std::vector<QueryId> pose_queries;
+  for (QueryId q : r.viewpoint_query)
+    if (q != kNoQuery) pose_queries.push_back(q);
   runParallel(parallel_for, uavs.size(), [&](std::size_t u) {
     const QueryId src[1] = {r.uav_query[u]};
-    const SearchResult s = rm.search(src);
+    const SearchResult s =
+        pose_queries.empty() ? SearchResult() : rm.searchTargets(src, pose_queries);
     for (std::size_t i = 0; i < r.viewpoints.size(); ++i) {
       if (r.viewpoint_query[i] != kNoQuery)
         r.uav_distance[u][i] = s.query_distance[r.viewpoint_query[i]];
@@ -209,14 +215,16 @@ RoundResult RoundPlanner::run(std::span<const IseInput> ises, std::span<const Ua
   // other cluster and, bounded by the cluster's chain length, the intra-cluster matrix.
   t = Clock::now();
   if (config_.compute_cluster_links) {
-    rm.compact();
     const std::size_t nc = r.clusters.size();
     r.cluster_links.assign(nc * nc, ClusterLink());
+    std::vector<QueryId> clustered;  // every cluster's poses: where a link search may stop
+    for (const Cluster& cl : r.clusters)
+      for (std::uint32_t vp : cl.viewpoints) clustered.push_back(r.viewpoint_query[vp]);
     runParallel(parallel_for, nc, [&](std::size_t c) {
       Cluster& cl = r.clusters[c];
       std::vector<QueryId> src;
       for (std::uint32_t vp : cl.viewpoints) src.push_back(r.viewpoint_query[vp]);
-      const SearchResult s = rm.search(src);
+      const SearchResult s = rm.searchTargets(src, clustered);
       for (std::size_t o = 0; o < nc; ++o) {
         ClusterLink& link = r.cluster_links[c * nc + o];
         for (std::uint32_t vp : r.clusters[o].viewpoints) {

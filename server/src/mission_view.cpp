@@ -196,6 +196,7 @@ json MissionView::metrics() const {
           {"replans", plans.replans},
           {"exploration_plans", plans.exploration_plans},
           {"planning_ms", summary(plans.planning_ms)},
+          {"planning_stage_ms_total", plans.stage_ms_total},
           {"integration_ms", summary(map_->integrationMs())},
           {"wall_time_s",
            std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count()},

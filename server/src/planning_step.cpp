@@ -135,6 +135,7 @@ bool PlanningStep::step(double sim_time_s) {
     std::lock_guard lock(mutex_);
     ++stats_.replans;
     stats_.planning_ms.push_back(plan.ms_total);
+    for (const auto& [stage, ms] : plan.ms_by_stage) stats_.stage_ms_total[stage] += ms;
     stats_.ises_unreachable = plan.ises_unreachable;
     stats_.ises_reachable = plan.ises - plan.ises_unreachable;
   }

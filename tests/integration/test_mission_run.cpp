@@ -92,6 +92,11 @@ TEST(MissionRun, TwoUavsCompleteASmallSceneWithEveryMetric) {
   EXPECT_GT(m["replans"].get<int>(), 0);
   EXPECT_GT(m["planning_ms"]["max"].get<double>(), 0.0);
   EXPECT_GE(m["planning_ms"]["max"].get<double>(), m["planning_ms"]["mean"].get<double>());
+  // Every round's time is spent in some stage: the stages sum to no more than the rounds.
+  double stages = 0.0;
+  for (const auto& [stage, ms] : m["planning_stage_ms_total"].items()) stages += ms.get<double>();
+  EXPECT_GT(stages, 0.0);
+  EXPECT_LE(stages, m["planning_ms"]["mean"].get<double>() * m["replans"].get<double>() * 1.001);
   EXPECT_EQ(m["ises_remaining"], 0);
   // Cautious navigation kept the UAVs a collision radius (0.5 m in box_small.yaml) off the
   // true surface and never through it; the map's surface is noisy, hence the margin.
@@ -153,7 +158,7 @@ TEST(MissionRun, SameSeedTwiceInLockstepGivesIdenticalResults) {
   // Wall-clock measurements are the only fields allowed to differ.
   for (json* m : {&a, &b}) {
     for (const char* k : {"wall_time_s", "mission_wall_time_s", "eval_wall_time_s", "planning_ms",
-                          "integration_ms"}) {
+                          "planning_stage_ms_total", "integration_ms"}) {
       m->erase(k);
     }
   }

@@ -7,8 +7,10 @@
 //
 // step() runs on the clock's thread; the read accessors may be called from any thread.
 
+#include <map>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -35,6 +37,9 @@ planner::MissionPlannerConfig plannerConfig(const MissionConfig& mission);
 struct PlanningStats {
   uint64_t replans = 0;
   std::vector<double> planning_ms;
+  // [ms] summed over the rounds, per planner stage (FleetPlan::ms_by_stage): where planning
+  // time goes, for benchmarks and the issue of planning scale. Not checkpointed.
+  std::map<std::string, double> stage_ms_total;
   size_t ises_reachable = 0, ises_unreachable = 0;
   uint64_t exploration_plans = 0;  // paths to a frontier sent while no surface was seen
 };
