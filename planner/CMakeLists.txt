@@ -8,6 +8,7 @@ set(GS_PLANNER_SOURCES
   src/gain/gain.cpp
   src/clustering/clustering.cpp
   src/round.cpp
+  src/round_cache.cpp
   src/mission_planner.cpp
   src/tsp/local_search.cpp
   src/tsp/atsp.cpp

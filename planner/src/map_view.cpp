@@ -74,6 +74,12 @@ double LayerMapView::seenSurfaceDistance(const Eigen::Vector3d& p_W, double max_
   return best;
 }
 
+double LayerMapView::changeReach() const {
+  const double r = config_.collision_radius;
+  const double r_unknown = config_.unknown_clearance < 0.0 ? r : config_.unknown_clearance;
+  return std::max(r, r_unknown) + 2.0 * layer_->voxelSize();
+}
+
 bool LayerMapView::isPoseFree(const Eigen::Vector3d& p_W) const {
   if (!isFinite(p_W)) return false;
   if (!config_.bounds.contains(p_W)) return false;

@@ -1,5 +1,7 @@
 #include "gs/planner/round.h"
 
+#include "round_cache.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -41,6 +43,13 @@ RoundPlanner::RoundPlanner(const PlannerMap* map, const RoundConfig& config)
   }
   roadmap_ = std::make_unique<Roadmap>(map_, config_.roadmap);
   if (status_.ok() && !roadmap_->status().ok()) status_ = roadmap_->status();
+  if (status_.ok() && config_.reuse_between_rounds) {
+    const double v = map_->voxelSize();
+    RoundCache::Reach reach;
+    reach.viewpoint = viewpointReach(config_.viewpoints) + map_->changeReach() + 2.0 * v;
+    reach.gain = config_.viewpoints.camera.max_range + 2.0 * v;
+    cache_ = std::make_unique<RoundCache>(reach);
+  }
 }
 
 RoundPlanner::~RoundPlanner() = default;
@@ -54,6 +63,7 @@ Status RoundPlanner::addQuery(const Eigen::Vector3d& p_W, QueryId* id) {
 
 void RoundPlanner::mapChanged(std::span<const mapping::BlockIndex> blocks, double block_size) {
   roadmap_->invalidate(blocks, block_size);
+  if (cache_) cache_->mapChanged(blocks, block_size);
 }
 
 RoundResult RoundPlanner::run(std::span<const IseInput> ises, std::span<const UavState> uavs,
@@ -89,7 +99,8 @@ RoundResult RoundPlanner::run(std::span<const IseInput> ises, std::span<const Ua
 
   // 1. Viewpoints, 2. aggregation.
   auto t = Clock::now();
-  ViewpointResult vr = generateViewpoints(*map_, ises, config_.viewpoints, parallel_for);
+  ViewpointResult vr = cache_ ? cache_->viewpoints(*map_, ises, config_.viewpoints, parallel_for)
+                              : generateViewpoints(*map_, ises, config_.viewpoints, parallel_for);
   if (!vr.status.ok()) {
     r.status = vr.status;
     return r;
@@ -109,7 +120,12 @@ RoundResult RoundPlanner::run(std::span<const IseInput> ises, std::span<const Ua
     GainConfig gc;
     gc.camera = config_.viewpoints.camera;
     gc.fov_margin_deg = config_.gain_fov_margin_deg;
-    r.visible = visibleIses(*map_, ises, poses, gc, parallel_for);
+    r.visible = cache_ ? cache_->visible(*map_, ises, poses, gc, parallel_for)
+                       : visibleIses(*map_, ises, poses, gc, parallel_for);
+  }
+  if (cache_) {
+    const RoundCache::Stats& cs = cache_->stats();
+    r.reuse = {cs.viewpoint_hits, cs.viewpoint_misses, cs.gain_hits, cs.gain_misses};
   }
   r.ms.gain = msSince(t);
 

@@ -85,6 +85,14 @@ std::vector<double> candidateDistances(const ViewpointConfig& c) {
 
 }  // namespace
 
+double viewpointReach(const ViewpointConfig& config) {
+  const std::vector<double> distances = candidateDistances(config);
+  const double d = *std::max_element(distances.begin(), distances.end());
+  const double half_height_tan =
+      std::tan((0.5 * config.camera.vertical_fov_deg - config.fov_margin_deg) * kDegToRad);
+  return d * (1.0 + config.frontier_shift * std::abs(half_height_tan));
+}
+
 double yawFacing(const Eigen::Vector3d& p_W, const Eigen::Vector3d& target_W) {
   return std::atan2(target_W.y() - p_W.y(), target_W.x() - p_W.x());
 }

@@ -8,6 +8,8 @@
 #include "gs/mapping/tsdf_layer.h"
 #include "gs/planner/common.h"
 
+#include <limits>
+
 namespace gs::planner {
 
 class PlannerMap {
@@ -41,6 +43,11 @@ class PlannerMap {
 
   virtual const Aabb& bounds() const = 0;
   virtual double voxelSize() const = 0;
+
+  // [m] A map change farther than this from p_W cannot change isPoseFree(p_W): what lets a
+  // planning round keep answers from the rounds before it (round_cache.h). The default, for
+  // maps that cannot say, is infinite: every change invalidates everything.
+  virtual double changeReach() const { return std::numeric_limits<double>::infinity(); }
 };
 
 // Every point of the segment a–b, sampled at motionResolution() (both ends included), is free.
@@ -74,6 +81,10 @@ class LayerMapView final : public PlannerMap {
                           const mapping::GlobalVoxelIndex& target) const override;
   const Aabb& bounds() const override { return config_.bounds; }
   double voxelSize() const override { return layer_->voxelSize(); }
+  // isSphereFree(p, r) compares the distance stored at p's voxel centre c, less |p - c|, with r:
+  // it depends only on the obstacles (and unknown voxels) within r + 2|p - c| of p, so within
+  // the larger clearance plus two voxels.
+  double changeReach() const override;
 
   const mapping::TsdfLayer& layer() const { return *layer_; }
   const Config& config() const { return config_; }

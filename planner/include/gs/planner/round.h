@@ -23,6 +23,8 @@
 
 namespace gs::planner {
 
+class RoundCache;
+
 struct UavState {
   std::uint32_t id = 0;
   Eigen::Vector3d position_W = Eigen::Vector3d::Zero();
@@ -38,6 +40,9 @@ struct RoundConfig {
   std::size_t max_new_milestones_per_round = 20000;
   bool densify_near_viewpoints = true;
   bool compute_cluster_links = true;  // cluster-to-cluster distances (allocator input)
+  // Keep each ISE's viewpoint and each pose's line-of-sight answers between rounds until the
+  // map changes within their reach (round_cache.h): the same result, computed for what changed.
+  bool reuse_between_rounds = true;
 };
 
 struct Cluster {
@@ -62,6 +67,12 @@ struct RoundTiming {  // [ms]
          cluster_links = 0, total = 0;
 };
 
+// What the last round took from earlier rounds instead of computing (reuse_between_rounds).
+struct RoundReuse {
+  std::size_t viewpoints_kept = 0, viewpoints_computed = 0;    // per ISE
+  std::size_t sight_lines_kept = 0, sight_lines_computed = 0;  // per (pose, ISE) pair
+};
+
 struct RoundResult {
   Status status;                                    // on error the rest is empty
   std::size_t num_ises = 0;                         // |C|
@@ -80,6 +91,7 @@ struct RoundResult {
   std::size_t grown_isolated = 0;                           // poses clustered with a grown d_v
   RoadmapStats roadmap;
   RoundTiming ms;
+  RoundReuse reuse;
 
   const ClusterLink& link(std::size_t from, std::size_t to) const {
     return cluster_links[from * clusters.size() + to];
@@ -119,6 +131,7 @@ class RoundPlanner {
   const PlannerMap* map_;
   RoundConfig config_;
   std::unique_ptr<Roadmap> roadmap_;
+  std::unique_ptr<RoundCache> cache_;  // null unless reuse_between_rounds
   Status status_;
 };
 

@@ -89,6 +89,11 @@ std::vector<Viewpoint> aggregateViewpoints(const PlannerMap& map, std::span<cons
                                            std::span<const Viewpoint> viewpoints,
                                            const ViewpointConfig& config);
 
+// [m] The farthest a pose generateViewpoints tries for an ISE can be from it (the longest
+// candidate distance, with the frontier shift across the line of sight): its answer for an
+// ISE depends on the map only within this plus the map's changeReach().
+double viewpointReach(const ViewpointConfig& config);
+
 // Yaw that makes a horizontal camera at p_W face target_W.
 double yawFacing(const Eigen::Vector3d& p_W, const Eigen::Vector3d& target_W);
 
