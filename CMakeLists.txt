@@ -52,8 +52,9 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(GsHelpers)
 include(Dependencies)
 
-# Modules in dependency order (server -> planner -> mapping; server, sim_clients -> protocol).
-foreach(module protocol mapping planner sim_clients server)
+# Modules in dependency order (server -> planner -> mapping; server, sim_clients -> protocol;
+# experiments, last, may use any of them).
+foreach(module protocol mapping planner sim_clients server experiments)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

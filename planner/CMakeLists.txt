@@ -26,8 +26,3 @@ gs_add_library(gs_planner SOURCES ${GS_PLANNER_SOURCES}
 
 gs_add_executable(gs-tsp SOURCES tools/gs_tsp.cpp LIBS gs_planner CLI11::CLI11)
 
-# The known-map oracle for experiments: scene loading, ray casting and the depth camera from the
-# simulation and, to fly its viewpoints (--fly), the station's map config, next to our TSP
-# solver. A tool only; no library depends on it.
-gs_add_executable(gs-oracle SOURCES tools/gs_oracle.cpp
-  LIBS gs_planner gs_sim_eval gs_map_config CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)

@@ -13,13 +13,10 @@ gs_add_library(gs_sim
     src/depth_camera.cpp
     src/depth_smoothing.cpp
     src/kinematics.cpp
-    src/coverage_curve.cpp
-    src/path_clearance.cpp
-    src/start_sampler.cpp
     src/uav_client.cpp
     src/uav_state_file.cpp
   PUBLIC_LIBS gs_protocol Eigen3::Eigen Threads::Threads
-  PRIVATE_LIBS embree assimp::assimp ${OpenCV_LIBS} spdlog::spdlog yaml-cpp nlohmann_json::nlohmann_json)
+  PRIVATE_LIBS embree assimp::assimp ${OpenCV_LIBS} spdlog::spdlog nlohmann_json::nlohmann_json)
 target_include_directories(gs_sim SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 gs_add_library(gs_sim_eval
@@ -37,6 +34,3 @@ gs_add_executable(gs-eval SOURCES tools/gs_eval_main.cpp
 gs_add_executable(uav-sim SOURCES tools/uav_sim_main.cpp
   LIBS gs_sim ${OpenCV_LIBS} CLI11::CLI11 spdlog::spdlog)
 target_include_directories(uav-sim SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-gs_add_executable(mission SOURCES tools/mission_main.cpp tools/mission_safety.cpp
-    tools/mission_sweep.cpp tools/mission_sweep_tables.cpp
-  LIBS gs_sim_eval CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)

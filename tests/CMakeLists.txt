@@ -40,7 +40,7 @@ function(gs_add_benchmark name)
   gs_set_warnings(${name})
 endfunction()
 
-set(GS_TEST_MODULES protocol mapping planner sim_clients server integration chaos web)
+set(GS_TEST_MODULES protocol mapping planner sim_clients server experiments layering integration chaos web)
 if(GS_BUILD_BENCHMARKS)
   list(APPEND GS_TEST_MODULES bench)
 endif()

@@ -1,11 +1,11 @@
-#include "gs/sim/coverage_curve.h"
+#include "gs/experiments/coverage_curve.h"
 
 #include <cmath>
 #include <istream>
 #include <sstream>
 #include <string>
 
-namespace gs::sim {
+namespace gs::experiments {
 
 protocol::Result<std::vector<CoverageSample>> parseCoverageCurve(std::istream& csv) {
   std::vector<CoverageSample> curve;
@@ -49,4 +49,4 @@ std::optional<double> timeToCoverage(std::span<const CoverageSample> curve, doub
   return std::nullopt;
 }
 
-}  // namespace gs::sim
+}  // namespace gs::experiments

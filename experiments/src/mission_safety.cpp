@@ -1,4 +1,4 @@
-#include "mission_safety.h"
+#include "gs/experiments/mission_safety.h"
 
 #include <cmath>
 #include <cstdio>
@@ -6,9 +6,9 @@
 #include <iostream>
 #include <optional>
 
-#include "gs/sim/path_clearance.h"
+#include "gs/experiments/path_clearance.h"
 
-namespace gs::sim {
+namespace gs::experiments {
 
 namespace {
 
@@ -54,7 +54,8 @@ void recordStarts(json& metrics, std::uint64_t start_set,
   metrics["starts"] = list;
 }
 
-void writeClearance(const RaycastScene& gt, const fs::path& out, double radius, json& metrics) {
+void writeClearance(const sim::RaycastScene& gt, const fs::path& out, double radius,
+                    json& metrics) {
   const auto samples = loadPaths(out, "clearance");
   if (!samples) return;
   const PathClearance c = pathClearance(gt, *samples, radius);
@@ -129,4 +130,4 @@ int missionExitCode(int rc, const json& metrics) {
   return rc;
 }
 
-}  // namespace gs::sim
+}  // namespace gs::experiments

@@ -1,4 +1,4 @@
-#include "gs/sim/path_clearance.h"
+#include "gs/experiments/path_clearance.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <map>
 #include <string>
 
-namespace gs::sim {
+namespace gs::experiments {
 
 protocol::Result<std::vector<PathSample>> parsePaths(std::istream& csv) {
   std::vector<PathSample> out;
@@ -53,8 +53,8 @@ protocol::Result<std::vector<PathSample>> parsePaths(std::istream& csv) {
   return out;
 }
 
-PathClearance pathClearance(const RaycastScene& ground_truth, std::span<const PathSample> samples,
-                            double radius, double search_m) {
+PathClearance pathClearance(const sim::RaycastScene& ground_truth,
+                            std::span<const PathSample> samples, double radius, double search_m) {
   PathClearance c;
   c.samples = samples.size();
   // The next sample of the same UAV (rows of several UAVs may interleave).
@@ -174,4 +174,4 @@ PathSeparation pathSeparation(std::span<const PathSample> samples) {
   return best;
 }
 
-}  // namespace gs::sim
+}  // namespace gs::experiments

@@ -1,4 +1,4 @@
-#include "gs/sim/start_sampler.h"
+#include "gs/experiments/start_sampler.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -9,7 +9,7 @@
 #include <random>
 #include <string>
 
-namespace gs::sim {
+namespace gs::experiments {
 
 namespace {
 
@@ -64,8 +64,8 @@ StartSetConfig startSetConfigFor(const protocol::Scenario& s) {
   return c;
 }
 
-TriangleMesh structureOf(const TriangleMesh& scene) {
-  TriangleMesh out;
+sim::TriangleMesh structureOf(const sim::TriangleMesh& scene) {
+  sim::TriangleMesh out;
   const Eigen::AlignedBox3f box = scene.bounds();
   if (box.isEmpty()) return out;
   const float floor = box.min().z(), tol = 1e-3f;
@@ -81,8 +81,8 @@ TriangleMesh structureOf(const TriangleMesh& scene) {
 
 struct StartSampler::Impl {
   StartSetConfig config;
-  RaycastScene scene;      // everything: clearance and the outside test
-  RaycastScene structure;  // without the ground: range and yaw
+  sim::RaycastScene scene;      // everything: clearance and the outside test
+  sim::RaycastScene structure;  // without the ground: range and yaw
   std::vector<Eigen::Vector3f> escape_dirs;
   Eigen::AlignedBox3d region;  // where candidates are drawn
   double clearance = 0.0, near = 0.0, far = 0.0;
@@ -95,7 +95,7 @@ StartSampler::~StartSampler() = default;
 
 const StartSetConfig& StartSampler::config() const { return impl_->config; }
 
-protocol::Result<StartSampler> StartSampler::build(const TriangleMesh& scene,
+protocol::Result<StartSampler> StartSampler::build(const sim::TriangleMesh& scene,
                                                    const StartSetConfig& c) {
   if (!(c.collision_radius > 0.0) || !(c.clearance_factor >= 1.0))
     return protocol::makeError("start set", "needs a collision radius > 0, clearance >= 1 radius");
@@ -104,12 +104,12 @@ protocol::Result<StartSampler> StartSampler::build(const TriangleMesh& scene,
   if (c.escape_rays < 1 || c.min_escaping < 1 || c.min_escaping > c.escape_rays ||
       c.max_draws_per_uav < 1)
     return protocol::makeError("start set", "bad ray or draw counts");
-  const TriangleMesh structure = structureOf(scene);
+  const sim::TriangleMesh structure = structureOf(scene);
   if (structure.empty())
     return protocol::makeError("start set", "the scene has no structure above its ground");
-  auto full = RaycastScene::build(scene);
+  auto full = sim::RaycastScene::build(scene);
   if (!full) return full.error();
-  auto st = RaycastScene::build(structure);
+  auto st = sim::RaycastScene::build(structure);
   if (!st) return st.error();
   auto impl = std::unique_ptr<Impl>(new Impl{c, std::move(*full), std::move(*st), {}, {}});
   impl->clearance = c.clearance_factor * c.collision_radius;
@@ -242,4 +242,4 @@ protocol::Result<std::string> scenarioWithStarts(const std::string& yaml_text,
   return std::string(out.c_str()) + "\n";
 }
 
-}  // namespace gs::sim
+}  // namespace gs::experiments

@@ -2,7 +2,7 @@
 // trial with the scenario's own starts and optionally randomized start sets) as `mission run`
 // child processes, at most J at once, resumable, then aggregated (mission_sweep_tables.cpp)
 // into the paper's Table II / III layout (mean ± std) and a CSV of every run.
-#include "mission_safety.h"
+#include "gs/experiments/mission_safety.h"
 #include "mission_sweep_internal.h"
 
 #include <fcntl.h>
@@ -24,7 +24,7 @@
 
 extern char** environ;
 
-namespace gs::sim {
+namespace gs::experiments {
 namespace {
 
 namespace fs = std::filesystem;
@@ -329,4 +329,4 @@ int runSweep(const SweepOptions& opt) {
   return unsafe.empty() ? 0 : kExitUnsafe;
 }
 
-}  // namespace gs::sim
+}  // namespace gs::experiments

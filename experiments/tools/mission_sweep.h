@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <string>
 
-namespace gs::sim {
+namespace gs::experiments {
 
 struct SweepOptions {
   std::string scenarios;  // comma list of scenario files
@@ -28,4 +28,4 @@ struct SweepOptions {
 // was safe, 1 when a run failed, else 5 (kExitUnsafe) when a UAV flew through the ground truth.
 int runSweep(const SweepOptions& options);
 
-}  // namespace gs::sim
+}  // namespace gs::experiments

@@ -12,7 +12,7 @@
 
 #include "mission_sweep.h"
 
-namespace gs::sim {
+namespace gs::experiments {
 
 // One run of the grid.
 struct SweepCell {
@@ -46,4 +46,4 @@ std::vector<std::string> writeSweepTables(const SweepOptions& options,
                                           const std::vector<SweepCell>& cells,
                                           const std::map<std::string, SweepOracle>& oracles);
 
-}  // namespace gs::sim
+}  // namespace gs::experiments

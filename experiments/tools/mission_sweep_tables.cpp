@@ -1,6 +1,6 @@
 // `mission sweep`'s aggregation: every run into runs.csv, the cells into the paper's Table II
 // / III layout (mean ± std over completed runs) with the flight-safety figures of every run.
-#include "gs/sim/coverage_curve.h"
+#include "gs/experiments/coverage_curve.h"
 #include "mission_sweep_internal.h"
 
 #include <algorithm>
@@ -12,7 +12,7 @@
 #include <sstream>
 #include <tuple>
 
-namespace gs::sim {
+namespace gs::experiments {
 namespace {
 
 namespace fs = std::filesystem;
@@ -239,4 +239,4 @@ std::vector<std::string> writeSweepTables(const SweepOptions& opt,
   return unsafe_runs;
 }
 
-}  // namespace gs::sim
+}  // namespace gs::experiments

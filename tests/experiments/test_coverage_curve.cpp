@@ -1,10 +1,10 @@
-#include "gs/sim/coverage_curve.h"
+#include "gs/experiments/coverage_curve.h"
 
 #include <gtest/gtest.h>
 
 #include <sstream>
 
-namespace gs::sim {
+namespace gs::experiments {
 namespace {
 
 protocol::Result<std::vector<CoverageSample>> parse(const std::string& text) {
@@ -57,4 +57,4 @@ TEST(CoverageCurve, TimeToCoverageInterpolatesBetweenEvaluations) {
 }
 
 }  // namespace
-}  // namespace gs::sim
+}  // namespace gs::experiments

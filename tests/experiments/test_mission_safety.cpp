@@ -1,6 +1,6 @@
 // `mission run`'s safety outputs from a hand-made paths.csv: the clearance and crossings of
 // the ground truth, the UAV-UAV separation, the verdict, its summary lines and exit code.
-#include "mission_safety.h"
+#include "gs/experiments/mission_safety.h"
 
 #include <gtest/gtest.h>
 
@@ -8,11 +8,13 @@
 
 #include "gs/sim/mesh_primitives.h"
 
-namespace gs::sim {
+namespace gs::experiments {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using sim::makeBox;
+using sim::RaycastScene;
 
 fs::path writePaths(const std::string& name, const std::string& rows) {
   const fs::path dir = fs::temp_directory_path() / name;
@@ -95,4 +97,4 @@ TEST(MissionSafety, ASafeMissionAndAnUncheckedOne) {
 }
 
 }  // namespace
-}  // namespace gs::sim
+}  // namespace gs::experiments

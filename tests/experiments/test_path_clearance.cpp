@@ -1,4 +1,4 @@
-#include "gs/sim/path_clearance.h"
+#include "gs/experiments/path_clearance.h"
 
 #include <gtest/gtest.h>
 
@@ -7,8 +7,11 @@
 
 #include "gs/sim/mesh_primitives.h"
 
-namespace gs::sim {
+namespace gs::experiments {
 namespace {
+
+using sim::makeBox;
+using sim::RaycastScene;
 
 protocol::Result<std::vector<PathSample>> parse(const std::string& text) {
   std::istringstream in(text);
@@ -149,4 +152,4 @@ TEST(PathSeparation, OneUavHasNoSeparation) {
 }
 
 }  // namespace
-}  // namespace gs::sim
+}  // namespace gs::experiments

@@ -1,6 +1,6 @@
 // Randomized start sets: the same K gives the same poses, different K differ, and every pose
 // keeps the constraints (bounds, clearance, camera range and yaw, outside, separation).
-#include "gs/sim/start_sampler.h"
+#include "gs/experiments/start_sampler.h"
 
 #include <gtest/gtest.h>
 
@@ -13,11 +13,16 @@
 #include "gs/sim/mesh_primitives.h"
 #include "gs/sim/scenes.h"
 
-namespace gs::sim {
+namespace gs::experiments {
 namespace {
 
 namespace fs = std::filesystem;
 using protocol::UavStartSpec;
+using sim::loadScene;
+using sim::makeBox;
+using sim::makeGroundPlane;
+using sim::RaycastScene;
+using sim::TriangleMesh;
 
 fs::path scenarioDir() {
   const char* src = std::getenv("GS_SOURCE_DIR");
@@ -241,4 +246,4 @@ TEST(StartSampler, ScenarioCopyHasTheStartsAndAnAbsoluteMesh) {
 }
 
 }  // namespace
-}  // namespace gs::sim
+}  // namespace gs::experiments

@@ -3,15 +3,6 @@ gs_add_gtest(test_sim_scenes SOURCES test_scenes.cpp LIBS gs_sim)
 gs_add_gtest(test_sim_raycast_scene SOURCES test_raycast_scene.cpp LIBS gs_sim)
 gs_add_gtest(test_sim_depth_camera SOURCES test_depth_camera.cpp LIBS gs_sim)
 gs_add_gtest(test_sim_kinematics SOURCES test_kinematics.cpp LIBS gs_sim)
-gs_add_gtest(test_sim_coverage_curve SOURCES test_coverage_curve.cpp LIBS gs_sim)
-gs_add_gtest(test_sim_path_clearance SOURCES test_path_clearance.cpp LIBS gs_sim)
-gs_add_gtest(test_sim_start_sampler SOURCES test_start_sampler.cpp LIBS gs_sim)
-target_compile_definitions(test_sim_start_sampler PRIVATE GS_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-# mission's safety outputs, compiled from the tool's own source.
-gs_add_gtest(test_sim_mission_safety
-  SOURCES test_mission_safety.cpp ${CMAKE_SOURCE_DIR}/sim_clients/tools/mission_safety.cpp
-  LIBS gs_sim nlohmann_json::nlohmann_json)
-target_include_directories(test_sim_mission_safety PRIVATE ${CMAKE_SOURCE_DIR}/sim_clients/tools)
 gs_add_gtest(test_sim_scenario_files SOURCES test_scenario_files.cpp LIBS gs_sim)
 gs_add_gtest(test_sim_eval SOURCES test_eval.cpp LIBS gs_sim_eval)
 # Fallbacks for GS_SOURCE_DIR / GS_BIN_DIR: gtest_discover_tests currently passes only the first

@@ -11,7 +11,7 @@
 
 #include "gs/protocol/result.h"
 
-namespace gs::sim {
+namespace gs::experiments {
 
 struct CoverageSample {
   double t_s = 0.0;           // sim time
@@ -26,4 +26,4 @@ protocol::Result<std::vector<CoverageSample>> parseCoverageCurve(std::istream& c
 // around it (coverage is evaluated every N sim seconds); nullopt if it never does.
 std::optional<double> timeToCoverage(std::span<const CoverageSample> curve, double level_pct);
 
-}  // namespace gs::sim
+}  // namespace gs::experiments

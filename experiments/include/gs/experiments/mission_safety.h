@@ -12,7 +12,7 @@
 #include "gs/protocol/scenario.h"
 #include "gs/sim/raycast_scene.h"
 
-namespace gs::sim {
+namespace gs::experiments {
 
 // `mission run` exit code of a mission in which a UAV flew through the ground truth
 // (surface_crossings > 0); it takes precedence over 3 (the mission did not complete).
@@ -26,7 +26,7 @@ void recordStarts(nlohmann::json& metrics, std::uint64_t start_set,
 // Clearance to the ground truth (min_clearance_m, min_clearance_at,
 // time_within_collision_radius_s, surface_crossings) and the verdict `safe` (no crossing).
 // Nothing is written when paths.csv is missing or unreadable.
-void writeClearance(const RaycastScene& gt, const std::filesystem::path& out, double radius,
+void writeClearance(const sim::RaycastScene& gt, const std::filesystem::path& out, double radius,
                     nlohmann::json& metrics);
 
 // UAV-UAV separation at equal sim time (min_separation_m, min_separation_at {uavs, t_s,
@@ -44,4 +44,4 @@ std::string unsafeLine(const nlohmann::json& metrics);  // "" when safe or unche
 // through the ground truth, unless the run failed outright (1).
 int missionExitCode(int rc, const nlohmann::json& metrics);
 
-}  // namespace gs::sim
+}  // namespace gs::experiments

@@ -15,7 +15,7 @@
 #include "gs/protocol/result.h"
 #include "gs/sim/raycast_scene.h"
 
-namespace gs::sim {
+namespace gs::experiments {
 
 struct PathSample {
   int uav = 0;
@@ -45,8 +45,9 @@ struct PathClearance {
 };
 
 // Distances are searched up to `search_m` (farther counts as "nothing in reach").
-PathClearance pathClearance(const RaycastScene& ground_truth, std::span<const PathSample> samples,
-                            double radius, double search_m = 20.0);
+PathClearance pathClearance(const sim::RaycastScene& ground_truth,
+                            std::span<const PathSample> samples, double radius,
+                            double search_m = 20.0);
 
 // The smallest distance between two UAVs' centres at the same sim time. Each UAV's path is
 // its samples joined linearly in time; before its first sample a UAV is at its first
@@ -63,4 +64,4 @@ struct PathSeparation {
 
 PathSeparation pathSeparation(std::span<const PathSample> samples);
 
-}  // namespace gs::sim
+}  // namespace gs::experiments

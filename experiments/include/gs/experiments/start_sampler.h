@@ -31,7 +31,7 @@
 #include "gs/sim/raycast_scene.h"
 #include "gs/sim/triangle_mesh.h"
 
-namespace gs::sim {
+namespace gs::experiments {
 
 struct StartSetConfig {
   Eigen::AlignedBox3d bounds{Eigen::Vector3d(-10, -10, 0), Eigen::Vector3d(10, 10, 10)};
@@ -53,14 +53,14 @@ StartSetConfig startSetConfigFor(const protocol::Scenario& scenario);
 
 // The mesh without the faces lying flat on its lowest plane (a ground plane, and the bottoms
 // of what stands on it): what a camera is meant to look at.
-TriangleMesh structureOf(const TriangleMesh& scene);
+sim::TriangleMesh structureOf(const sim::TriangleMesh& scene);
 
 // Why a candidate was refused (counted per reason when a set cannot be completed).
 enum class StartReject { kNone, kBounds, kClearance, kRange, kElevation, kInside, kSeparation };
 
 class StartSampler {
  public:
-  static protocol::Result<StartSampler> build(const TriangleMesh& scene,
+  static protocol::Result<StartSampler> build(const sim::TriangleMesh& scene,
                                               const StartSetConfig& config);
   StartSampler(StartSampler&&) noexcept;
   StartSampler& operator=(StartSampler&&) noexcept;
@@ -90,4 +90,4 @@ protocol::Result<std::string> scenarioWithStarts(const std::string& yaml_text,
                                                  const std::vector<protocol::UavStartSpec>& starts,
                                                  const std::filesystem::path& scene_dir = {});
 
-}  // namespace gs::sim
+}  // namespace gs::experiments
