@@ -19,6 +19,11 @@ gs_add_library(gs_server
   SOURCES
     src/event_bus.cpp
     src/http_api.cpp
+    src/http_auth.cpp
+    src/http_events.cpp
+    src/http_routes.cpp
+    src/http_session.cpp
+    src/http_upload.cpp
     src/http_multipart.cpp
     src/static_files.cpp
     src/uav_registry.cpp
