@@ -46,15 +46,15 @@ struct Reply {
   std::vector<std::pair<std::string, std::string>> headers;
 };
 
-Reply jsonReply(const json& body, int status = 200) {
+inline Reply jsonReply(const json& body, int status = 200) {
   return {status, "application/json", body.dump(), {}};
 }
 
-Reply errorReply(int status, const std::string& field, const std::string& reason) {
+inline Reply errorReply(int status, const std::string& field, const std::string& reason) {
   return jsonReply(json{{"error", reason}, {"field", field}}, status);
 }
 
-Reply errorReply(const ApiError& e) { return errorReply(e.http_status, e.field, e.reason); }
+inline Reply errorReply(const ApiError& e) { return errorReply(e.http_status, e.field, e.reason); }
 
 // What a parsed request head tells the router.
 struct RequestInfo {
