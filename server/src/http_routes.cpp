@@ -11,7 +11,6 @@ namespace gs::server {
 
 namespace httpd {
 
-// The single list of routes: dispatch below and the OpenAPI document both read it.
 const std::vector<RouteDoc>& routeDocs() {
   static const std::vector<RouteDoc> docs = {
       {"get", "/api/v1/status", "Mission state, sim time, counts", "application/json", false},
