@@ -68,7 +68,7 @@ PathClearance pathClearance(const sim::RaycastScene& ground_truth,
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const PathSample& s = samples[i];
     const Eigen::Vector3f p = s.position_W.cast<float>();
-    const ClosestPoint cp = ground_truth.closestPoint(p, static_cast<float>(search_m));
+    const sim::ClosestPoint cp = ground_truth.closestPoint(p, static_cast<float>(search_m));
     const double d = cp.found() ? cp.distance : std::numeric_limits<double>::infinity();
     if (d < c.min_clearance_m) {
       c.min_clearance_m = d;
@@ -82,11 +82,11 @@ PathClearance pathClearance(const sim::RaycastScene& ground_truth,
     const Eigen::Vector3f leg = (n.position_W - s.position_W).cast<float>();
     const float length = leg.norm();
     if (length <= 0.f) continue;
-    Ray ray;
+    sim::Ray ray;
     ray.origin = p;
     ray.direction = leg / length;
     ray.t_far = length;
-    const RayHit hit = ground_truth.intersect(ray);
+    const sim::RayHit hit = ground_truth.intersect(ray);
     if (!hit.hit()) continue;
     ++c.surface_crossings;
     const double f = static_cast<double>(hit.t) / length;

@@ -146,7 +146,7 @@ StartReject StartSampler::check(const Eigen::Vector3d& p,
   const Eigen::Vector3f pf = p.cast<float>();
   if (m.scene.closestPoint(pf, static_cast<float>(m.clearance)).found())
     return StartReject::kClearance;
-  const ClosestPoint nearest = m.structure.closestPoint(pf, static_cast<float>(m.far));
+  const sim::ClosestPoint nearest = m.structure.closestPoint(pf, static_cast<float>(m.far));
   if (!nearest.found() || nearest.distance < m.near) return StartReject::kRange;
   const Eigen::Vector3d d = nearest.point.cast<double>() - p;
   const double horizontal = std::hypot(d.x(), d.y());
@@ -154,7 +154,7 @@ StartReject StartSampler::check(const Eigen::Vector3d& p,
     return StartReject::kElevation;
   int escaping = 0;
   for (const Eigen::Vector3f& dir : m.escape_dirs) {
-    Ray ray;
+    sim::Ray ray;
     ray.origin = pf;
     ray.direction = dir;
     if (!m.scene.occluded(ray) && ++escaping >= m.config.min_escaping) break;

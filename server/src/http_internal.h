@@ -4,6 +4,9 @@
 // routes and the OpenAPI document; http_upload.cpp: frame uploads; http_auth.cpp: tokens).
 // Internal to gs_server: the public interface is gs/server/http_api.h.
 
+// <utility> before Boost.Asio: its awaitable.hpp uses std::exchange without including it.
+#include <utility>
+
 #include <atomic>
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
@@ -18,7 +21,6 @@
 #include <string>
 #include <thread>
 #include <unordered_map>
-#include <utility>
 #include <vector>
 
 #include "gs/server/event_bus.h"
