@@ -18,9 +18,11 @@ namespace {
 
 namespace fs = std::filesystem;
 using protocol::UavStartSpec;
+using sim::ClosestPoint;
 using sim::loadScene;
 using sim::makeBox;
 using sim::makeGroundPlane;
+using sim::Ray;
 using sim::RaycastScene;
 using sim::TriangleMesh;
 
