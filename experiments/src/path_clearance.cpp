@@ -1,4 +1,4 @@
-#include "gs/sim/path_clearance.h"
+#include "gs/experiments/path_clearance.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <map>
 #include <string>
 
-namespace gs::sim {
+namespace gs::experiments {
 
 protocol::Result<std::vector<PathSample>> parsePaths(std::istream& csv) {
   std::vector<PathSample> out;
@@ -53,8 +53,8 @@ protocol::Result<std::vector<PathSample>> parsePaths(std::istream& csv) {
   return out;
 }
 
-PathClearance pathClearance(const RaycastScene& ground_truth, std::span<const PathSample> samples,
-                            double radius, double search_m) {
+PathClearance pathClearance(const sim::RaycastScene& ground_truth,
+                            std::span<const PathSample> samples, double radius, double search_m) {
   PathClearance c;
   c.samples = samples.size();
   // The next sample of the same UAV (rows of several UAVs may interleave).
@@ -68,7 +68,7 @@ PathClearance pathClearance(const RaycastScene& ground_truth, std::span<const Pa
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const PathSample& s = samples[i];
     const Eigen::Vector3f p = s.position_W.cast<float>();
-    const ClosestPoint cp = ground_truth.closestPoint(p, static_cast<float>(search_m));
+    const sim::ClosestPoint cp = ground_truth.closestPoint(p, static_cast<float>(search_m));
     const double d = cp.found() ? cp.distance : std::numeric_limits<double>::infinity();
     if (d < c.min_clearance_m) {
       c.min_clearance_m = d;
@@ -82,11 +82,11 @@ PathClearance pathClearance(const RaycastScene& ground_truth, std::span<const Pa
     const Eigen::Vector3f leg = (n.position_W - s.position_W).cast<float>();
     const float length = leg.norm();
     if (length <= 0.f) continue;
-    Ray ray;
+    sim::Ray ray;
     ray.origin = p;
     ray.direction = leg / length;
     ray.t_far = length;
-    const RayHit hit = ground_truth.intersect(ray);
+    const sim::RayHit hit = ground_truth.intersect(ray);
     if (!hit.hit()) continue;
     ++c.surface_crossings;
     const double f = static_cast<double>(hit.t) / length;
@@ -174,4 +174,4 @@ PathSeparation pathSeparation(std::span<const PathSample> samples) {
   return best;
 }
 
-}  // namespace gs::sim
+}  // namespace gs::experiments
