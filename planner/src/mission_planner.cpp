@@ -42,6 +42,7 @@ RoundConfig roundConfig(const MissionPlannerConfig& c) {
   r.clustering.d_v_max = c.d_v_max;
   r.roadmap.bounds = c.bounds;
   r.roadmap.seed = c.seed;
+  r.reuse_between_rounds = c.reuse_between_rounds;
   return r;
 }
 

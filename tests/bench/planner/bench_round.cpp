@@ -7,6 +7,7 @@
 #include "analytic_scene.h"
 #include "gs/mapping/mapper.h"
 #include "gs/planner/round.h"
+#include "plant_scene.h"
 
 #include <algorithm>
 #include <atomic>
@@ -21,82 +22,10 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 constexpr int kW = 752, kH = 434;
-
-mapping::testing::AnalyticScene powerPlant() {
-  mapping::testing::AnalyticScene s;
-  using B = mapping::testing::Box;
-  s.planes.push_back({Eigen::Vector3d(0, 0, 1), 0.0});
-  s.boxes.push_back(B{{-22, -10, 0}, {8, 10, 12}});  // turbine hall
-  s.boxes.push_back(B{{8, -14, 0}, {28, 2, 7}});     // annex
-  s.boxes.push_back(B{{-10, -4, 12}, {0, 4, 14}});   // roof unit
-  for (int k = 0; k < 5; ++k)                        // flues
-    s.boxes.push_back(B{{-20.0 + 7 * k, 13, 0}, {-18.0 + 7 * k, 15, 15}});
-  s.boxes.push_back(B{{-22, 11.5, 8}, {8, 12, 8.6}});      // gantry between hall and flues
-  s.boxes.push_back(B{{8, 9.8, 2.8}, {17, 10.2, 3.2}});    // pipe
-  s.spheres.push_back({Eigen::Vector3d(20, 10, 3), 3.0});  // tank
-  return s;
-}
-
-// Camera poses of the first part of a mission: along the south faces of hall and annex and the
-// west face of the hall, at two heights, looking at the buildings with some yaw spread.
-std::vector<Eigen::Isometry3d> missionSoFar() {
-  std::vector<Eigen::Isometry3d> poses;
-  for (double z : {3.0, 8.0}) {
-    for (double x = -28; x <= 8; x += 2.0) {
-      for (double dyaw : {-0.5, 0.0, 0.5}) {
-        const Eigen::Vector3d eye(x, -16, z);
-        const Eigen::Vector3d look(std::sin(dyaw), std::cos(dyaw), 0.0);
-        poses.push_back(mapping::testing::lookAt(eye, eye + look));
-      }
-    }
-    for (double x = 8; x <= 30; x += 2.0) {
-      const Eigen::Vector3d eye(x, -20, z * 0.7);
-      poses.push_back(mapping::testing::lookAt(eye, eye + Eigen::Vector3d(0, 1, 0)));
-    }
-    for (double x = -28; x <= 10; x += 2.0) {  // north of the flues, looking south
-      for (double dyaw : {-0.5, 0.0, 0.5}) {
-        const Eigen::Vector3d eye(x, 19, z + 1.0);
-        const Eigen::Vector3d look(std::sin(dyaw), -std::cos(dyaw), 0.0);
-        poses.push_back(mapping::testing::lookAt(eye, eye + look));
-      }
-    }
-    for (double y = -14; y <= 12; y += 2.0) {
-      for (double dyaw : {-0.5, 0.5}) {
-        const Eigen::Vector3d eye(-28, y, z);
-        const Eigen::Vector3d look(std::cos(dyaw), std::sin(dyaw), 0.0);
-        poses.push_back(mapping::testing::lookAt(eye, eye + look));
-      }
-    }
-  }
-  for (double x = -20; x <= 6; x += 2.0) {  // over the roof, looking along it
-    for (double yaw : {1.5708, -1.5708, 0.0}) {
-      const Eigen::Vector3d eye(x, 0, 16);
-      poses.push_back(mapping::testing::lookAt(
-          eye, eye + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), -0.35)));
-    }
-  }
-  return poses;
-}
-
-// The caller's threads, lent to the planner: workers take indices from a shared counter.
-planner::ParallelFor threadsParallelFor(int threads) {
-  if (threads <= 1) return {};
-  return [threads](std::size_t n, const std::function<void(std::size_t)>& body) {
-    std::atomic<std::size_t> next{0};
-    auto work = [&] {
-      for (std::size_t i = next++; i < n; i = next++) body(i);
-    };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-    work();
-    for (auto& t : pool) t.join();
-  };
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
+using bench::median;
+using bench::missionSoFar;
+using bench::powerPlant;
+using bench::threadsParallelFor;
 
 struct StageSamples {
   std::vector<double> viewpoints, aggregation, gain, roadmap, distances, clustering, links, total;

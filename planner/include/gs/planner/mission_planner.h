@@ -73,6 +73,8 @@ struct MissionPlannerConfig {
   // reachable the bounds are known and nothing is left (the station ends "no surface found").
   bool explore_without_surface = true;
   double frontier_cell = 2.0;  // [m] FrontierConfig::cell_size
+  // RoundConfig::reuse_between_rounds (false only to measure what reuse saves: same plans).
+  bool reuse_between_rounds = true;
 };
 
 struct PlannedWaypoint {
