@@ -3,12 +3,17 @@
 // the same order per lane, so the bundles, and the map, are bit-identical whichever runs.
 #pragma once
 
+#include "gs/mapping/tsdf_integrator.h"
 #include "integrator_detail.h"
 
 #include <Eigen/Core>
 
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #include <immintrin.h>
@@ -44,6 +49,79 @@ struct Accum {
   std::uint32_t count = 0;
 };
 
+// The kernel that runs: the one asked for, else the next narrower one the build and the CPU
+// have. The vector kernels need |coordinate| · 2^20 < 2^51 for their exact int64 conversion
+// (and voxel indices well inside int32, so floor never overflows).
+inline PixelKernel pickKernel(PixelKernel want, const Eigen::Vector3d& o_W, double max_range,
+                              double inv_v) {
+#ifdef GS_INTEGRATOR_SSE2
+  const double reach = o_W.cwiseAbs().maxCoeff() + max_range;
+  if (want == PixelKernel::kScalar || !(reach < 1.0e6 && reach * inv_v < 1.0e9))
+    return PixelKernel::kScalar;
+#ifdef GS_INTEGRATOR_AVX512
+  static const bool has_avx512 =
+      __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+  if ((want == PixelKernel::kAuto || want == PixelKernel::kAvx512) && has_avx512)
+    return PixelKernel::kAvx512;
+#endif
+  return PixelKernel::kSse2;
+#else
+  (void)want, (void)o_W, (void)max_range, (void)inv_v;
+  return PixelKernel::kScalar;
+#endif
+}
+
+struct RowClass {
+  double min_range, max_z, max_ray_length;  // max_ray_length <= 0: no cap
+  bool clearing_on;
+};
+
+// Depth, kind (0 skip, 1 surface, 2 clearing) and length scale of each pixel of a row, for the
+// vector kernels: the scalar path's decisions in its own expressions, so that both agree on
+// every pixel. A ray longer than max_ray_length becomes a clearing ray cut to that length (its
+// camera-frame end point times max_ray_length / length; 1 for the others). The exact length is
+// computed only where the row's largest length factor says the cap may be exceeded; 1e-9
+// covers the rounding of the length, so no pixel the scalar path cuts is missed.
+template <typename Depth>
+void classifyRow(const Depth* depth, double to_metres, const double* x_of_u, int width, double y,
+                 const RowClass& c, double* ds, std::uint8_t* kinds, double* scales,
+                 std::size_t* n_surface, std::size_t* n_clearing) {
+  double check_above = std::numeric_limits<double>::infinity();
+  if (c.max_ray_length > 0.0 && width > 0) {
+    const double x_first = x_of_u[0], x_last = x_of_u[width - 1];
+    const double max_x2 = std::max(x_first * x_first, x_last * x_last);
+    check_above = c.max_ray_length / (std::sqrt(1.0 + max_x2 + y * y) * (1.0 + 1e-9));
+  }
+  std::size_t surface = 0, clearing = 0;
+  for (int u = 0; u < width; ++u) {
+    double d = static_cast<double>(depth[u]) * to_metres;  // exact for to_metres = 1
+    std::uint8_t kind = 1;
+    if (!(d > 0.0) || d > c.max_z) {
+      kind = c.clearing_on ? 2 : 0;
+      d = c.max_z;
+    } else if (d < c.min_range) {
+      kind = 0;
+    }
+    double scale = 1.0;
+    if (kind != 0 && d > check_above) {
+      const double x = x_of_u[u];
+      const Eigen::Vector3d p_C(x * d, y * d, d);
+      const double len = p_C.norm();
+      if (len > c.max_ray_length) {
+        kind = c.clearing_on ? 2 : 0;
+        scale = c.max_ray_length / len;
+      }
+    }
+    ds[u] = d;
+    scales[u] = scale;
+    kinds[u] = kind;
+    surface += kind == 1;
+    clearing += kind == 2;
+  }
+  *n_surface += surface;
+  *n_clearing += clearing;
+}
+
 #ifdef GS_INTEGRATOR_SSE2
 // One image row of the pixel stage, two pixels per instruction. The arithmetic is the scalar
 // path's, operation for operation (Eigen's R * p_C + o_W sums rows x and y left to right and
@@ -52,9 +130,9 @@ struct Accum {
 // The current run (same key) lives in registers during the row; `flush(key, run)` receives
 // each finished run and `run_key`/`run` carry the open one across rows.
 template <typename Flush>
-void simdRow(const double* d, const std::uint8_t* kind, const double* x_of_u, int width, double y,
-             const Eigen::Matrix3d& R, const Eigen::Vector3d& o_W, double inv_v,
-             std::uint64_t* run_key, Accum* run, Flush&& flush) {
+void simdRow(const double* d, const double* scale, const std::uint8_t* kind, const double* x_of_u,
+             int width, double y, const Eigen::Matrix3d& R, const Eigen::Vector3d& o_W,
+             double inv_v, std::uint64_t* run_key, Accum* run, Flush&& flush) {
   std::uint64_t rk = *run_key;
   std::int64_t s0 = run->sum[0], s1 = run->sum[1], s2 = run->sum[2];
   std::uint32_t count = run->count;
@@ -66,9 +144,11 @@ void simdRow(const double* d, const std::uint8_t* kind, const double* x_of_u, in
   }
   for (int u = 0; u < width; u += 2) {
     if ((kind[u] | kind[u + 1]) == 0) continue;
-    const __m128d vd = _mm_loadu_pd(d + u);
-    const __m128d px = _mm_mul_pd(_mm_loadu_pd(x_of_u + u), vd);
-    const __m128d py = _mm_mul_pd(vy, vd);
+    // (x d, y d, d) times the length scale, as the scalar path scales p_C (exact for scale 1).
+    const __m128d vs = _mm_loadu_pd(scale + u), vd0 = _mm_loadu_pd(d + u);
+    const __m128d px = _mm_mul_pd(_mm_mul_pd(_mm_loadu_pd(x_of_u + u), vd0), vs);
+    const __m128d py = _mm_mul_pd(_mm_mul_pd(vy, vd0), vs);
+    const __m128d vd = _mm_mul_pd(vd0, vs);
     __m128d w[3];
     for (int a = 0; a < 2; ++a) {
       w[a] = _mm_add_pd(_mm_add_pd(_mm_add_pd(_mm_mul_pd(r[a][0], px), _mm_mul_pd(r[a][1], py)),
@@ -123,9 +203,9 @@ void simdRow(const double* d, const std::uint8_t* kind, const double* x_of_u, in
 // every lane does exactly the scalar path's operations.
 template <typename Flush>
 __attribute__((target("avx512f,avx512dq"), optimize("fp-contract=off"))) void simdRow512(
-    const double* d, const std::uint8_t* kind, const double* x_of_u, int width, double y,
-    const Eigen::Matrix3d& R, const Eigen::Vector3d& o_W, double inv_v, std::uint64_t* run_key,
-    Accum* run, Flush&& flush) {
+    const double* d, const double* scale, const std::uint8_t* kind, const double* x_of_u, int width,
+    double y, const Eigen::Matrix3d& R, const Eigen::Vector3d& o_W, double inv_v,
+    std::uint64_t* run_key, Accum* run, Flush&& flush) {
   std::uint64_t rk = *run_key;
   std::int64_t s0 = run->sum[0], s1 = run->sum[1], s2 = run->sum[2];
   std::uint32_t count = run->count;
@@ -140,9 +220,10 @@ __attribute__((target("avx512f,avx512dq"), optimize("fp-contract=off"))) void si
     std::uint64_t kinds8;
     std::memcpy(&kinds8, kind + u, 8);
     if (kinds8 == 0) continue;
-    const __m512d vd = _mm512_loadu_pd(d + u);
-    const __m512d px = _mm512_mul_pd(_mm512_loadu_pd(x_of_u + u), vd);
-    const __m512d py = _mm512_mul_pd(vy, vd);
+    const __m512d vs = _mm512_loadu_pd(scale + u), vd0 = _mm512_loadu_pd(d + u);
+    const __m512d px = _mm512_mul_pd(_mm512_mul_pd(_mm512_loadu_pd(x_of_u + u), vd0), vs);
+    const __m512d py = _mm512_mul_pd(_mm512_mul_pd(vy, vd0), vs);
+    const __m512d vd = _mm512_mul_pd(vd0, vs);
     __m512d w[3];
     for (int a = 0; a < 2; ++a) {
       w[a] = _mm512_add_pd(

@@ -6,15 +6,15 @@
 #include <cmath>
 #include <limits>
 
-// The pixel scan is compute-bound at SSE2 width; built also for AVX2 and AVX-512, picked by
-// the CPU at load time. Same operations per lane, so the same result whichever runs.
-// Not under ThreadSanitizer: target_clones dispatches through an ifunc resolver, which the
-// dynamic loader runs before TSan's runtime is initialised, so the program dies before main.
-// A TSan build takes the default (SSE2) version only.
+// The pixel scan and the voxel updates are compute-bound at SSE2 width, so their bodies are
+// compiled three times, for SSE2 (the x86-64 baseline), AVX2 and AVX-512, and pickIsa chooses
+// per frame: the widest the CPU has, or the one TsdfIntegratorConfig::pixel_kernel asks for
+// (tests compare them). Same operations per lane (no FMA contraction, see CMakeLists), so the
+// same map whichever runs. Explicit variants rather than target_clones: the clones dispatch
+// through an ifunc that cannot be overridden, so no test could run the SSE2 build on this CPU.
+// Not under ThreadSanitizer, which kept only the baseline build before and does still.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_THREAD__)
-#define GS_PIXEL_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define GS_PIXEL_CLONES
+#define GS_PIXEL_VARIANTS 1
 #endif
 
 namespace gs::mapping::detail {
@@ -30,9 +30,10 @@ struct RowParams {
 // the row's surface and clearing counts. Bitwise logic and selects, not branches, one depth type
 // per instantiation and no FP traps (CMakeLists), so the compiler vectorises it.
 template <typename Depth>
-GS_PIXEL_CLONES void scanRow(const Depth* depth, float to_metres, const float* x2, float y2,
-                             int width, const RowParams& p, float* col_reach,
-                             std::size_t* n_surface, std::size_t* n_clearing) {
+[[gnu::always_inline]] inline void scanRowBody(const Depth* depth, float to_metres, const float* x2,
+                                               float y2, int width, const RowParams& p,
+                                               float* col_reach, std::size_t* n_surface,
+                                               std::size_t* n_clearing) {
   unsigned surface = 0, clearing = 0;
   const unsigned clear_on = p.clear_on ? 1u : 0u;
   for (int u = 0; u < width; ++u) {
@@ -54,9 +55,10 @@ GS_PIXEL_CLONES void scanRow(const Depth* depth, float to_metres, const float* x
 
 // The per-voxel update of blockUpdates for one depth type.
 template <typename Depth>
-GS_PIXEL_CLONES bool blockUpdatesT(const BlockIndex& b, const Depth* depth, float to_metres,
-                                   const DepthFrame& f, const ProjectiveParams& params,
-                                   double voxel, float* weights, float* distances) {
+[[gnu::always_inline]] inline bool blockUpdatesBody(const BlockIndex& b, const Depth* depth,
+                                                    float to_metres, const DepthFrame& f,
+                                                    const ProjectiveParams& params, double voxel,
+                                                    float* weights, float* distances) {
   const CameraIntrinsics& k = f.intrinsics;
   const Eigen::Matrix3d R_C_W = f.T_W_C.linear().transpose();
   const Eigen::Vector3d o_W = f.T_W_C.translation();
@@ -135,7 +137,69 @@ GS_PIXEL_CLONES bool blockUpdatesT(const BlockIndex& b, const Depth* depth, floa
   return any != 0;
 }
 
+// The variants: each inlines the body into a function built for its instruction set.
+#define GS_PIXEL_VARIANT(suffix, attributes)                                                      \
+  template <typename Depth>                                                                       \
+  attributes void scanRow##suffix(const Depth* depth, float to_metres, const float* x2, float y2, \
+                                  int width, const RowParams& p, float* col_reach,                \
+                                  std::size_t* n_surface, std::size_t* n_clearing) {              \
+    scanRowBody(depth, to_metres, x2, y2, width, p, col_reach, n_surface, n_clearing);            \
+  }                                                                                               \
+  template <typename Depth>                                                                       \
+  attributes bool blockUpdates##suffix(const BlockIndex& b, const Depth* depth, float to_metres,  \
+                                       const DepthFrame& f, const ProjectiveParams& params,       \
+                                       double voxel, float* weights, float* distances) {          \
+    return blockUpdatesBody(b, depth, to_metres, f, params, voxel, weights, distances);           \
+  }
+GS_PIXEL_VARIANT(Sse2, )
+#ifdef GS_PIXEL_VARIANTS
+GS_PIXEL_VARIANT(Avx2, __attribute__((target("avx2"))))
+GS_PIXEL_VARIANT(Avx512, __attribute__((target("avx512f"))))
+#endif
+#undef GS_PIXEL_VARIANT
+
+template <typename Depth>
+void scanRow(PixelKernel isa, const Depth* depth, float to_metres, const float* x2, float y2,
+             int width, const RowParams& p, float* col_reach, std::size_t* n_surface,
+             std::size_t* n_clearing) {
+#ifdef GS_PIXEL_VARIANTS
+  if (isa == PixelKernel::kAvx512)
+    return scanRowAvx512(depth, to_metres, x2, y2, width, p, col_reach, n_surface, n_clearing);
+  if (isa == PixelKernel::kAvx2)
+    return scanRowAvx2(depth, to_metres, x2, y2, width, p, col_reach, n_surface, n_clearing);
+#endif
+  (void)isa;
+  scanRowSse2(depth, to_metres, x2, y2, width, p, col_reach, n_surface, n_clearing);
+}
+
+template <typename Depth>
+bool blockUpdatesT(PixelKernel isa, const BlockIndex& b, const Depth* depth, float to_metres,
+                   const DepthFrame& f, const ProjectiveParams& params, double voxel,
+                   float* weights, float* distances) {
+#ifdef GS_PIXEL_VARIANTS
+  if (isa == PixelKernel::kAvx512)
+    return blockUpdatesAvx512(b, depth, to_metres, f, params, voxel, weights, distances);
+  if (isa == PixelKernel::kAvx2)
+    return blockUpdatesAvx2(b, depth, to_metres, f, params, voxel, weights, distances);
+#endif
+  (void)isa;
+  return blockUpdatesSse2(b, depth, to_metres, f, params, voxel, weights, distances);
+}
+
 }  // namespace
+
+PixelKernel projectiveKernel(PixelKernel want) {
+#ifdef GS_PIXEL_VARIANTS
+  static const bool avx512 = __builtin_cpu_supports("avx512f");
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (want == PixelKernel::kScalar || want == PixelKernel::kSse2) return PixelKernel::kSse2;
+  if (want != PixelKernel::kAvx2 && avx512) return PixelKernel::kAvx512;
+  return avx2 ? PixelKernel::kAvx2 : PixelKernel::kSse2;
+#else
+  (void)want;
+  return PixelKernel::kSse2;
+#endif
+}
 
 void scanPixels(const DepthFrame& f, const ProjectiveParams& p, ProjectiveImage* img) {
   const CameraIntrinsics& k = f.intrinsics;
@@ -181,11 +245,11 @@ void scanPixels(const DepthFrame& f, const ProjectiveParams& p, ProjectiveImage*
                     const std::size_t row = static_cast<std::size_t>(v) * f.width;
                     const float y = static_cast<float>((v - k.cy) / k.fy);
                     if (f.depth_mm.empty()) {
-                      scanRow(f.depth_m.data() + row, 1.0f, img->x2_of_u.data(), y * y, f.width, rp,
-                              col_reach.data(), ns, nc);
+                      scanRow(p.kernel, f.depth_m.data() + row, 1.0f, img->x2_of_u.data(), y * y,
+                              f.width, rp, col_reach.data(), ns, nc);
                     } else {
-                      scanRow(f.depth_mm.data() + row, 1e-3f, img->x2_of_u.data(), y * y, f.width,
-                              rp, col_reach.data(), ns, nc);
+                      scanRow(p.kernel, f.depth_mm.data() + row, 1e-3f, img->x2_of_u.data(), y * y,
+                              f.width, rp, col_reach.data(), ns, nc);
                     }
                   }
                   float* tiles = img->tile_reach.data() + ty * img->tiles_x;
@@ -265,8 +329,10 @@ std::vector<BlockIndex> frustumBlocks(const DepthFrame& f, const ProjectiveImage
 bool blockUpdates(const BlockIndex& b, const DepthFrame& f, const ProjectiveParams& params,
                   double voxel, float* weights, float* distances) {
   if (f.depth_mm.empty())
-    return blockUpdatesT(b, f.depth_m.data(), 1.0f, f, params, voxel, weights, distances);
-  return blockUpdatesT(b, f.depth_mm.data(), 1e-3f, f, params, voxel, weights, distances);
+    return blockUpdatesT(params.kernel, b, f.depth_m.data(), 1.0f, f, params, voxel, weights,
+                         distances);
+  return blockUpdatesT(params.kernel, b, f.depth_mm.data(), 1e-3f, f, params, voxel, weights,
+                       distances);
 }
 
 }  // namespace gs::mapping::detail

@@ -14,6 +14,7 @@
 // and z its depth.
 #pragma once
 
+#include "gs/mapping/tsdf_integrator.h"
 #include "gs/mapping/tsdf_layer.h"
 #include "gs/mapping/types.h"
 
@@ -34,7 +35,12 @@ struct ProjectiveParams {
   double max_ray_length = 0.0;  // 0 = none
   int threads = 1;
   double thread_grain = 1.0;  // scales the work a stage needs per thread (0: always split)
+  PixelKernel kernel = PixelKernel::kSse2;  // which build of the loops runs: projectiveKernel()
 };
+
+// The build of the pixel and voxel loops that runs for a requested kernel: kScalar and kSse2
+// the SSE2 (baseline) build, kAvx2 the AVX2 one, kAvx512 and kAuto the widest the CPU has.
+PixelKernel projectiveKernel(PixelKernel want);
 
 // What the voxel pass needs of the frame's pixels beyond the depth image itself: for tiles of
 // kTile² pixels, the largest depth any update reaches in each, to skip blocks. Each voxel

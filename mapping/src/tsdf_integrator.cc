@@ -111,6 +111,8 @@ void TsdfIntegrator::integrateProjective(const DepthFrame& f, IntegrationResult*
   params.carving = config_.carving;
   params.max_ray_length = config_.max_ray_length;
   params.threads = threads;
+  params.kernel = detail::projectiveKernel(config_.pixel_kernel);
+  result->stats.pixel_kernel = params.kernel;
   const double grain_in = config_.projective_thread_grain;  // NaN or absurd: the default
   params.thread_grain = grain_in >= 0.0 && grain_in <= 1e3 ? grain_in : 1.0;
   detail::ProjectiveImage& image = scratch_->image;
@@ -254,16 +256,12 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
 
   // --- 1. Pixels to (bundled) rays. Rows are split over threads. ---------------------------
   const bool clearing_on = config_.clearing;
+  const PixelKernel kernel = bundle
+                                 ? detail::pickKernel(config_.pixel_kernel, o_W, k.max_range, inv_v)
+                                 : PixelKernel::kAuto;
+  result.stats.pixel_kernel = kernel;
 #ifdef GS_INTEGRATOR_SSE2
-  // The SSE2 pixel path needs |coordinate| · 2^20 < 2^51 for its exact int64 conversion.
-  // (and voxel indices well inside int32, so floor never overflows).
-  const double reach = o_W.cwiseAbs().maxCoeff() + k.max_range;
-  const bool simd =
-      bundle && !(config_.max_ray_length > 0.0) && reach < 1.0e6 && reach * inv_v < 1.0e9;
-#ifdef GS_INTEGRATOR_AVX512
-  static const bool has_avx512 =
-      __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
-#endif
+  const bool simd = kernel == PixelKernel::kSse2 || kernel == PixelKernel::kAvx512;
 #endif
   const double max_ray_length = config_.max_ray_length;
   // Same expression per column as before, computed once per frame instead of per pixel.
@@ -296,6 +294,7 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
                   a.count += done.count;
                 };
                 std::vector<double> row_d(static_cast<std::size_t>(f.width) + 8, 1.0);
+                std::vector<double> row_scale(static_cast<std::size_t>(f.width) + 8, 1.0);
                 std::vector<std::uint8_t> row_kind(static_cast<std::size_t>(f.width) + 8, 0);
                 // Counters and input pointers in locals: through L and f (which the byte stores may
                 // alias) every pixel paid a load-add-store chain.
@@ -308,35 +307,26 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& f) {
                   const double y = (static_cast<double>(row) - k.cy) / k.fy;
 #ifdef GS_INTEGRATOR_SSE2
                   if (simd) {
-                    // Depth and kind per pixel (0 skip, 1 surface, 2 clearing), as below.
-                    std::uint8_t* kinds = row_kind.data();
-                    double* ds = row_d.data();
-                    for (int u = 0; u < width; ++u) {
-                      const std::size_t i =
-                          row * static_cast<std::size_t>(width) + static_cast<std::size_t>(u);
-                      double d = depth_mm == nullptr ? static_cast<double>(depth_m[i])
-                                                     : depth_mm[i] * 1e-3;
-                      std::uint8_t kind = 1;
-                      if (!(d > 0.0) || d > max_z) {
-                        kind = clearing_on ? 2 : 0;
-                        d = max_z;
-                      } else if (d < min_range) {
-                        kind = 0;
-                      }
-                      ds[u] = d;
-                      kinds[u] = kind;
-                      n_surface += kind == 1;
-                      n_clearing += kind == 2;
+                    const detail::RowClass rc{min_range, max_z, max_ray_length, clearing_on};
+                    const std::size_t offset = row * static_cast<std::size_t>(width);
+                    if (depth_mm != nullptr) {
+                      detail::classifyRow(depth_mm + offset, 1e-3, x_of_u.data(), width, y, rc,
+                                          row_d.data(), row_kind.data(), row_scale.data(),
+                                          &n_surface, &n_clearing);
+                    } else {
+                      detail::classifyRow(depth_m + offset, 1.0, x_of_u.data(), width, y, rc,
+                                          row_d.data(), row_kind.data(), row_scale.data(),
+                                          &n_surface, &n_clearing);
                     }
 #ifdef GS_INTEGRATOR_AVX512
-                    if (has_avx512) {
-                      simdRow512(row_d.data(), row_kind.data(), x_of_u.data(), f.width, y, R, o_W,
-                                 inv_v, &run_key, &run, flush_run);
+                    if (kernel == PixelKernel::kAvx512) {
+                      simdRow512(row_d.data(), row_scale.data(), row_kind.data(), x_of_u.data(),
+                                 f.width, y, R, o_W, inv_v, &run_key, &run, flush_run);
                       continue;
                     }
 #endif
-                    simdRow(row_d.data(), row_kind.data(), x_of_u.data(), f.width, y, R, o_W, inv_v,
-                            &run_key, &run, flush_run);
+                    simdRow(row_d.data(), row_scale.data(), row_kind.data(), x_of_u.data(), f.width,
+                            y, R, o_W, inv_v, &run_key, &run, flush_run);
                     continue;
                   }
 #endif

@@ -1,4 +1,8 @@
 gs_add_gtest(test_tsdf_integrator SOURCES test_tsdf_integrator.cc LIBS gs_mapping)
+# The ray-cast pixel kernels (SSE2, AVX-512) against the scalar path, bit for bit.
+gs_add_gtest(test_integrator_pixels SOURCES test_integrator_pixels.cc LIBS gs_mapping)
+# The SSE2 / AVX2 / AVX-512 builds of the projective loops against each other, bit for bit.
+gs_add_gtest(test_projective_integration SOURCES test_projective_integration.cc LIBS gs_mapping)
 gs_add_gtest(test_ise SOURCES test_ise.cc LIBS gs_mapping)
 gs_add_gtest(test_collision_map SOURCES test_collision_map.cc LIBS gs_mapping)
 gs_add_gtest(test_hit_layer SOURCES test_hit_layer.cc LIBS gs_mapping)

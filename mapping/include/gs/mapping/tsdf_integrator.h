@@ -21,12 +21,23 @@
 
 namespace gs::mapping {
 
+// Which build of the per-pixel (and, projective, per-voxel) loops runs. All give bit-identical
+// maps (tests/mapping/test_integrator_pixels.cc); kAuto takes the widest the CPU runs, the
+// others exist so that tests and benchmarks can run each one. A kernel the build or the CPU
+// lacks falls back to the next narrower one. Ray casting has scalar, SSE2 and AVX-512 pixel
+// kernels (kAvx2 runs SSE2), and frames too far out for the vector kernels' exact conversions
+// (|coordinate| >= 1e6 m) take the scalar path; projective integration has SSE2, AVX2 and
+// AVX-512 builds (kScalar runs SSE2).
+enum class PixelKernel { kAuto, kScalar, kSse2, kAvx2, kAvx512 };
+
 struct IntegrationStats {
   std::size_t surface_pixels = 0;   // returns in [min_range, max_range]
   std::size_t clearing_pixels = 0;  // no-return / beyond-range pixels used for clearing
   std::size_t rays = 0;             // bundled rays actually cast
   std::size_t blocks_touched = 0;
   double milliseconds = 0.0;
+  // Which kernel ran (ray casting with bundled rays, or projective); kAuto otherwise.
+  PixelKernel pixel_kernel = PixelKernel::kAuto;
 };
 
 struct IntegrationResult {
@@ -49,6 +60,7 @@ struct TsdfIntegratorConfig {
   double max_ray_length = 0.0;   // extra cap on ray length [m]; 0 = camera max_range
   double max_sane_depth = 50.0;  // any depth above this (or negative/Inf) refuses the frame
   int num_threads = 1;
+  PixelKernel pixel_kernel = PixelKernel::kAuto;
   // Projective integration splits a stage over threads only when each thread gets enough work
   // to pay for waking it (thresholds measured on 2-vCPU VMs, see src/parallel.h). This scales
   // those thresholds: 0 splits every stage (tests of the parallel paths).
