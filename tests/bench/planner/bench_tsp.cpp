@@ -1,7 +1,8 @@
 // Solver quality and time: our iterated local search (2-opt, Or-opt and or-3opt moves with
 // double-bridge kicks) vs the 2-opt-only baseline (same neighbour lists, same start tour).
 //
-// 1. TSPLIB instances with published optima (the table in tsplib_gaps.cpp), read from a directory given
+// 1. TSPLIB instances with published optima (the table in tsplib_gaps.cpp), read from a directory
+// given
 //    by --tsplib DIR or GS_TSPLIB_DIR (the files are third-party data and not in the
 //    repository; a missing one is skipped with a message): the gap to the optimum, median,
 //    best and worst over --seeds N seeds, and the median time of one solve.
@@ -168,8 +169,9 @@ int main(int argc, char** argv) {
     }
   }
   if (dir.empty()) {
-    std::printf("bench_tsp: no TSPLIB directory (--tsplib DIR or GS_TSPLIB_DIR): the gaps to "
-                "published optima are not measured\n");
+    std::printf(
+        "bench_tsp: no TSPLIB directory (--tsplib DIR or GS_TSPLIB_DIR): the gaps to "
+        "published optima are not measured\n");
   } else {
     gs::planner::tsp::bench::runTsplib(dir, seeds);
   }

@@ -43,8 +43,9 @@ SolverConfig budget(int n, std::uint64_t seed) {
 }  // namespace
 
 void runTsplib(const std::string& dir, int seeds) {
-  std::printf("TSPLIB instances in %s, %d seeds each, n double-bridge kicks; gap = cost / optimum - 1\n",
-              dir.c_str(), seeds);
+  std::printf(
+      "TSPLIB instances in %s, %d seeds each, n double-bridge kicks; gap = cost / optimum - 1\n",
+      dir.c_str(), seeds);
   std::printf("%-9s %5s %9s | %8s %8s %8s | %9s | %9s\n", "instance", "n", "optimum", "gap med",
               "gap best", "gap wrst", "ms median", "2-opt gap");
   int found = 0;
@@ -77,8 +78,7 @@ void runTsplib(const std::string& dir, int seeds) {
       const auto t0 = std::chrono::steady_clock::now();
       const Tour t = solveSymmetric(inst, budget(n, static_cast<std::uint64_t>(s)));
       ms.push_back(
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-              .count());
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       gaps.push_back(100.0 * (t.cost / p.optimum - 1.0));
     }
     const double two_opt_gap = 100.0 * (twoOptOnly(inst).cost / p.optimum - 1.0);
