@@ -1,6 +1,8 @@
-# bench_mapping: our TSDF integration vs Open3D ScalableTSDFVolume and OctoMap, plus the
-# incremental mesh/ISE/ESDF update and collision query rate. Run by hand in Release.
-gs_add_benchmark(bench_mapping SOURCES bench_mapping.cc LIBS gs_mapping gs_octomap)
+# bench_mapping: our TSDF integration in gsd's configuration vs Open3D ScalableTSDFVolume and
+# OctoMap, plus the incremental mesh/ISE/ESDF update and collision query rate. Run by
+# scripts/bench.sh (or by hand) in Release.
+gs_add_benchmark(bench_mapping SOURCES bench_mapping.cc LIBS gs_mapping gs_octomap gs_map_config)
+target_compile_definitions(bench_mapping PRIVATE GS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gs_add_benchmark(bench_hit_layer SOURCES bench_hit_layer.cc LIBS gs_mapping)
 target_include_directories(bench_hit_layer PRIVATE ${CMAKE_SOURCE_DIR}/tests/mapping)
 target_include_directories(bench_mapping PRIVATE ${CMAKE_SOURCE_DIR}/tests/mapping)

@@ -3,12 +3,15 @@
 // the unknown-space rule) with map.hit_obstacles on and off, at the paper's two voxel sizes;
 // passes alternate so both see the same machine load; medians of 5 passes after a warm-up, and
 // the ratio. Then the sphere-query rate on the collision map with hit obstacles (one thread).
+// The config mirrors server/src/map_config.cpp for an 8 m camera. Usage: bench_hit_layer
+// [passes=5]; each result is also printed as a `BENCH {json}` line for scripts/bench.sh.
 #include "analytic_scene.h"
 #include "gs/mapping/mapper.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
 #include <vector>
 
@@ -85,22 +88,28 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  const int passes = argc > 1 ? std::max(1, std::atoi(argv[1])) : 5;
   const std::vector<testing::RenderedFrame> fs = frames(16);
-  std::printf("Mapper::integrate, 16 frames 752x434, ray casting as gsd runs it; median of 5\n");
+  std::printf("Mapper::integrate, 16 frames 752x434, ray casting as gsd runs it; median of %d\n",
+              passes);
   std::printf("%-8s %14s %14s %8s %14s\n", "voxel", "tsdf only ms", "with hits ms", "ratio",
               "hit pass ms");
   for (double voxel : {0.3, 0.15}) {
     pass(fs, voxel, false);  // warm-up
     pass(fs, voxel, true);
     std::vector<double> off, on, alone;
-    for (int r = 0; r < 5; ++r) {
+    for (int r = 0; r < passes; ++r) {
       off.push_back(pass(fs, voxel, false));
       on.push_back(pass(fs, voxel, true));
       alone.push_back(hitPass(fs, voxel));
     }
     std::printf("%-8.2f %14.2f %14.2f %8.2f %14.2f\n", voxel, median(off), median(on),
                 median(on) / median(off), median(alone));
+    std::printf(
+        "BENCH {\"bench\":\"hit_layer\",\"voxel\":%.2f,\"passes\":%d,"
+        "\"tsdf_only_ms\":%.4f,\"with_hits_ms\":%.4f,\"hit_pass_ms\":%.4f}\n",
+        voxel, passes, median(off), median(on), median(alone));
   }
   Mapper m(config(0.3, true));
   for (const auto& f : fs) m.integrate(f.frame);
@@ -119,6 +128,8 @@ int main() {
       "isSphereFree (r = 1 m, 0.3 m voxels, hit obstacles): %.1f M queries/s (median of "
       "5, %zu free of %zu)\n",
       median(rates) * 1e-6, free / 5, pts.size());
+  std::printf("BENCH {\"bench\":\"hit_layer_queries\",\"voxel\":0.30,\"mqueries_per_s\":%.4f}\n",
+              median(rates) * 1e-6);
   std::printf("hit obstacle voxels: %zu in %zu hit blocks\n", m.hits().numObstacleVoxels(),
               m.hits().numBlocks());
   return 0;

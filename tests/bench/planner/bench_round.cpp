@@ -116,6 +116,12 @@ struct StageSamples {
         "distances %6.1f  clustering %5.1f  links %6.1f  | total %7.1f ms\n",
         name, median(viewpoints), median(aggregation), median(gain), median(roadmap),
         median(distances), median(clustering), median(links), median(total));
+    std::printf(
+        "BENCH {\"bench\":\"round\",\"case\":\"%s\",\"viewpoints_ms\":%.3f,"
+        "\"aggregation_ms\":%.3f,\"gain_ms\":%.3f,\"roadmap_ms\":%.3f,\"distances_ms\":%.3f,"
+        "\"clustering_ms\":%.3f,\"links_ms\":%.3f,\"total_ms\":%.3f,\"rounds\":%zu}\n",
+        name, median(viewpoints), median(aggregation), median(gain), median(roadmap),
+        median(distances), median(clustering), median(links), median(total), total.size());
   }
 };
 
@@ -253,5 +259,9 @@ int main(int argc, char** argv) {
       "target warm 2 threads <= 500 ms: %s\n",
       median(warm1.total) / median(warm2.total), median(cold.total) / median(warm2.total),
       median(warm2.total) <= 500.0 ? "met" : "NOT met");
+  std::printf(
+      "BENCH {\"bench\":\"round_after_frame\",\"changed_blocks\":%zu,"
+      "\"invalidated_edges\":%zu,\"invalidate_ms\":%.3f,\"round_ms\":%.3f}\n",
+      changed, invalidated, median(invalidate_ms), median(after_frame_ms));
   return 0;
 }

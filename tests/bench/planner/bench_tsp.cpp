@@ -9,8 +9,8 @@
 // 2. Random Euclidean instances and ATSPs through the 2n-node transform (Google Benchmark):
 //    `cost`, `ratio_vs_2opt` (ours / baseline, measured in this run) and `gap_vs_best10`
 //    (ours / best of 10 long runs - 1) for the Euclidean sizes.
-//   bench_tsp --tsplib /path/to/tsplib --seeds 5 --benchmark_repetitions=5 \
-//       --benchmark_report_aggregates_only=true
+//   bench_tsp --tsplib DIR --seeds 5 --benchmark_repetitions=5
+//       --benchmark_report_aggregates_only=true   (one command line)
 // --tsplib-only skips part 2. Part 1 also prints one `BENCH {json}` line per instance, which
 // scripts/bench.sh turns into docs/BENCHMARKS.md.
 

@@ -155,5 +155,12 @@ int main(int argc, char** argv) {
   }
   std::printf("secure / plain: throughput %.2f, median latency %.2f\n",
               median(fps[1]) / median(fps[0]), median(lat[1]) / median(lat[0]));
+  for (int s = 0; s < 2; ++s)
+    std::printf(
+        "BENCH {\"bench\":\"dds_security\",\"mode\":\"%s\",\"frames\":%d,"
+        "\"rounds\":%d,\"frames_per_s\":%.2f,\"latency_median_ms\":%.4f,"
+        "\"latency_p95_ms\":%.4f}\n",
+        s == 0 ? "plain" : "secure", frames, rounds, median(fps[s]), median(lat[s]),
+        median(p95[s]));
   return 0;
 }
