@@ -1,9 +1,9 @@
 // gs-oracle: what an omniscient planner would fly. With the ground truth known, choose
 // horizontal-camera viewpoints (same camera, clearance and bounds as the mission) that see the
-// visible surface by greedy set cover, order them with our LK solver, split the tour over N
-// UAVs to minimise the longest, and report completion time and path length. Straight legs
-// between viewpoints (no obstacle detours), so it is close to a lower bound but not a strict
-// one; experiments report mission ÷ oracle.
+// visible surface by greedy set cover, order them with our TSP solver (iterated local search),
+// split the tour over N UAVs to minimise the longest, and report completion time and path length.
+// Straight legs between viewpoints (no obstacle detours), so it is close to a lower bound but not a
+// strict one; experiments report mission ÷ oracle.
 //
 // --fly DIR then takes the chosen viewpoints as a mission would: renders each with the
 // scenario's camera (stereo noise as configured), integrates the frames into a station map built
@@ -166,7 +166,9 @@ gs::protocol::Result<Flight> fly(const gs::protocol::Scenario& s, const gs::sim:
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"gs-oracle: known-map viewpoint set cover + LK tour split over N UAVs"};
+  CLI::App app{
+      "gs-oracle: known-map viewpoint set cover + TSP tour (iterated local search) split over N "
+      "UAVs"};
   std::string scenario_file, scene_dir, uavs_text = "1,3,5";
   double spacing = 1.0, candidate_spacing = 2.0, target = 0.95;
   bool as_json = false;

@@ -1,6 +1,7 @@
-// gs-tsp: solves a TSPLIB TSP or ATSP file with the planner's own Lin–Kernighan-style search so
-// that it can be compared with LKH or Concorde on standard instances. Prints the tour in TSPLIB
-// TOUR format (cost in the COMMENT line) on stdout and a one-line summary on stderr.
+// gs-tsp: solves a TSPLIB TSP or ATSP file with the planner's own iterated local search (2-opt,
+// Or-opt and or-3opt moves, double-bridge kicks) so that it can be compared with LKH or
+// Concorde on standard instances. Prints the tour in TSPLIB TOUR format (cost in the COMMENT
+// line) on stdout and a one-line summary on stderr.
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -16,7 +17,9 @@
 namespace tsp = gs::planner::tsp;
 
 int main(int argc, char** argv) {
-  CLI::App app{"Solve a TSPLIB TSP/ATSP instance; prints the tour in TSPLIB TOUR format"};
+  CLI::App app{
+      "Solve a TSPLIB TSP/ATSP instance with the planner's iterated local search (2-opt, "
+      "Or-opt and or-3opt moves, double-bridge kicks); prints the tour in TSPLIB TOUR format"};
   std::string file;
   double time_limit_s = 0.0;
   std::uint64_t seed = 1;

@@ -209,7 +209,8 @@ std::vector<std::string> writeSweepTables(const SweepOptions& opt,
     t3 << "| " << label << " | " << n << " | " << starts << " | " << gain("path_length_m") << " | "
        << gain("completion_time_s") << " |\n";
   }
-  t2 << "\nOracle (known map: greedy viewpoint set cover, LK tour split over the fleet; the "
+  t2 << "\nOracle (known map: greedy viewpoint set cover, TSP tour (iterated local search) split "
+        "over the fleet; the "
         "share of the coverable surface it covers by its own count";
   bool any_flown = false;
   for (const auto& [label, oracle] : oracles) {

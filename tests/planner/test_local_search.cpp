@@ -92,21 +92,22 @@ TEST(LocalSearch, GridTourWithinAFewPercentOfOptimumAndNeverWorseThanTwoOpt) {
   const SymmetricInstance inst = SymmetricInstance::dense(c);
   SolverConfig config;
   config.max_kicks = 2000;
-  const Tour lk = solveSymmetric(inst, config);
+  const Tour ils = solveSymmetric(inst, config);
   const Tour two_opt = twoOptOnly(inst);
-  EXPECT_LE(lk.cost, 168.0 * 1.03);
-  EXPECT_LE(lk.cost, two_opt.cost + 1e-9);
+  EXPECT_LE(ils.cost, 168.0 * 1.03);
+  EXPECT_LE(ils.cost, two_opt.cost + 1e-9);
 }
 
 TEST(LocalSearch, RandomEuclideanNeverWorseThanTwoOptBaseline) {
   for (int n : {100, 200}) {
     TestRng rng(static_cast<std::uint64_t>(n));
     const SymmetricInstance inst = SymmetricInstance::dense(test::randomEuclidean(n, rng));
-    const Tour lk = solveSymmetric(inst, SolverConfig{});
+    const Tour ils = solveSymmetric(inst, SolverConfig{});
     const Tour two_opt = twoOptOnly(inst);
-    EXPECT_LE(lk.cost, two_opt.cost) << n;
-    // The LK-style search with kicks is markedly better than 2-opt on random instances.
-    EXPECT_LT(lk.cost, 0.98 * two_opt.cost) << n;
+    EXPECT_LE(ils.cost, two_opt.cost) << n;
+    // The iterated search (kicks, Or-opt, or-3opt) is markedly better than 2-opt on random
+    // instances.
+    EXPECT_LT(ils.cost, 0.98 * two_opt.cost) << n;
   }
 }
 

@@ -1,11 +1,11 @@
 #pragma once
-// Lin–Kernighan-style local search for the symmetric TSP: nearest-k neighbour lists built
-// lazily, don't-look bits (a FIFO of active nodes), 2-opt, Or-opt (segments of 1..3 nodes in
-// both orientations) and the sequential Or-3opt move (segment exchange, the variable-depth step
-// that needs no reversal and is what makes the 2n-node ATSP transform searchable), iterated with
-// segment-local double-bridge kicks. Deterministic for a given seed and kick budget; a time
-// limit, when set, makes the result depend on machine speed.
-
+// Iterated local search for the symmetric TSP: 2-opt, Or-opt (segments of 1..3 nodes in both
+// orientations) and the sequential or-3opt move (segment exchange: needs no reversal, which is
+// what makes the 2n-node ATSP transform searchable) on nearest-k neighbour lists built lazily,
+// with don't-look bits (a FIFO of active nodes), restarted by segment-local double-bridge
+// kicks. Not Lin–Kernighan: no variable-depth k-opt chains. Deterministic for a given seed and
+// kick budget; a time limit, when set, makes the result depend on machine speed. Gaps to
+// published TSPLIB optima: docs/BENCHMARKS.md (bench_tsp).
 #include <cmath>
 #include <cstdint>
 #include <span>
