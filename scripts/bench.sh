@@ -28,6 +28,12 @@ command -v jq >/dev/null || { echo "bench.sh: needs jq (scripts/install-deps.sh 
 
 GS_BUILD_TYPE=Release bash "$root/scripts/build.sh" --target "${all[@]}"
 mkdir -p "$raw"
+# The commit the binaries were built from, for the file's header.
+commit=$(git -C "$root" rev-parse --short=12 HEAD)
+if [ -n "$(git -C "$root" status --porcelain -- . ':!docs/BENCHMARKS.md')" ]; then
+  commit="$commit (with uncommitted changes)"
+fi
+echo "$commit" >"$raw/commit"
 scene_dir="${GS_SCENE_DIR:-$root/../shared/scenes}"
 export GS_SCENE_DIR="$scene_dir"
 
@@ -66,6 +72,6 @@ for name in "${only[@]}"; do
   esac
 done
 
-bash "$root/scripts/bench_render.sh" "$raw" "$reps" >"$out.tmp"
-mv "$out.tmp" "$out"
+bash "$root/scripts/bench_render.sh" "$raw" "$reps" >"$raw/BENCHMARKS.md"
+cp "$raw/BENCHMARKS.md" "$out"
 echo "bench.sh: wrote $out" >&2

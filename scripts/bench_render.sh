@@ -38,10 +38,7 @@ def f2: if . == null then "–" else (. * 100 | round / 100 | tostring) end;
 def f3: if . == null then "–" else (. * 1000 | round / 1000 | tostring) end;
 def ratio(a; b): if a == null or b == null or b == 0 then "–" else (a / b | f2) end;'
 
-commit=$(git -C "$root" rev-parse --short=12 HEAD)
-if [ -n "$(git -C "$root" status --porcelain -- . ':!docs/BENCHMARKS.md')" ]; then
-  commit="$commit (with uncommitted changes)"
-fi
+commit=$(cat "$raw/commit" 2>/dev/null || echo "unknown")
 cpu=$(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //')
 isa=$(grep -m1 -o -w 'avx512f' /proc/cpuinfo || grep -m1 -o -w 'avx2' /proc/cpuinfo || echo sse2)
 
@@ -58,8 +55,9 @@ $reps passes, repetitions or rounds (after a warm-up pass where the benchmark ha
 - host: $(nproc) cores, $cpu (widest vector ISA: $isa), load average at the end
   $(cut -d' ' -f1-3 /proc/loadavg) (the machine is shared: wall times carry other processes'
   load; the thread-CPU columns do not)
-- compiler: $(c++ --version | head -n1), Release (-O3, x86-64 baseline; AVX2 / AVX-512 only in
-  the run-time dispatched kernels)
+- compiler: $(c++ --version | head -n1), Release (-O3, x86-64 baseline; AVX2 /
+  AVX-512 only in the kernels chosen at run time)
+- the benchmarks ran $(cat "$raw"/*.seconds 2>/dev/null | awk '{ s += $1 } END { print s }') s (the build aside)
 
 ## Mapping: integration of one frame (\`bench_mapping\`, $(seconds bench_mapping) s)
 
