@@ -59,9 +59,10 @@ $reps passes, repetitions or rounds (after a warm-up pass where the benchmark ha
   AVX-512 only in the kernels chosen at run time)
 - the benchmarks ran $(cat "$raw"/*.seconds 2>/dev/null | awk '{ s += $1 } END { print s }') s (the build aside)
 
-## Mapping: integration of one frame (\`bench_mapping\`, $(seconds bench_mapping) s)
+## Mapping: integration of one frame (\`bench_mapping\`)
 
 $(status bench_mapping)
+(ran $(seconds bench_mapping) s)
 
 Frames: 752×434 millimetre depth rendered with each scenario's camera (S1 range 1.6–8 m, S2 1–5
 m) from a building-like scene; every method integrates the same frames into a fresh map per
@@ -100,9 +101,10 @@ $(records bench_mapping | jq -r "$jqdefs"'
   map(select(.bench == "mapping_derived"))[] |
   "| \(.scenario) | \(.voxel) | \(.ise_ms | f2) | \(.mesh_ise_ms | f2) | \(.esdf_ms | f2) | \(.sphere_queries_per_us_random | f2) | \(if .free_points == 0 then "– (no free sphere found)" else (.sphere_queries_per_us_free | f2) end) |"')
 
-## Hit evidence (\`bench_hit_layer\`, $(seconds bench_hit_layer) s)
+## Hit evidence (\`bench_hit_layer\`)
 
 $(status bench_hit_layer)
+(ran $(seconds bench_hit_layer) s)
 
 \`Mapper::integrate\` per frame in gsd's configuration with \`map.hit_obstacles\` off and on
 (16 frames, 8 m camera), and the hit layer's own pass:
@@ -113,9 +115,10 @@ $(records bench_hit_layer | jq -r "$jqdefs"'
   map(select(.bench == "hit_layer"))[] |
   "| \(.voxel) | \(.tsdf_only_ms | f2) | \(.with_hits_ms | f2) | \(ratio(.with_hits_ms; .tsdf_only_ms)) | \(.hit_pass_ms | f2) |"')
 
-## Planning round (\`bench_round\`, $(seconds bench_round) s)
+## Planning round (\`bench_round\`)
 
 $(status bench_round)
+(ran $(seconds bench_round) s)
 
 A mid-mission map of a power-plant-like scene at 0.3 m; full rounds (ms):
 
@@ -132,9 +135,10 @@ $(records bench_round | jq -r "$jqdefs"'
   map(select(.bench == "round_after_frame"))[] |
   "After a new frame (\(.changed_blocks) changed blocks, \(.invalidated_edges) roadmap edges invalidated): invalidation \(.invalidate_ms | f2) ms, round \(.round_ms | f2) ms."')
 
-## TSP solver (\`bench_tsp\`, $(seconds bench_tsp) s)
+## TSP solver (\`bench_tsp\`)
 
 $(status bench_tsp)
+(ran $(seconds bench_tsp) s)
 
 The planner's TSP solver is an iterated local search: 2-opt, Or-opt and or-3opt (segment
 exchange) moves on 10-nearest-neighbour lists with don't-look bits, restarted by double-bridge
@@ -182,35 +186,40 @@ gtable() {
 gtable bench_tsp
 cat <<EOF
 
-## Allocation (\`bench_allocation\`, $(seconds bench_allocation) s)
+## Allocation (\`bench_allocation\`)
 
 $(status bench_allocation)
+(ran $(seconds bench_allocation) s)
 
 $(gtable bench_allocation)
 
-## Protocol codecs (\`bench_protocol\`, $(seconds bench_protocol) s)
+## Protocol codecs (\`bench_protocol\`)
 
 $(status bench_protocol)
+(ran $(seconds bench_protocol) s)
 
 $(gtable bench_protocol)
 
-## Frame journal (\`bench_frame_journal\`, $(seconds bench_frame_journal) s)
+## Frame journal (\`bench_frame_journal\`)
 
 $(status bench_frame_journal)
+(ran $(seconds bench_frame_journal) s)
 
 $(gtable bench_frame_journal)
 
-## Simulated depth camera and evaluation (\`bench_sim_clients\`, $(seconds bench_sim_clients) s)
+## Simulated depth camera and evaluation (\`bench_sim_clients\`)
 
 $(status bench_sim_clients)
+(ran $(seconds bench_sim_clients) s)
 
 Scene: $(grep -m1 '^power plant:' "$raw/bench_sim_clients.txt" 2>/dev/null | sed "s|$root/||; s|power plant: ||" || echo "?").
 
 $(gtable bench_sim_clients)
 
-## DDS Security (\`bench_dds_security\`, $(seconds bench_dds_security) s)
+## DDS Security (\`bench_dds_security\`)
 
 $(status bench_dds_security)
+(ran $(seconds bench_dds_security) s)
 
 752×434 depth frames written back to back from one process to another on this host, plain and
 with the fleet's DDS Security (authentication, AES-GCM payloads, signed submessages):
