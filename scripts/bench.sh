@@ -21,7 +21,7 @@ raw="$build/bench"
 reps="${GS_BENCH_REPS:-5}"
 frames="${GS_BENCH_FRAMES:-8}"
 out="$root/docs/BENCHMARKS.md"
-all=(bench_mapping bench_hit_layer bench_round bench_tsp bench_allocation bench_protocol
+all=(bench_mapping bench_hit_layer bench_round bench_planning_scale bench_tsp bench_allocation bench_protocol
   bench_frame_journal bench_sim_clients bench_dds_security)
 read -r -a only <<<"${GS_BENCH_ONLY:-${all[*]}}"
 command -v jq >/dev/null || { echo "bench.sh: needs jq (scripts/install-deps.sh installs it)" >&2; exit 2; }
@@ -58,6 +58,7 @@ for name in "${only[@]}"; do
     bench_mapping) run bench_mapping --frames "$frames" --passes "$reps" ;;
     bench_hit_layer) run bench_hit_layer "$reps" ;;
     bench_round) run bench_round "$reps" ;;
+    bench_planning_scale) run bench_planning_scale "$reps" 4 ;;
     bench_tsp)
       tsp_args=()
       [ -n "${GS_TSPLIB_DIR:-}" ] && tsp_args=(--tsplib "$GS_TSPLIB_DIR")

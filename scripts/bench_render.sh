@@ -135,6 +135,22 @@ $(records bench_round | jq -r "$jqdefs"'
   map(select(.bench == "round_after_frame"))[] |
   "After a new frame (\(.changed_blocks) changed blocks, \(.invalidated_edges) roadmap edges invalidated): invalidation \(.invalidate_ms | f2) ms, round \(.round_ms | f2) ms."')
 
+## Planning scale (\`bench_planning_scale\`)
+
+$(status bench_planning_scale)
+(ran $(seconds bench_planning_scale) s)
+
+Sites of 1, 2 and 4 analytic plants in a row, 75 m apart, each mapped by the first part of a
+mission, 3 UAVs per plant; one frame arrives near the first plant and one UAV asks: the round
+\`MissionPlanner::plan\` then runs (ms, medians), with the reuse of answers between rounds on and
+off in the same run. Growth is the total against the one-plant site with the same setting.
+
+| plants | UAVs | ISEs | clusters | reuse | viewpoints | gain | roadmap | distances | links | intra paths | allocation | total | growth |
+|---|---|---|---|---|---|---|---|---|---|---|---|---|---|
+$(records bench_planning_scale | jq -r "$jqdefs"'
+  map(select(.bench == "planning_scale"))[] |
+  "| \(.plants) | \(.uavs) | \(.ises) | \(.clusters) | \(if .reuse then "on" else "off" end) | \(.stages_ms.viewpoints | f2) | \(.stages_ms.gain | f2) | \(.stages_ms.roadmap | f2) | \(.stages_ms.distances | f2) | \(.stages_ms.cluster_links | f2) | \(.stages_ms.intra_paths | f2) | \(.stages_ms.allocation | f2) | \(.total_ms | f2) | \(.growth | f2) |"')
+
 ## TSP solver (\`bench_tsp\`)
 
 $(status bench_tsp)

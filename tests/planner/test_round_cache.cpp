@@ -143,7 +143,13 @@ TEST_P(RoundCacheEquivalence, IncrementalRoundsEqualFullRecomputation) {
 
 INSTANTIATE_TEST_SUITE_P(Frames, RoundCacheEquivalence,
                          ::testing::Values(Case{1, 0.0, -1.0}, Case{7, 0.3, -1.0},
-                                           Case{11, 0.0, 0.5}));
+                                           Case{11, 0.0, 0.5}),
+                         [](const ::testing::TestParamInfo<Case>& info) {
+                           const Case& c = info.param;
+                           return "Seed" + std::to_string(c.seed) +
+                                  (c.frontier_shift > 0.0 ? "FrontierShift" : "") +
+                                  (c.unknown_clearance >= 0.0 ? "UnknownClearance" : "");
+                         });
 
 }  // namespace
 }  // namespace gs::planner

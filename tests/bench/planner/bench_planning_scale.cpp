@@ -154,6 +154,24 @@ int main(int argc, char** argv) {
                   bench::median(smp->total) / bench::median(base.total));
     }
   }
+  // One machine-readable record per site and reuse setting (scripts/bench_render.sh).
+  for (const SiteResult& s : sites) {
+    for (const Samples* smp : {&s.reuse, &s.full}) {
+      const Samples& base = smp == &s.reuse ? sites.front().reuse : sites.front().full;
+      std::printf(
+          "BENCH {\"bench\":\"planning_scale\",\"plants\":%d,\"uavs\":%d,"
+          "\"reuse\":%s,\"ises\":%zu,\"viewpoints\":%zu,\"clusters\":%zu,"
+          "\"total_ms\":%.3f,\"growth\":%.3f,\"stages_ms\":{",
+          s.plants, s.uavs, smp == &s.reuse ? "true" : "false", s.ises, s.viewpoints, s.clusters,
+          bench::median(smp->total), bench::median(smp->total) / bench::median(base.total));
+      const char* sep = "";
+      for (const auto& [name, v] : smp->stage) {
+        std::printf("%s\"%s\":%.3f", sep, name.c_str(), bench::median(v));
+        sep = ",";
+      }
+      std::printf("}}\n");
+    }
+  }
   std::printf("\nreuse on / off (same rounds, same run):");
   for (const SiteResult& s : sites)
     std::printf(" %d plant(s) %.2f;", s.plants,
