@@ -80,6 +80,25 @@ double LayerMapView::changeReach() const {
   return std::max(r, r_unknown) + 2.0 * layer_->voxelSize();
 }
 
+Aabb LayerMapView::observedBounds() const {
+  Aabb out;
+  if (layer_->numBlocks() == 0) {  // nothing observed: an empty box at the bounds' corner
+    out.min = out.max = config_.bounds.min;
+    return out;
+  }
+  Eigen::Vector3i lo = Eigen::Vector3i::Constant(std::numeric_limits<int>::max());
+  Eigen::Vector3i hi = Eigen::Vector3i::Constant(std::numeric_limits<int>::min());
+  layer_->forEachBlock([&](const mapping::BlockIndex& b, const auto&) {
+    lo = lo.cwiseMin(b);
+    hi = hi.cwiseMax(b);
+  });
+  const double s = layer_->blockSize();
+  out.min = (lo.cast<double>() * s).cwiseMax(config_.bounds.min);
+  out.max = ((hi.cast<double>() + Eigen::Vector3d::Ones()) * s).cwiseMin(config_.bounds.max);
+  out.max = out.max.cwiseMax(out.min);
+  return out;
+}
+
 bool LayerMapView::isPoseFree(const Eigen::Vector3d& p_W) const {
   if (!isFinite(p_W)) return false;
   if (!config_.bounds.contains(p_W)) return false;

@@ -46,6 +46,11 @@ struct Roadmap::Impl {
   Grid milestone_grid;
   Grid query_grid;
   std::size_t last_invalidated = 0;
+  Aabb sampled;  // the region sampled to the density target so far (sample_observed_only)
+  bool sampled_any = false;
+  // Milestones grow() sampled: the density target counts these only, so that a region the
+  // roadmap grows into later gets as many as the first one, however many densify() added.
+  std::size_t num_uniform = 0;
 
   bool vertexValid(std::uint32_t v) const {
     auto& flag = vertex_validity[v];
@@ -249,17 +254,42 @@ Roadmap::~Roadmap() {
 std::size_t Roadmap::grow(std::size_t max_new) {
   if (!status_.ok()) return 0;
   impl_->clearQueries();
-  const Eigen::Vector3d extent = config_.bounds.max - config_.bounds.min;
+  Aabb region = config_.bounds;
+  const bool observed_only = config_.sample_observed_only;
+  if (observed_only) {
+    const Aabb seen = map_->observedBounds();
+    const Eigen::Vector3d margin = Eigen::Vector3d::Constant(config_.sample_margin);
+    region.min = (seen.min - margin).cwiseMax(config_.bounds.min);
+    region.max = (seen.max + margin).cwiseMin(config_.bounds.max).cwiseMax(region.min);
+    if (impl_->sampled_any) {
+      region.min = region.min.cwiseMin(impl_->sampled.min);
+      region.max = region.max.cwiseMax(impl_->sampled.max);
+    }
+  }
+  const Eigen::Vector3d extent = region.max - region.min;
   const double target_d = std::min(static_cast<double>(config_.max_milestones),
                                    config_.milestone_density * extent.prod());
   const auto target = static_cast<std::size_t>(target_d);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   std::size_t added = 0;
-  while (impl_->num_milestones < target && added < max_new) {
+  // The old region already has its share: a grown region gets new milestones in its new part.
+  const bool skip_old = observed_only && impl_->sampled_any;
+  std::size_t attempts = 0;
+  std::size_t& uniform = impl_->num_uniform;
+  const std::size_t max_attempts = 64 * (target > uniform ? target - uniform : 0) + 1000;
+  while (uniform < target && impl_->num_milestones < config_.max_milestones && added < max_new &&
+         attempts < max_attempts) {
+    ++attempts;
     Eigen::Vector3d p;
-    for (int i = 0; i < 3; ++i) p[i] = config_.bounds.min[i] + u01(impl_->rng) * extent[i];
+    for (int i = 0; i < 3; ++i) p[i] = region.min[i] + u01(impl_->rng) * extent[i];
+    if (skip_old && impl_->sampled.contains(p)) continue;
     impl_->addMilestone(p);
     ++added;
+    ++uniform;
+  }
+  if (observed_only && uniform >= target) {
+    impl_->sampled = region;
+    impl_->sampled_any = true;
   }
   return added;
 }

@@ -48,6 +48,11 @@ class PlannerMap {
   // planning round keep answers from the rounds before it (round_cache.h). The default, for
   // maps that cannot say, is infinite: every change invalidates everything.
   virtual double changeReach() const { return std::numeric_limits<double>::infinity(); }
+
+  // The part of bounds() the map has observed anything in (its allocated blocks), clipped to
+  // bounds(): outside it every pose is unknown, so a roadmap need not sample there yet. The
+  // default is the whole of bounds().
+  virtual Aabb observedBounds() const { return bounds(); }
 };
 
 // Every point of the segment a–b, sampled at motionResolution() (both ends included), is free.
@@ -85,6 +90,7 @@ class LayerMapView final : public PlannerMap {
   // it depends only on the obstacles (and unknown voxels) within r + 2|p - c| of p, so within
   // the larger clearance plus two voxels.
   double changeReach() const override;
+  Aabb observedBounds() const override;
 
   const mapping::TsdfLayer& layer() const { return *layer_; }
   const Config& config() const { return config_; }

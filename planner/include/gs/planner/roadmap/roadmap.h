@@ -69,6 +69,12 @@ class Roadmap {
     double densify_radius = 3.0;          // [m]
     int densify_samples = 12;             // extra milestones tried per sparse point
     double invalidation_margin = 2.5;     // [m] how far a map change can flip validity
+    // Sample only where the map has observed something (PlannerMap::observedBounds, grown by
+    // sample_margin), growing with it: a milestone in never-observed space is invalid until it
+    // is seen, and spread over vast bounds at the density target (or max_milestones) the
+    // roadmap would be too sparse where the structure is and costly everywhere else.
+    bool sample_observed_only = true;
+    double sample_margin = 4.0;  // [m]
   };
 
   // map is not owned; it must outlive the roadmap (its contents may change between rounds:
@@ -83,8 +89,10 @@ class Roadmap {
   const Status& status() const { return status_; }
   const Config& config() const { return config_; }
 
-  // Adds uniform milestones until the density target (or max_milestones) is reached, at most
-  // max_new per call. Clears the queries (milestones must precede queries in a round).
+  // Adds uniform milestones until the density target (or max_milestones) is reached over the
+  // sampled region (the bounds, or what the map has observed: sample_observed_only), at most
+  // max_new per call. When the region grows, new milestones go to its new part only, so the
+  // density stays uniform. Clears the queries (milestones must precede queries in a round).
   std::size_t grow(std::size_t max_new = std::numeric_limits<std::size_t>::max());
   // Adds milestones near points with fewer than min_free_neighbours free milestones within
   // densify_radius (narrow passages near the surface). Clears the queries.
