@@ -5,7 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <future>
 #include <sstream>
+#include <thread>
 
 #include "gs/mapping/serialization.h"
 
@@ -61,6 +64,36 @@ TEST(MapPipeline, IntegratesCountsAndHandsChangedBlocksToOneRound) {
   EXPECT_GT(changed, 0u);
   // Nothing integrated since: the next round gets no blocks.
   EXPECT_EQ(p.update([](const mapping::Mapper&, const auto& blocks) { return blocks.size(); }), 0u);
+}
+
+// A round reads one consistent map: frames wait for it. REST and the other readers do not.
+TEST(MapPipeline, ReadersReadDuringARoundWhileFramesWaitForIt) {
+  MapPipeline p(smallMap(), {}, nullptr);
+  ASSERT_FALSE(p.submit(wallFrame(0, 1, 0.0), camera(), /*hold=*/false));
+  p.waitIdle();
+  std::promise<size_t> read_done;
+  std::thread reader;  // joined after the round: a reader stuck behind it must not hang the test
+  p.update([&](const mapping::Mapper& m, const auto&) {
+    const size_t blocks = m.layer().numBlocks();
+    reader = std::thread([&] {
+      read_done.set_value(p.read([](const mapping::Mapper& r) { return r.layer().numBlocks(); }));
+    });
+    auto seen = read_done.get_future();
+    const bool read_in_round = seen.wait_for(std::chrono::seconds(5)) == std::future_status::ready;
+    EXPECT_TRUE(read_in_round) << "a read waited for the round";
+    if (read_in_round) {
+      EXPECT_EQ(seen.get(), blocks);
+    }
+    // A frame arriving now is queued, not integrated under the round's feet.
+    EXPECT_FALSE(p.submit(wallFrame(0, 2, 0.5), camera(), /*hold=*/false));
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    EXPECT_EQ(p.counts().integrated, 1u);
+    EXPECT_EQ(m.layer().numBlocks(), blocks);
+    return 0;
+  });
+  reader.join();
+  p.waitIdle();
+  EXPECT_EQ(p.counts().integrated, 2u);
 }
 
 TEST(MapPipeline, HeldFramesWaitAndIntegrateInUavSequenceOrder) {

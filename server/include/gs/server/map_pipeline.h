@@ -1,9 +1,10 @@
 #pragma once
 // MapPipeline: the station's map and the way frames get into it (DESIGN.md "Inside the
 // station"). A bounded queue feeds one integration worker that owns every write to the
-// `Mapper` (TSDF, hit evidence, ISEs, mesh); readers take a shared lock through read(), the
-// planning round an exclusive one through update(), which also hands over the blocks changed
-// since the last round (what incremental planning works from).
+// `Mapper` (TSDF, hit evidence, ISEs, mesh); readers take a shared lock through read(), and
+// so does the planning round through update(), which also hands over the blocks changed since
+// the last round (what incremental planning works from): REST and the other readers never wait
+// for a round, only integration does (it writes, and a round must see one consistent map).
 //
 // Lockstep missions hold a step's frames until the step is complete (holdFrames), then
 // integrate them in (UAV, sequence) order: arrival order across UAVs depends on the network,
@@ -108,10 +109,13 @@ class MapPipeline {
     std::shared_lock lock(map_mutex_);
     return f(static_cast<const mapping::Mapper&>(*mapper_));
   }
-  // f(const Mapper&, changed blocks since the previous update) with integration paused.
+  // f(const Mapper&, changed blocks since the previous update) with integration paused and
+  // readers free to read alongside. One update at a time: each hands its changed blocks to one
+  // round.
   template <class F>
   decltype(auto) update(F&& f) {
-    std::unique_lock lock(map_mutex_);
+    std::lock_guard one_round(update_mutex_);
+    std::shared_lock lock(map_mutex_);
     std::vector<mapping::BlockIndex> changed;
     changed.swap(changed_since_update_);
     return f(static_cast<const mapping::Mapper&>(*mapper_), changed);
@@ -130,9 +134,12 @@ class MapPipeline {
   EventBus* events_;
 
   mutable std::shared_mutex map_mutex_;
+  std::mutex update_mutex_;  // serialises update(), which swaps changed_since_update_
   std::unique_ptr<mapping::Mapper> mapper_;
-  std::vector<mapping::BlockIndex> changed_since_update_;  // guarded by map_mutex_
-  MapCheckpointInfo covered_;                              // guarded by map_mutex_
+  // Written by the worker under map_mutex_ held exclusively; swapped by update() under
+  // update_mutex_ and map_mutex_ held shared (no writer then, one update at a time).
+  std::vector<mapping::BlockIndex> changed_since_update_;
+  MapCheckpointInfo covered_;  // guarded by map_mutex_
 
   mutable std::mutex queue_mutex_;
   std::condition_variable queue_cv_;
