@@ -12,25 +12,27 @@
 #include <vector>
 
 #include "gs/mapping/mapper.h"
+#include "gs/planner/allocation/cluster_graph.h"
+#include "gs/planner/allocation/replan_policy.h"
 #include "gs/planner/common.h"
 #include "gs/planner/round.h"
 
 namespace gs::planner {
 
 struct MissionPlannerConfig {
-  // Paper Table I and IV-B/C.
-  double delta_pose = 4.7;
-  double d_v = 2.0;
-  double d_v_max = 5.0;
-  double lambda_tc = 0.3;
-  double lambda_ic = 0.03;
-  double replan_fraction = 0.5;
-  double aggregation_eps = 0.5;
-  double aggregation_angle_deg = 20.0;
+  // Paper Table I and IV-B/C. Each default is declared once, by the stage it configures.
+  double delta_pose = ViewpointConfig{}.delta_pose;
+  double d_v = ClusteringConfig{}.d_v;
+  double d_v_max = ClusteringConfig{}.d_v_max;
+  double lambda_tc = allocation::ClusterGraph{}.lambda_tc;
+  double lambda_ic = allocation::ClusterGraph{}.lambda_ic;
+  double replan_fraction = allocation::ReplanConfig{}.replan_fraction;
+  double aggregation_eps = ViewpointConfig{}.merge_distance;
+  double aggregation_angle_deg = ViewpointConfig{}.merge_angle_deg;
   // UAV and camera.
-  double collision_radius = 1.0;
+  double collision_radius = LayerMapView::Config{}.collision_radius;
   double unknown_clearance = -1.0;  // from unknown space; < 0: collision_radius (LayerMapView)
-  double min_altitude = 0.5;
+  double min_altitude = LayerMapView::Config{}.min_altitude;
   int image_width = 752;
   int image_height = 434;
   double fx = 376.0;
