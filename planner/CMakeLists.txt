@@ -10,6 +10,7 @@ set(GS_PLANNER_SOURCES
   src/round.cpp
   src/round_cache.cpp
   src/mission_planner.cpp
+  src/intra_paths.cpp
   src/tsp/local_search.cpp
   src/tsp/atsp.cpp
   src/tsp/tsplib.cpp

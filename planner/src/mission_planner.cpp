@@ -13,6 +13,7 @@
 #include "gs/planner/exploration/frontiers.h"
 #include "gs/planner/round.h"
 #include "gs/planner/tsp/atsp.h"
+#include "intra_paths.h"
 
 namespace gs::planner {
 namespace {
@@ -46,110 +47,7 @@ RoundConfig roundConfig(const MissionPlannerConfig& c) {
   return r;
 }
 
-// Open paths through a cluster's covering members, per entry member, solved on demand: the
-// cluster graph and the path expansion read the path from a link's entry pose alone, and the
-// entries no link uses would be thrown away. Each entry's solve depends on nothing but the
-// cluster and the seed, so solving fewer of them changes none of the others.
-class IntraPaths {
- public:
-  IntraPaths() = default;
-  IntraPaths(const Cluster* cluster, const std::vector<std::vector<std::uint32_t>>* visible,
-             uint64_t seed, int min_new_ises)
-      : cluster_(cluster),
-        visible_(visible),
-        seed_(seed),
-        min_new_ises_(min_new_ises),
-        order_(cluster->viewpoints.size()),
-        length_(cluster->viewpoints.size(), 0.0),
-        solved_(cluster->viewpoints.size(), 0) {}
-
-  const std::vector<int>& order(int entry) { return solve(entry), order_[entry]; }
-  double length(int entry) { return solve(entry), length_[entry]; }
-
- private:
-  void solve(int s) {
-    if (solved_[s]) return;
-    solved_[s] = 1;
-    const Cluster& cluster = *cluster_;
-    const int m = static_cast<int>(cluster.viewpoints.size());
-    const std::vector<int> members = coveringMembers(cluster, *visible_, s, min_new_ises_);
-    const int k = static_cast<int>(members.size());
-    if (k == 1) {
-      order_[s] = {s};
-      return;
-    }
-    tsp::CostMatrix costs(k);
-    for (int i = 0; i < k; ++i) {
-      for (int j = 0; j < k; ++j) {
-        costs(i, j) =
-            i == j ? 0.0
-                   : cluster.member_distance[static_cast<size_t>(members[i]) * m + members[j]];
-      }
-    }
-    tsp::SolverConfig sc;
-    sc.seed = seed_;
-    sc.max_kicks = k <= 3 ? 0 : 20;
-    const auto r = tsp::solveOpenPath(costs, 0, sc);
-    for (int i : r.order) order_[s].push_back(members[i]);
-    length_[s] = r.feasible ? r.cost : kUnreachable;
-  }
-
-  const Cluster* cluster_ = nullptr;
-  const std::vector<std::vector<std::uint32_t>>* visible_ = nullptr;
-  uint64_t seed_ = 0;
-  int min_new_ises_ = 1;
-  std::vector<std::vector<int>> order_;  // per entry member: member indices, entry first
-  std::vector<double> length_;           // per entry member
-  std::vector<char> solved_;
-};
-
 }  // namespace
-
-std::vector<int> coveringMembers(const Cluster& cluster,
-                                 const std::vector<std::vector<std::uint32_t>>& visible, int entry,
-                                 int min_new_ises) {
-  const int m = static_cast<int>(cluster.viewpoints.size());
-  const auto& all = cluster.covered;
-  auto local = [&](std::uint32_t ise) {
-    return static_cast<std::size_t>(std::lower_bound(all.begin(), all.end(), ise) - all.begin());
-  };
-  std::vector<char> seen(all.size(), 0);
-  std::size_t n_seen = 0;
-  auto take = [&](int member) {
-    for (std::uint32_t i : visible[cluster.viewpoints[member]]) {
-      const std::size_t k = local(i);
-      if (k < all.size() && !seen[k]) {
-        seen[k] = 1;
-        ++n_seen;
-      }
-    }
-  };
-  std::vector<int> out = {entry};
-  std::vector<char> chosen(m, 0);
-  chosen[entry] = 1;
-  take(entry);
-  while (n_seen < all.size()) {
-    int best = -1;
-    std::size_t best_new = 0;
-    for (int j = 0; j < m; ++j) {
-      if (chosen[j]) continue;
-      std::size_t fresh = 0;
-      for (std::uint32_t i : visible[cluster.viewpoints[j]]) {
-        const std::size_t k = local(i);
-        fresh += (k < all.size() && !seen[k]) ? 1 : 0;
-      }
-      if (fresh > best_new) {
-        best_new = fresh;
-        best = j;
-      }
-    }
-    if (best < 0 || best_new < static_cast<std::size_t>(std::max(min_new_ises, 1))) break;
-    chosen[best] = 1;
-    out.push_back(best);
-    take(best);
-  }
-  return out;
-}
 
 struct MissionPlanner::State {
   std::unique_ptr<LayerMapView> view;

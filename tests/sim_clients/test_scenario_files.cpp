@@ -55,6 +55,7 @@ TEST(ScenarioFiles, CourtyardSmall) { checkScenario("courtyard_small.yaml", fals
 TEST(ScenarioFiles, S1Powerplant) { checkScenario("S1_powerplant.yaml", true); }
 TEST(ScenarioFiles, S2Liberty) { checkScenario("S2_liberty.yaml", true); }
 TEST(ScenarioFiles, S1PowerplantSouth) { checkScenario("S1_powerplant_south.yaml", true); }
+TEST(ScenarioFiles, S1PowerplantX2) { checkScenario("S1_powerplant_x2.yaml", true); }
 TEST(ScenarioFiles, S1PowerplantSouthTsdfOnly) {
   checkScenario("S1_powerplant_south_tsdf_only.yaml", true);
 }
