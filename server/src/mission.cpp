@@ -253,7 +253,9 @@ void Mission::writeCheckpoint(bool with_map) {
     std::filesystem::remove(dir / stale_hits, ec);
   }
   if (with_map) {
-    if (auto e = writeOutputs(config_.out_dir)) spdlog::warn("outputs: {}", e->message());
+    if (auto e = writeOutputs(config_.out_dir, /*with_octomap=*/false)) {
+      spdlog::warn("outputs: {}", e->message());
+    }
   }
 }
 

@@ -52,7 +52,8 @@ class AtomicFile {
 
 }  // namespace
 
-protocol::Status MissionView::writeOutputs(const std::filesystem::path& dir) const {
+protocol::Status MissionView::writeOutputs(const std::filesystem::path& dir,
+                                           bool with_octomap) const {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) return protocol::makeError("out", "cannot create " + dir.string() + ": " + ec.message());
@@ -64,6 +65,7 @@ protocol::Status MissionView::writeOutputs(const std::filesystem::path& dir) con
     if (auto s = mapping::saveLayer(m.layer(), map.tmp()); !s.ok()) {
       return protocol::makeError("map.gsmap", s.message);
     }
+    if (!with_octomap) return std::nullopt;
     if (auto s = mapping::exportOctomap(m.layer(), bt.tmp()); !s.ok()) {
       return protocol::makeError("map.bt", s.message);
     }
@@ -72,6 +74,7 @@ protocol::Status MissionView::writeOutputs(const std::filesystem::path& dir) con
   if (map_files) return map_files;
   for (const auto& [file, field] :
        {std::pair{&mesh, "mesh.ply"}, {&map, "map.gsmap"}, {&bt, "map.bt"}}) {
+    if (file == &bt && !with_octomap) continue;
     if (auto e = file->commit(field)) return e;
   }
   const AtomicFile metrics_file(dir / "metrics.json"), timeline(dir / "timeline.csv"),

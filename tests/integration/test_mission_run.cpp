@@ -120,6 +120,8 @@ TEST(MissionRun, TwoUavsCompleteASmallSceneWithEveryMetric) {
   // The other outputs exist and the trajectory has both UAVs.
   EXPECT_TRUE(fs::exists(dir / "run" / "mesh.ply"));
   EXPECT_TRUE(fs::exists(dir / "run" / "map.gsmap"));
+  // map.bt is left out of the refreshes at map checkpoints, not out of the end.
+  EXPECT_GT(fs::file_size(dir / "run" / "map.bt"), 0u);
   const std::string csv = readFile(dir / "run" / "paths.csv");
   EXPECT_EQ(csv.rfind("uav,t,x,y,z,yaw\n", 0), 0u);
   EXPECT_NE(csv.find("\n0,"), std::string::npos);

@@ -87,9 +87,10 @@ class Mission : public MissionService {
   std::optional<ApiError> uploadCamera(int uav_id, protocol::CameraModel* camera) const override;
   std::optional<ApiError> submitFrame(protocol::DepthFrame frame, nlohmann::json* summary) override;
 
-  // Writes mesh.ply, metrics.json, paths.csv, timeline.csv and map.gsmap to `dir`.
-  protocol::Status writeOutputs(const std::filesystem::path& dir) const {
-    return view_.writeOutputs(dir);
+  // Writes mesh.ply, metrics.json, paths.csv, timeline.csv, map.gsmap and (with_octomap)
+  // map.bt to `dir`.
+  protocol::Status writeOutputs(const std::filesystem::path& dir, bool with_octomap = true) const {
+    return view_.writeOutputs(dir, with_octomap);
   }
 
  private:

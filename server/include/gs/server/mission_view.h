@@ -64,8 +64,10 @@ class MissionView {
   // ---- files ----
   // Every mesh_every_s of sim time, the mesh so far to out_dir/meshes/mesh_tNNNNNN.ply.
   void maybeWriteMeshSnapshot(double sim_time_s);
-  // mesh.ply, map.gsmap, map.bt, metrics.json, timeline.csv and paths.csv in `dir`.
-  protocol::Status writeOutputs(const std::filesystem::path& dir) const;
+  // mesh.ply, map.gsmap, map.bt, metrics.json, timeline.csv and paths.csv in `dir`. The
+  // refresh at a map checkpoint (`with_octomap` false) leaves map.bt for the end: the OctoMap
+  // export was a third of a checkpoint's time, and map.gsmap holds the same map.
+  protocol::Status writeOutputs(const std::filesystem::path& dir, bool with_octomap = true) const;
 
  private:
   const MissionConfig& config_;
