@@ -74,6 +74,11 @@ void evictIdle(Map& map, std::uint64_t round, std::uint64_t idle) {
 
 }  // namespace
 
+bool RoundCache::PoseKey::operator==(const PoseKey& o) const {
+  static_assert(sizeof(PoseKey) == 4 * sizeof(double), "PoseKey must have no padding");
+  return std::memcmp(this, &o, sizeof(PoseKey)) == 0;
+}
+
 std::size_t RoundCache::PoseKeyHash::operator()(const PoseKey& k) const {
   std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the four doubles' bits
   unsigned char bytes[4 * sizeof(double)];

@@ -62,11 +62,10 @@ class RoundCache {
     std::optional<Viewpoint> found;  // source_ises left empty; none: C_rem
     std::uint64_t last_used = 0;     // round counter, for eviction
   };
+  // Compared and hashed bit for bit (so -0.0 and 0.0 are two keys, consistently).
   struct PoseKey {
     double x, y, z, yaw;
-    bool operator==(const PoseKey& o) const {
-      return x == o.x && y == o.y && z == o.z && yaw == o.yaw;
-    }
+    bool operator==(const PoseKey& o) const;
   };
   struct PoseKeyHash {
     std::size_t operator()(const PoseKey& k) const;
