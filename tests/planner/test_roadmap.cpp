@@ -56,6 +56,57 @@ TEST(Roadmap, PathsAreCollisionFreeAndNearGridOptimal) {
   }
 }
 
+// A map of which only a box has been observed (Roadmap::Config::sample_observed_only).
+class PartlyObserved final : public PlannerMap {
+ public:
+  explicit PartlyObserved(const PlannerMap* map) : map_(map) {}
+  Aabb observed;
+  bool isPoseFree(const Eigen::Vector3d& p) const override { return map_->isPoseFree(p); }
+  double motionResolution() const override { return map_->motionResolution(); }
+  bool isLineOfSightClear(const Eigen::Vector3d& from,
+                          const mapping::GlobalVoxelIndex& target) const override {
+    return map_->isLineOfSightClear(from, target);
+  }
+  const Aabb& bounds() const override { return map_->bounds(); }
+  double voxelSize() const override { return map_->voxelSize(); }
+  Aabb observedBounds() const override { return observed; }
+
+ private:
+  const PlannerMap* map_;
+};
+
+double volume(const Aabb& b) { return (b.max - b.min).prod(); }
+
+TEST(Roadmap, SamplesOnlyWhatTheMapObservedAndKeepsTheDensityAsThatGrows) {
+  GridMap grid = makeZigZag();  // 20 x 12 x 4 m
+  PartlyObserved map(&grid);
+  map.observed.min = Eigen::Vector3d(2, 2, 0);
+  map.observed.max = Eigen::Vector3d(6, 6, 2);
+  Roadmap::Config c = configFor(map);
+  c.sample_margin = 1.0;
+  Roadmap roadmap(&map, c);
+  roadmap.grow();
+  // The observed box grown by the margin, clipped to the bounds: 6 x 6 x 3 m.
+  const double first = c.milestone_density * 6 * 6 * 3;
+  EXPECT_NEAR(static_cast<double>(roadmap.stats().milestones), first, 1.0);
+  // A query 10 m from that region has no milestone within reach of it.
+  QueryId far = 0, near = 0;
+  ASSERT_TRUE(roadmap.addQuery({18, 10, 2}, &far).ok());
+  ASSERT_TRUE(roadmap.addQuery({4, 4, 1}, &near).ok());
+  const QueryId src[1] = {near};
+  EXPECT_FALSE(std::isfinite(roadmap.search(src).query_distance[far]));
+  // The map has now seen everything: the rest of the bounds gets its share, no more.
+  map.observed = map.bounds();
+  roadmap.grow();
+  EXPECT_NEAR(static_cast<double>(roadmap.stats().milestones),
+              c.milestone_density * volume(map.bounds()), 1.0);
+  roadmap.clearQueries();
+  ASSERT_TRUE(roadmap.addQuery({18, 10, 2}, &far).ok());
+  ASSERT_TRUE(roadmap.addQuery({4, 4, 1}, &near).ok());
+  const QueryId src2[1] = {near};
+  EXPECT_TRUE(std::isfinite(roadmap.search(src2).query_distance[far]));
+}
+
 TEST(Roadmap, SearchDistancesMatchPathsAndRespectBound) {
   GridMap map = makeZigZag();
   Roadmap roadmap(&map, configFor(map));

@@ -254,18 +254,11 @@ Roadmap::~Roadmap() {
 std::size_t Roadmap::grow(std::size_t max_new) {
   if (!status_.ok()) return 0;
   impl_->clearQueries();
-  Aabb region = config_.bounds;
   const bool observed_only = config_.sample_observed_only;
-  if (observed_only) {
-    const Aabb seen = map_->observedBounds();
-    const Eigen::Vector3d margin = Eigen::Vector3d::Constant(config_.sample_margin);
-    region.min = (seen.min - margin).cwiseMax(config_.bounds.min);
-    region.max = (seen.max + margin).cwiseMin(config_.bounds.max).cwiseMax(region.min);
-    if (impl_->sampled_any) {
-      region.min = region.min.cwiseMin(impl_->sampled.min);
-      region.max = region.max.cwiseMax(impl_->sampled.max);
-    }
-  }
+  const Aabb region =
+      observed_only ? samplingRegion(config_.bounds, map_->observedBounds(), config_.sample_margin,
+                                     impl_->sampled_any ? &impl_->sampled : nullptr)
+                    : config_.bounds;
   const Eigen::Vector3d extent = region.max - region.min;
   const double target_d = std::min(static_cast<double>(config_.max_milestones),
                                    config_.milestone_density * extent.prod());

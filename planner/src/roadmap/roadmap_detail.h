@@ -103,4 +103,20 @@ inline bool clearOfObstacles(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
   return true;
 }
 
+// The region grow() samples when sampling only what the map has observed: the observed box
+// grown by `margin`, clipped to the bounds, and never smaller than what was sampled before
+// (`sampled`, null when nothing was).
+inline Aabb samplingRegion(const Aabb& bounds, const Aabb& observed, double margin,
+                           const Aabb* sampled) {
+  const Eigen::Vector3d m = Eigen::Vector3d::Constant(margin);
+  Aabb r;
+  r.min = (observed.min - m).cwiseMax(bounds.min);
+  r.max = (observed.max + m).cwiseMin(bounds.max).cwiseMax(r.min);
+  if (sampled != nullptr) {
+    r.min = r.min.cwiseMin(sampled->min);
+    r.max = r.max.cwiseMax(sampled->max);
+  }
+  return r;
+}
+
 }  // namespace gs::planner::detail
