@@ -16,7 +16,6 @@ namespace gs::planner {
 // cluster and the seed, so solving fewer of them changes none of the others.
 class IntraPaths {
  public:
-  IntraPaths() = default;
   IntraPaths(const Cluster* cluster, const std::vector<std::vector<std::uint32_t>>* visible,
              uint64_t seed, int min_new_ises)
       : cluster_(cluster),

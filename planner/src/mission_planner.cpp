@@ -443,7 +443,7 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
         break;
       }
       const ClusterLink& link = entryOf(prev_node, c);
-      const std::vector<int> order = intra[c].order(memberIndex(c, link.entry_viewpoint));
+      const std::vector<int>& order = intra[c].order(memberIndex(c, link.entry_viewpoint));
       int members_reached = 0;
       bool blocked_by_uav = false;
       for (int member : order) {

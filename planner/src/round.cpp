@@ -44,6 +44,8 @@ RoundPlanner::RoundPlanner(const PlannerMap* map, const RoundConfig& config)
   roadmap_ = std::make_unique<Roadmap>(map_, config_.roadmap);
   if (status_.ok() && !roadmap_->status().ok()) status_ = roadmap_->status();
   if (status_.ok() && config_.reuse_between_rounds) {
+    // Two voxels more than the poses' and the rays' own reach: a line of sight is traversed
+    // voxel by voxel, so it reads voxels up to a diagonal beyond its end points.
     const double v = map_->voxelSize();
     RoundCache::Reach reach;
     reach.viewpoint = viewpointReach(config_.viewpoints) + map_->changeReach() + 2.0 * v;
