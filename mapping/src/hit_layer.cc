@@ -89,7 +89,7 @@ T get(const char*& p) {
 }
 }  // namespace
 
-Status HitLayer::save(std::ostream& out) const {
+std::vector<char> HitLayer::serialize() const {
   std::vector<char> buf;
   const std::vector<BlockIndex> indices = blockIndices();
   buf.reserve(kHitsHeader + indices.size() * kHitBlockBytes + 8);
@@ -111,6 +111,11 @@ Status HitLayer::save(std::ostream& out) const {
   Fnv1a h;
   h.addBytes(buf.data(), buf.size());
   put(buf, h.value());
+  return buf;
+}
+
+Status HitLayer::save(std::ostream& out) const {
+  const std::vector<char> buf = serialize();
   out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
   if (!out) return Status::error(ErrorCode::kIo, "hit layer: write failed");
   return Status::success();

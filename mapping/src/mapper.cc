@@ -73,6 +73,11 @@ Status Mapper::saveState(std::ostream& tsdf, std::ostream& hits) const {
   return hits_.save(hits);
 }
 
+void Mapper::serializeState(std::vector<char>* tsdf, std::vector<char>* hits) const {
+  *tsdf = serializeLayer(layer_);
+  *hits = hits_.serialize();
+}
+
 Status Mapper::loadState(std::istream& tsdf, std::istream& hits) {
   TsdfLayer layer(layer_.config());
   if (Status s = loadLayer(tsdf, &layer); !s.ok()) return s;

@@ -5,6 +5,7 @@
 #include <octomap/OcTree.h>
 
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -28,6 +29,7 @@ class Writer {
     buf_.insert(buf_.end(), c, c + n);
   }
   std::vector<char>& bytes() { return buf_; }
+  void reserve(std::size_t n) { buf_.reserve(n); }
 
  private:
   std::vector<char> buf_;
@@ -60,7 +62,7 @@ Status formatError(const std::string& what) {
 
 }  // namespace
 
-Status saveLayer(const TsdfLayer& layer, std::ostream& out) {
+std::vector<char> serializeLayer(const TsdfLayer& layer) {
   Writer w;
   const TsdfLayer::Config& c = layer.config();
   w.putBytes(kMagic, sizeof(kMagic));
@@ -73,19 +75,28 @@ Status saveLayer(const TsdfLayer& layer, std::ostream& out) {
   w.putBytes(c.bounds.min.data(), 3 * sizeof(double));
   w.putBytes(c.bounds.max.data(), 3 * sizeof(double));
   const std::vector<BlockIndex> blocks = layer.blockIndices();
+  // A block's voxels are (distance, weight) float pairs back to back, as the file stores them:
+  // one copy per block (a checkpoint writes tens of MB while the map is read-locked).
+  static_assert(sizeof(TsdfVoxel) == 2 * sizeof(float) && offsetof(TsdfVoxel, weight) == 4);
+  w.reserve(w.bytes().size() + sizeof(std::uint64_t) +
+            blocks.size() * (3 * sizeof(std::int32_t) + sizeof(TsdfBlock::voxels)) +
+            sizeof(std::uint64_t));
   w.put(static_cast<std::uint64_t>(blocks.size()));
   for (const BlockIndex& b : blocks) {
     const std::int32_t idx[3] = {b.x(), b.y(), b.z()};
     w.putBytes(idx, sizeof(idx));
-    for (const TsdfVoxel& v : layer.block(b)->voxels) {
-      w.put(v.distance);
-      w.put(v.weight);
-    }
+    const auto& voxels = layer.block(b)->voxels;
+    w.putBytes(voxels.data(), sizeof(voxels));
   }
   Fnv1a h;
   h.addBytes(w.bytes().data(), w.bytes().size());
   w.put(h.value());
-  out.write(w.bytes().data(), static_cast<std::streamsize>(w.bytes().size()));
+  return std::move(w.bytes());
+}
+
+Status saveLayer(const TsdfLayer& layer, std::ostream& out) {
+  const std::vector<char> bytes = serializeLayer(layer);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   if (!out) return Status::error(ErrorCode::kIo, "layer file: write failed");
   return Status::success();
 }

@@ -199,7 +199,8 @@ bool MapPipeline::integrate(const QueuedFrame& item, uint64_t journal_index) {
 namespace {
 
 // Through a .tmp and a rename: a crash leaves the old file or the new one, never half of one.
-protocol::Status writeAtomically(const std::filesystem::path& path, const std::string& bytes) {
+protocol::Status writeAtomically(const std::filesystem::path& path,
+                                 const std::vector<char>& bytes) {
   const auto tmp = std::filesystem::path(path.string() + ".tmp");
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
@@ -218,17 +219,15 @@ protocol::Status writeAtomically(const std::filesystem::path& path, const std::s
 
 protocol::Result<MapCheckpointInfo> MapPipeline::writeCheckpoint(
     const std::filesystem::path& tsdf, const std::filesystem::path& hits) {
-  std::ostringstream tsdf_bytes, hit_bytes;
+  std::vector<char> tsdf_bytes, hit_bytes;
   MapCheckpointInfo info;
   {
     std::shared_lock lock(map_mutex_);
-    if (auto s = mapper_->saveState(tsdf_bytes, hit_bytes); !s.ok()) {
-      return protocol::makeError("checkpoint", s.message);
-    }
+    mapper_->serializeState(&tsdf_bytes, &hit_bytes);
     info = covered_;
   }
-  if (auto e = writeAtomically(tsdf, tsdf_bytes.str())) return *e;
-  if (auto e = writeAtomically(hits, hit_bytes.str())) return *e;
+  if (auto e = writeAtomically(tsdf, tsdf_bytes)) return *e;
+  if (auto e = writeAtomically(hits, hit_bytes)) return *e;
   return info;
 }
 

@@ -179,6 +179,7 @@ void Mission::writeCheckpoint(bool with_map) {
   if (!journal_) return;
   journal_->flush();
   std::string stale_tsdf, stale_hits;
+  std::filesystem::path map_file;  // the map just written, for the outputs' map.gsmap
   if (with_map) {
     const auto dir = config_.out_dir / "checkpoint";
     std::error_code mk;
@@ -197,6 +198,7 @@ void Mission::writeCheckpoint(bool with_map) {
         stale_tsdf = map_checkpoint_.value("tsdf", "");
         stale_hits = map_checkpoint_.value("hits", "");
       }
+      map_file = dir / tsdf;
       planner_memory_ = planning_.memoryJson();
       map_checkpoint_ = {{"tsdf", tsdf},
                          {"hits", hits},
@@ -253,7 +255,7 @@ void Mission::writeCheckpoint(bool with_map) {
     std::filesystem::remove(dir / stale_hits, ec);
   }
   if (with_map) {
-    if (auto e = writeOutputs(config_.out_dir, /*with_octomap=*/false)) {
+    if (auto e = writeOutputs(config_.out_dir, /*with_octomap=*/false, map_file)) {
       spdlog::warn("outputs: {}", e->message());
     }
   }

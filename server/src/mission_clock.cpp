@@ -14,6 +14,13 @@ Clock::duration seconds(double s) {
   return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
 }
 
+// Adds the wall time since `t0` to `sum` and restarts `t0`.
+void lap(Clock::time_point& t0, double& sum) {
+  const auto now = Clock::now();
+  sum += std::chrono::duration<double>(now - t0).count();
+  t0 = now;
+}
+
 }  // namespace
 
 MissionClockConfig MissionClockConfig::from(const MissionConfig& m) {
@@ -61,6 +68,11 @@ uint64_t MissionClock::step() const {
 double MissionClock::completionTime() const {
   std::lock_guard lock(mutex_);
   return completion_time_s_ >= 0 ? completion_time_s_ : sim_time_s_;
+}
+
+ClockWallTime MissionClock::wallTime() const {
+  std::lock_guard lock(mutex_);
+  return wall_;
 }
 
 void MissionClock::setPhase(MissionPhase phase, const std::string& reason) {
@@ -222,6 +234,8 @@ void MissionClock::runLockstep(const MissionSteps& steps) {
   for (;;) {
     if (abortIfOver()) return;
     protocol::ClockTick tick;
+    ClockWallTime w;
+    auto t0 = Clock::now();
     {
       std::lock_guard lock(mutex_);
       ++step_;
@@ -232,18 +246,35 @@ void MissionClock::runLockstep(const MissionSteps& steps) {
     tick.step_ns = step_ns;
     tick.hold_ns = hold_ns;
     sendTick(tick);
+    lap(t0, w.send);
     waitForStep(tick.step_id);
+    lap(t0, w.wait_fleet);
     const double t = protocol::nsToSeconds(tick.sim_time_ns);
     if (steps.settle) steps.settle();
+    lap(t0, w.settle);
     if (steps.record) steps.record(t);
-    const auto t0 = Clock::now();
+    lap(t0, w.record);
     const std::optional<MissionEnd> over = steps.plan ? steps.plan(t) : std::nullopt;
     const double plan_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    lap(t0, w.plan);
     hold_ns = config_.charge_planning_time ? protocol::secondsToNs(plan_s) : 0;
     if (hold_ns > 0 && steps.charged) steps.charged(t, protocol::nsToSeconds(hold_ns));
     if (steps.after) steps.after(tick.step_id);
+    lap(t0, w.after);
+    addWallTime(w);
     if (end(over)) return;
   }
+}
+
+void MissionClock::addWallTime(const ClockWallTime& w) {
+  std::lock_guard lock(mutex_);
+  wall_.send += w.send;
+  wall_.wait_fleet += w.wait_fleet;
+  wall_.settle += w.settle;
+  wall_.record += w.record;
+  wall_.plan += w.plan;
+  wall_.after += w.after;
+  ++wall_.ticks;
 }
 
 void MissionClock::runFreeRunning(const MissionSteps& steps) {
@@ -252,8 +283,11 @@ void MissionClock::runFreeRunning(const MissionSteps& steps) {
   const auto period = seconds(config_.step_s / config_.time_scale);
   double last_sent = t0_sim;
   for (;;) {
+    ClockWallTime w;
+    auto t0 = Clock::now();
     fleet_->waitUntil([&](const UavRegistry&) { return stop_requested_.load(); },
                       Clock::now() + period);
+    lap(t0, w.wait_fleet);
     protocol::ClockTick tick;
     double t = 0.0;
     {
@@ -271,10 +305,17 @@ void MissionClock::runFreeRunning(const MissionSteps& steps) {
     tick.sim_time_ns = protocol::secondsToNs(t);
     tick.step_ns = protocol::secondsToNs(t - last_sent);
     last_sent = t;
+    t0 = Clock::now();
     sendTick(tick);
+    lap(t0, w.send);
     if (steps.record) steps.record(t);
-    if (steps.plan && end(steps.plan(t))) return;
-    if (steps.after) steps.after(tick.step_id);
+    lap(t0, w.record);
+    const bool over = steps.plan && end(steps.plan(t));
+    lap(t0, w.plan);
+    if (!over && steps.after) steps.after(tick.step_id);
+    lap(t0, w.after);
+    addWallTime(w);
+    if (over) return;
   }
 }
 

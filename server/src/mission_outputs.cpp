@@ -52,8 +52,8 @@ class AtomicFile {
 
 }  // namespace
 
-protocol::Status MissionView::writeOutputs(const std::filesystem::path& dir,
-                                           bool with_octomap) const {
+protocol::Status MissionView::writeOutputs(const std::filesystem::path& dir, bool with_octomap,
+                                           const std::filesystem::path& map_file) const {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) return protocol::makeError("out", "cannot create " + dir.string() + ": " + ec.message());
@@ -62,8 +62,19 @@ protocol::Status MissionView::writeOutputs(const std::filesystem::path& dir,
     if (auto s = mapping::writePly(m.mesh().extract(), mesh.tmp()); !s.ok()) {
       return protocol::makeError("mesh.ply", s.message);
     }
-    if (auto s = mapping::saveLayer(m.layer(), map.tmp()); !s.ok()) {
-      return protocol::makeError("map.gsmap", s.message);
+    // Unlinked first: a .tmp left by a crash may be a link to a checkpoint's file, which
+    // writing through it would change.
+    std::error_code link_error;
+    std::filesystem::remove(map.tmp(), link_error);
+    bool linked = false;
+    if (!map_file.empty()) {
+      std::filesystem::create_hard_link(map_file, map.tmp(), link_error);
+      linked = !link_error;  // else (a file system without hard links) written again
+    }
+    if (!linked) {
+      if (auto s = mapping::saveLayer(m.layer(), map.tmp()); !s.ok()) {
+        return protocol::makeError("map.gsmap", s.message);
+      }
     }
     if (!with_octomap) return std::nullopt;
     if (auto s = mapping::exportOctomap(m.layer(), bt.tmp()); !s.ok()) {

@@ -22,6 +22,12 @@ json summary(std::vector<double> v) {
   return {{"mean", mean}, {"p95", v[i95]}, {"max", v.back()}, {"count", v.size()}};
 }
 
+json clockWallJson(const ClockWallTime& w) {
+  return {
+      {"send", w.send}, {"wait_fleet", w.wait_fleet}, {"settle", w.settle}, {"record", w.record},
+      {"plan", w.plan}, {"after", w.after},           {"ticks", w.ticks}};
+}
+
 }  // namespace
 
 MissionView::MissionView(const MissionConfig& config, const MissionClock* clock,
@@ -200,6 +206,7 @@ json MissionView::metrics() const {
           {"integration_ms", summary(map_->integrationMs())},
           {"wall_time_s",
            std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count()},
+          {"clock_wall_s", clockWallJson(clock_->wallTime())},
           {"ises_remaining", plans.ises_reachable},
           {"ises_unreachable", plans.ises_unreachable},
           {"uavs", registered},

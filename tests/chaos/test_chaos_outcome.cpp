@@ -175,6 +175,14 @@ std::string killAndResume(const std::string& name, const std::vector<std::string
   const auto frames_before = before.value("frames_integrated", 0);
   EXPECT_GT(frames_before, 0) << before.dump();
   EXPECT_TRUE(fs::exists(dir / "out" / "journal"));
+  // The outputs refreshed at a map checkpoint are whole files; map.gsmap is the checkpoint's map
+  // file linked, so it holds whole blocks: a 92-byte header, 4108 bytes per block, a checksum.
+  if (fs::exists(dir / "out" / "map.gsmap")) {
+    const std::string map = readFile(dir / "out" / "map.gsmap");
+    EXPECT_EQ(map.rfind("GSTSDF", 0), 0u);
+    EXPECT_GT(map.size(), 100u);
+    EXPECT_EQ((map.size() - 100) % 4108, 0u) << map.size();
+  }
 
   std::vector<std::string> resume_args = {"--resume", "--lost-timeout=10", "--step", "0.05"};
   resume_args.insert(resume_args.end(), extra.begin(), extra.end());

@@ -97,6 +97,18 @@ TEST(MissionRun, TwoUavsCompleteASmallSceneWithEveryMetric) {
   for (const auto& [stage, ms] : m["planning_stage_ms_total"].items()) stages += ms.get<double>();
   EXPECT_GT(stages, 0.0);
   EXPECT_LE(stages, m["planning_ms"]["mean"].get<double>() * m["replans"].get<double>() * 1.001);
+  // The clock loop's parts sum to no more than the station's wall time, and planning is in them.
+  const json& w = m["clock_wall_s"];
+  double parts = 0.0;
+  for (const char* k : {"send", "wait_fleet", "settle", "record", "plan", "after"}) {
+    ASSERT_TRUE(w.contains(k)) << k;
+    EXPECT_GE(w[k].get<double>(), 0.0) << k;
+    parts += w[k].get<double>();
+  }
+  EXPECT_LE(parts, m["wall_time_s"].get<double>() * 1.001);
+  EXPECT_GE(w["plan"].get<double>() * 1000.0 * 1.001,
+            m["planning_ms"]["mean"].get<double>() * m["replans"].get<double>());
+  EXPECT_GT(w["ticks"].get<int>(), 0);
   EXPECT_EQ(m["ises_remaining"], 0);
   // Cautious navigation kept the UAVs a collision radius (0.5 m in box_small.yaml) off the
   // true surface and never through it; the map's surface is noisy, hence the margin.
@@ -160,7 +172,7 @@ TEST(MissionRun, SameSeedTwiceInLockstepGivesIdenticalResults) {
   // Wall-clock measurements are the only fields allowed to differ.
   for (json* m : {&a, &b}) {
     for (const char* k : {"wall_time_s", "mission_wall_time_s", "eval_wall_time_s", "planning_ms",
-                          "planning_stage_ms_total", "integration_ms"}) {
+                          "planning_stage_ms_total", "integration_ms", "clock_wall_s"}) {
       m->erase(k);
     }
   }

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <set>
 #include <thread>
 
@@ -68,6 +69,30 @@ TEST(MissionClock, LockstepTicksUntilThePlanSaysNothingIsLeft) {
   EXPECT_EQ(link.ticks, 5);
   EXPECT_NEAR(clock.completionTime(), 1.0, 1e-9);
   EXPECT_EQ(clock.endReason(), "");  // the plan step gave no reason
+}
+
+TEST(MissionClock, TheWallTimeOfEachPartOfATickIsAddedUp) {
+  FleetRegistry fleet(nullptr);
+  ASSERT_FALSE(fleet.hello(test::hello(0)));
+  AnsweringFleet link(&fleet, {0});
+  MissionClock clock(lockstep(1), &fleet, nullptr);
+  clock.setFleetLink(&link);
+  MissionSteps steps;
+  steps.settle = [] { std::this_thread::sleep_for(std::chrono::milliseconds(2)); };
+  steps.plan = [](double t) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return t > 0.99 ? std::optional<MissionEnd>(MissionEnd{}) : std::nullopt;
+  };
+  steps.after = [](uint64_t) { std::this_thread::sleep_for(std::chrono::milliseconds(4)); };
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(clock.run(steps), protocol::MissionPhase::kComplete);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const ClockWallTime w = clock.wallTime();
+  EXPECT_EQ(w.ticks, 5u);
+  EXPECT_GE(w.settle, 5 * 0.002);
+  EXPECT_GE(w.plan, 5 * 0.010);
+  EXPECT_GE(w.after, 5 * 0.004);
+  EXPECT_LE(w.send + w.wait_fleet + w.settle + w.record + w.plan + w.after, wall);
 }
 
 TEST(MissionClock, ASilentUavIsLostAndTheRestCarryOn) {

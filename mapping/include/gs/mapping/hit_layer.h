@@ -90,6 +90,7 @@ class HitLayer {
   // hits, u16 misses, u32 last hit frame), then the u64 FNV-1a of every byte before it. On a
   // load error nothing changes.
   Status save(std::ostream& out) const;
+  std::vector<char> serialize() const;  // the bytes save() writes
   Status load(std::istream& in);
 
  private:

@@ -65,6 +65,8 @@ class Mapper {
   // layers; loading a checkpoint and integrating the frames after it gives the same map as
   // integrating every frame. On error nothing changes.
   Status saveState(std::ostream& tsdf, std::ostream& hits) const;
+  // The same bytes in memory (a checkpoint copies them under the map's lock, writes them after).
+  void serializeState(std::vector<char>* tsdf, std::vector<char>* hits) const;
   Status loadState(std::istream& tsdf, std::istream& hits);
 
   double lastDerivedUpdateMs() const { return last_derived_ms_; }  // hits, mesh, ISE, collision

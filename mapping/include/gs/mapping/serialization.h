@@ -13,11 +13,14 @@
 #include <cstdint>
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 namespace gs::mapping {
 
 inline constexpr std::uint32_t kLayerFormatVersion = 1;
 
+// The file's bytes, in memory (what saveLayer writes).
+std::vector<char> serializeLayer(const TsdfLayer& layer);
 Status saveLayer(const TsdfLayer& layer, std::ostream& out);
 Status saveLayer(const TsdfLayer& layer, const std::string& path);
 

@@ -89,8 +89,9 @@ class Mission : public MissionService {
 
   // Writes mesh.ply, metrics.json, paths.csv, timeline.csv, map.gsmap and (with_octomap)
   // map.bt to `dir`.
-  protocol::Status writeOutputs(const std::filesystem::path& dir, bool with_octomap = true) const {
-    return view_.writeOutputs(dir, with_octomap);
+  protocol::Status writeOutputs(const std::filesystem::path& dir, bool with_octomap = true,
+                                const std::filesystem::path& map_file = {}) const {
+    return view_.writeOutputs(dir, with_octomap, map_file);
   }
 
  private:

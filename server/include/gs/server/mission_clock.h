@@ -56,6 +56,14 @@ struct MissionSteps {
   std::function<void(uint64_t step)> after;                // periodic outputs
 };
 
+// Where the clock loop's wall time went, in seconds (measured, so it differs run to run): what
+// a mission's wall time costs, by the tick's parts. `wait_fleet` is the UAVs stepping (and, in
+// free-running, the tick period); `after` the periodic outputs and checkpoints.
+struct ClockWallTime {
+  double send = 0.0, wait_fleet = 0.0, settle = 0.0, record = 0.0, plan = 0.0, after = 0.0;
+  uint64_t ticks = 0;
+};
+
 class MissionClock {
  public:
   MissionClock(MissionClockConfig config, FleetRegistry* fleet, EventBus* events);
@@ -80,6 +88,7 @@ class MissionClock {
   uint64_t step() const;
   // Sim time at completion; while running (or after an abort) the current sim time.
   double completionTime() const;
+  ClockWallTime wallTime() const;
 
  private:
   bool waitForFleet();
@@ -93,6 +102,7 @@ class MissionClock {
   bool end(const std::optional<MissionEnd>& end);
   void setPhase(protocol::MissionPhase phase, const std::string& reason);
   void sendTick(protocol::ClockTick tick);
+  void addWallTime(const ClockWallTime& w);
 
   MissionClockConfig config_;
   FleetRegistry* fleet_;
@@ -106,6 +116,7 @@ class MissionClock {
   double sim_time_s_ = 0.0;
   double completion_time_s_ = -1.0;
   uint64_t step_ = 0;
+  ClockWallTime wall_;
   std::atomic<bool> start_requested_{false};
   std::atomic<bool> stop_requested_{false};
 };

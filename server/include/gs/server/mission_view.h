@@ -66,8 +66,11 @@ class MissionView {
   void maybeWriteMeshSnapshot(double sim_time_s);
   // mesh.ply, map.gsmap, map.bt, metrics.json, timeline.csv and paths.csv in `dir`. The
   // refresh at a map checkpoint (`with_octomap` false) leaves map.bt for the end: the OctoMap
-  // export was a third of a checkpoint's time, and map.gsmap holds the same map.
-  protocol::Status writeOutputs(const std::filesystem::path& dir, bool with_octomap = true) const;
+  // export was a third of a checkpoint's time, and map.gsmap holds the same map. With
+  // `map_file` (the checkpoint's map file, just written from the same map) map.gsmap is a hard
+  // link to it rather than the map serialized a second time.
+  protocol::Status writeOutputs(const std::filesystem::path& dir, bool with_octomap = true,
+                                const std::filesystem::path& map_file = {}) const;
 
  private:
   const MissionConfig& config_;
