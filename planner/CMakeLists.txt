@@ -4,6 +4,7 @@ set(GS_PLANNER_SOURCES
   src/map_view.cpp
   src/roadmap/lazy_prm_star_graph.cpp
   src/roadmap/roadmap.cpp
+  src/roadmap/roadmap_search.cpp
   src/viewpoints/viewpoints.cpp
   src/gain/gain.cpp
   src/clustering/clustering.cpp

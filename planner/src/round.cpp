@@ -235,14 +235,21 @@ RoundResult RoundPlanner::run(std::span<const IseInput> ises, std::span<const Ua
   if (config_.compute_cluster_links) {
     const std::size_t nc = r.clusters.size();
     r.cluster_links.assign(nc * nc, ClusterLink());
-    std::vector<QueryId> clustered;  // every cluster's poses: where a link search may stop
-    for (const Cluster& cl : r.clusters)
-      for (std::uint32_t vp : cl.viewpoints) clustered.push_back(r.viewpoint_query[vp]);
+    // Every cluster's poses, grouped by cluster: a link search stops once it has reached each
+    // cluster's nearest pose, which is all a link is (the farthest poses are not needed).
+    std::vector<QueryId> clustered;
+    std::vector<std::uint32_t> cluster_of;
+    for (std::size_t c = 0; c < nc; ++c) {
+      for (std::uint32_t vp : r.clusters[c].viewpoints) {
+        clustered.push_back(r.viewpoint_query[vp]);
+        cluster_of.push_back(static_cast<std::uint32_t>(c));
+      }
+    }
     runParallel(parallel_for, nc, [&](std::size_t c) {
       Cluster& cl = r.clusters[c];
       std::vector<QueryId> src;
       for (std::uint32_t vp : cl.viewpoints) src.push_back(r.viewpoint_query[vp]);
-      const SearchResult s = rm.searchTargets(src, clustered);
+      const SearchResult s = rm.searchNearestOfGroups(src, clustered, cluster_of);
       for (std::size_t o = 0; o < nc; ++o) {
         ClusterLink& link = r.cluster_links[c * nc + o];
         for (std::uint32_t vp : r.clusters[o].viewpoints) {

@@ -132,6 +132,56 @@ TEST(Roadmap, SearchDistancesMatchPathsAndRespectBound) {
   EXPECT_DOUBLE_EQ(multi.query_distance[q2], 0.0);
 }
 
+TEST(Roadmap, AGroupedSearchGivesEachGroupsNearestTargetAsAFullSearchDoesAndStopsEarlier) {
+  GridMap map = makeZigZag();
+  Roadmap roadmap(&map, configFor(map));
+  roadmap.grow();
+  // Queries on a 5 x 3 lattice across the zig-zag, in groups of three by x.
+  std::vector<QueryId> targets;
+  std::vector<std::uint32_t> group;
+  const double xs[5] = {1.5, 5.0, 8.0, 12.5, 18.0};  // clear of the walls at x = 10 and 15
+  for (int i = 0; i < 15; ++i) {
+    QueryId q = 0;
+    const Eigen::Vector3d p(xs[i / 3], 2.0 + 4.0 * (i % 3), 2.0);
+    ASSERT_TRUE(roadmap.addQuery(p, &q).ok()) << p.transpose();
+    targets.push_back(q);
+    group.push_back(static_cast<std::uint32_t>(i / 3));
+  }
+  for (QueryId source : {targets[0], targets[7], targets[14]}) {
+    const std::vector<QueryId> src = {source};
+    const SearchResult full = roadmap.search(src);
+    const SearchResult near = roadmap.searchNearestOfGroups(src, targets, group);
+    std::size_t missing = 0;
+    for (std::uint32_t g = 0; g < 5; ++g) {
+      double best_full = kUnreachable, best_near = kUnreachable;
+      for (std::size_t i = 0; i < targets.size(); ++i) {
+        if (group[i] != g) continue;
+        best_full = std::min(best_full, full.query_distance[targets[i]]);
+        best_near = std::min(best_near, near.query_distance[targets[i]]);
+      }
+      ASSERT_TRUE(std::isfinite(best_full));
+      EXPECT_EQ(best_near, best_full) << "group " << g;  // exactly, not nearly
+      for (std::size_t i = 0; i < targets.size(); ++i) {
+        const QueryId t = targets[i];
+        if (group[i] != g) continue;
+        if (full.query_distance[t] == best_full) {
+          EXPECT_EQ(near.query_distance[t], best_full);  // every nearest one, ties too
+          EXPECT_EQ(near.query_origin[t], full.query_origin[t]);
+        } else if (near.query_distance[t] == kUnreachable) {
+          ++missing;
+        } else {
+          EXPECT_EQ(near.query_distance[t], full.query_distance[t]);
+        }
+      }
+    }
+    EXPECT_GT(missing, 0u) << "the grouped search went on past the last group's nearest target";
+  }
+  // Mismatched spans: nothing is reached.
+  const std::vector<QueryId> src = {targets[0]};
+  const SearchResult bad = roadmap.searchNearestOfGroups(src, targets, {});
+  EXPECT_EQ(bad.query_distance[targets[0]], kUnreachable);
+}
+
 TEST(Roadmap, DeterministicForASeed) {
   GridMap map = makeZigZag();
   std::vector<std::vector<Eigen::Vector3d>> runs;

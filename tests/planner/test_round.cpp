@@ -126,6 +126,40 @@ TEST(Round, FullRoundIsConsistent) {
   EXPECT_TRUE(std::isfinite(r.uav_cluster_links[0][0].distance));
 }
 
+TEST(Round, ClusterLinksAreThoseOfFullSearchesFromEveryCluster) {
+  const test::TestWorld w = makeHall();
+  RoundPlanner planner(w.view.get(), configFor(w));
+  const RoundResult r = planner.run(w.ises, kUavs);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  const std::size_t nc = r.clusters.size();
+  ASSERT_GT(nc, 3u);
+  // The reference: a search from all of a cluster's poses over the whole roadmap; a link is the
+  // nearest pose of the other cluster, the first in its order among equals.
+  for (std::size_t a = 0; a < nc; ++a) {
+    std::vector<QueryId> src;
+    for (std::uint32_t vp : r.clusters[a].viewpoints) src.push_back(r.viewpoint_query[vp]);
+    const SearchResult full = planner.roadmap().search(src);
+    for (std::size_t b = 0; b < nc; ++b) {
+      if (a == b) continue;
+      ClusterLink want;
+      for (std::uint32_t vp : r.clusters[b].viewpoints) {
+        const double d = full.query_distance[r.viewpoint_query[vp]];
+        if (d < want.distance) {
+          want.distance = d;
+          want.entry_viewpoint = vp;
+          for (std::uint32_t e : r.clusters[a].viewpoints)
+            if (r.viewpoint_query[e] == full.query_origin[r.viewpoint_query[vp]])
+              want.exit_viewpoint = e;
+        }
+      }
+      const ClusterLink& got = r.link(a, b);
+      EXPECT_EQ(got.distance, want.distance) << a << " -> " << b;
+      EXPECT_EQ(got.entry_viewpoint, want.entry_viewpoint) << a << " -> " << b;
+      EXPECT_EQ(got.exit_viewpoint, want.exit_viewpoint) << a << " -> " << b;
+    }
+  }
+}
+
 TEST(Round, PathsToViewpointsAreCollisionFreeAndAvoidOtherUavs) {
   const test::TestWorld w = makeHall();
   RoundPlanner planner(w.view.get(), configFor(w));

@@ -130,6 +130,13 @@ class Roadmap {
   // Same, but stops as soon as every query in `targets` is settled (others may be missing).
   SearchResult searchTargets(std::span<const QueryId> sources, std::span<const QueryId> targets,
                              double max_distance = kUnreachable) const;
+  // Same, with the targets in groups (`target_group[i]` is `targets[i]`'s): stops once a target
+  // of every group is settled and so is everything at that distance. Each group's nearest
+  // targets then have their final distances and origins, exactly as a full search gives them;
+  // farther targets may be missing. (Cluster links need only each cluster's nearest pose.)
+  SearchResult searchNearestOfGroups(std::span<const QueryId> sources,
+                                     std::span<const QueryId> targets,
+                                     std::span<const std::uint32_t> target_group) const;
 
   // Shortest path on the roadmap avoiding `obstacles`, then greedily shortcut; every segment is
   // re-checked densely against the map and the obstacles. Fails with kBadArgument for bad ids
@@ -141,6 +148,8 @@ class Roadmap {
 
  private:
   struct Impl;
+  SearchResult searchImpl(std::span<const QueryId> sources, std::span<const QueryId> targets,
+                          std::span<const std::uint32_t> target_group, double max_distance) const;
   const PlannerMap* map_;
   Config config_;
   Status status_;
