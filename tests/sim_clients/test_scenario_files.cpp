@@ -18,7 +18,8 @@ fs::path scenarioDir() {
   return fs::path(src != nullptr ? src : GS_TEST_SOURCE_DIR) / "sim_clients" / "scenarios";
 }
 
-void checkScenario(const std::string& file, bool needs_scene_dir) {
+// `starts_apart`: the starts are as far apart as every plan must keep the UAVs.
+void checkScenario(const std::string& file, bool needs_scene_dir, bool starts_apart = true) {
   const char* scene_dir = std::getenv("GS_SCENE_DIR");
   if (needs_scene_dir &&
       (scene_dir == nullptr || !fs::exists(fs::path(scene_dir) / "powerplant_65m.ply"))) {
@@ -44,20 +45,31 @@ void checkScenario(const std::string& file, bool needs_scene_dir) {
     const auto c = scene->closestPoint(u.position.cast<float>());
     EXPECT_GT(c.distance, s->uav.collision_radius) << file << " start " << u.position.transpose();
   }
+  // The starts are as far apart as every plan must keep the UAVs (issue 20): a fleet that
+  // starts closer is held to the bare 2 x radius floor until it spreads out, with no margin.
+  if (!starts_apart) return;
+  const double apart = s->uav.minSeparation();
+  for (std::size_t a = 0; a < s->uavs.size(); ++a)
+    for (std::size_t b = a + 1; b < s->uavs.size(); ++b)
+      EXPECT_GE((s->uavs[a].position - s->uavs[b].position).norm(), apart - 1e-9)
+          << file << ": starts " << a << " and " << b;
 }
 
 }  // namespace
 
-TEST(ScenarioFiles, S1Builtin) { checkScenario("S1_builtin.yaml", false); }
-TEST(ScenarioFiles, S2Builtin) { checkScenario("S2_builtin.yaml", false); }
-TEST(ScenarioFiles, BoxSmall) { checkScenario("box_small.yaml", false); }
-TEST(ScenarioFiles, CourtyardSmall) { checkScenario("courtyard_small.yaml", false); }
+// The experiment grid's scenarios start the fleet at least the separation apart. The demo and
+// test scenarios (and the south start that reproduces issue 20) still start UAVs 1-2 m apart:
+// they are held to the 2 x radius floor until they spread out (open in issue 20).
+TEST(ScenarioFiles, S1Builtin) { checkScenario("S1_builtin.yaml", false, false); }
+TEST(ScenarioFiles, S2Builtin) { checkScenario("S2_builtin.yaml", false, false); }
+TEST(ScenarioFiles, BoxSmall) { checkScenario("box_small.yaml", false, false); }
+TEST(ScenarioFiles, CourtyardSmall) { checkScenario("courtyard_small.yaml", false, false); }
 TEST(ScenarioFiles, S1Powerplant) { checkScenario("S1_powerplant.yaml", true); }
 TEST(ScenarioFiles, S2Liberty) { checkScenario("S2_liberty.yaml", true); }
-TEST(ScenarioFiles, S1PowerplantSouth) { checkScenario("S1_powerplant_south.yaml", true); }
+TEST(ScenarioFiles, S1PowerplantSouth) { checkScenario("S1_powerplant_south.yaml", true, false); }
 TEST(ScenarioFiles, S1PowerplantX2) { checkScenario("S1_powerplant_x2.yaml", true); }
 TEST(ScenarioFiles, S1PowerplantSouthTsdfOnly) {
-  checkScenario("S1_powerplant_south_tsdf_only.yaml", true);
+  checkScenario("S1_powerplant_south_tsdf_only.yaml", true, false);
 }
 
 TEST(ScenarioFiles, TableOneParameters) {

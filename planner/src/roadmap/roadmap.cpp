@@ -22,7 +22,6 @@
 namespace gs::planner {
 using namespace detail;
 
-
 Roadmap::Roadmap(const PlannerMap* map, const Config& config)
     : map_(map), config_(config), impl_(std::make_unique<Impl>()) {
   const Aabb& b = config_.bounds;

@@ -32,8 +32,7 @@ SearchResult Roadmap::searchNearestOfGroups(std::span<const QueryId> sources,
   return searchImpl(sources, targets, target_group, kUnreachable);
 }
 
-SearchResult Roadmap::searchImpl(std::span<const QueryId> sources,
-                                 std::span<const QueryId> targets,
+SearchResult Roadmap::searchImpl(std::span<const QueryId> sources, std::span<const QueryId> targets,
                                  std::span<const std::uint32_t> target_group,
                                  double max_distance) const {
   SearchResult result;
