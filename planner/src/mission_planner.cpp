@@ -412,6 +412,7 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
   } else {
     allocation::TsgaConfig tc;
     tc.seed = config_.seed + st.rounds;
+    tc.parallel_for = parallel_for_;
     allocator = std::make_unique<allocation::TsgaAllocator>(tc);
   }
   // UAV k's start node is uavNode(k); the UAVs keeping their plans weigh in on the allocation

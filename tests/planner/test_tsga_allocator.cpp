@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <functional>
 #include <numeric>
+#include <thread>
+#include <vector>
 
 #include "allocation_test_graphs.h"
 #include "gs/planner/tsp/atsp.h"
@@ -104,6 +107,31 @@ TEST(TsgaAllocator, DeterministicForAConfig) {
   for (std::size_t k = 0; k < uavs.size(); ++k) {
     EXPECT_EQ(a.assignments[k].clusters, b.assignments[k].clusters);
     EXPECT_EQ(a.assignments[k].utility, b.assignments[k].utility);
+  }
+}
+
+TEST(TsgaAllocator, TheSameAllocationOnAnyNumberOfThreads) {
+  // Three threads, each index on its own: the final solves really run concurrently.
+  const ParallelFor threads = [](std::size_t count, const std::function<void(std::size_t)>& body) {
+    std::vector<std::thread> pool;
+    for (std::size_t i = 0; i < count; ++i) pool.emplace_back(body, i);
+    for (auto& t : pool) t.join();
+  };
+  for (int seed = 0; seed < 6; ++seed) {
+    test::TestRng rng(static_cast<std::uint64_t>(seed) + 40);
+    const int n = 2 + seed % 4;
+    const ClusterGraph g = test::randomGraph(30 + 10 * seed, n, rng);
+    std::vector<int> uavs(static_cast<std::size_t>(n));
+    std::iota(uavs.begin(), uavs.end(), 0);
+    TsgaConfig parallel;
+    parallel.parallel_for = threads;
+    const Allocation a = TsgaAllocator().allocate(g, uavs);
+    const Allocation b = TsgaAllocator(parallel).allocate(g, uavs);
+    ASSERT_EQ(a.assignments.size(), b.assignments.size());
+    for (std::size_t k = 0; k < a.assignments.size(); ++k) {
+      EXPECT_EQ(a.assignments[k].clusters, b.assignments[k].clusters) << "seed " << seed;
+      EXPECT_EQ(a.assignments[k].utility, b.assignments[k].utility) << "seed " << seed;
+    }
   }
 }
 

@@ -66,20 +66,19 @@ class TsgaRun {
   // fresh nearest-neighbour start), keeping the best.
   void refine(UavTour& tour, int kicks, bool cold) {
     if (tour.clusters.size() < 2) return;
-    std::vector<int> nodes{tour.node};
-    nodes.insert(nodes.end(), tour.clusters.begin(), tour.clusters.end());
-    const tsp::CostMatrix u = localUtilities(nodes);
-    std::vector<int> initial(nodes.size());
-    std::iota(initial.begin(), initial.end(), 0);
-    // Only the kicks' endpoints start active: the tour is already a local optimum, and waking
-    // every node would build every neighbour list.
-    const std::vector<int> quiet{0};
-    UavTour best = solve(tour, nodes, u, initial, cold ? std::span<const int>{} : quiet, kicks);
-    if (cold) {
-      UavTour fresh = solve(tour, nodes, u, {}, {}, kicks);
-      if (fresh.utility > best.utility) best = std::move(fresh);
-    }
-    if (best.utility > tour.utility) tour = std::move(best);
+    const std::uint64_t first = reserveSolves(cold ? 2 : 1);
+    refineWith(tour, kicks, cold, first);
+  }
+
+  // The last, longer solves of every tour, concurrently: the solves' seeds are taken in the
+  // order a serial run takes them, so the result does not depend on the threads.
+  void refineAll(std::vector<UavTour>& tours, int kicks, const ParallelFor& parallel_for) {
+    std::vector<std::uint64_t> first(tours.size(), 0);
+    for (std::size_t k = 0; k < tours.size(); ++k)
+      if (tours[k].clusters.size() >= 2) first[k] = reserveSolves(2);
+    runParallel(parallel_for, tours.size(), [&](std::size_t k) {
+      if (tours[k].clusters.size() >= 2) refineWith(tours[k], kicks, true, first[k]);
+    });
   }
 
  private:
@@ -93,12 +92,43 @@ class TsgaRun {
     return u;
   }
 
+  // Numbers the next `count` solves (their seeds); returns the first number.
+  std::uint64_t reserveSolves(std::uint64_t count) {
+    const std::uint64_t first = solves_ + 1;
+    solves_ += count;
+    return first;
+  }
+
+  void refineWith(UavTour& tour, int kicks, bool cold, std::uint64_t first_solve) const {
+    std::vector<int> nodes{tour.node};
+    nodes.insert(nodes.end(), tour.clusters.begin(), tour.clusters.end());
+    const tsp::CostMatrix u = localUtilities(nodes);
+    std::vector<int> initial(nodes.size());
+    std::iota(initial.begin(), initial.end(), 0);
+    // Only the kicks' endpoints start active: the tour is already a local optimum, and waking
+    // every node would build every neighbour list.
+    const std::vector<int> quiet{0};
+    UavTour best = solveNumbered(tour, nodes, u, initial, cold ? std::span<const int>{} : quiet,
+                                 kicks, first_solve);
+    if (cold) {
+      UavTour fresh = solveNumbered(tour, nodes, u, {}, {}, kicks, first_solve + 1);
+      if (fresh.utility > best.utility) best = std::move(fresh);
+    }
+    if (best.utility > tour.utility) tour = std::move(best);
+  }
+
   UavTour solve(const UavTour& base, const std::vector<int>& nodes, const tsp::CostMatrix& u,
                 std::span<const int> initial, std::span<const int> active, int kicks) {
+    return solveNumbered(base, nodes, u, initial, active, kicks, reserveSolves(1));
+  }
+
+  UavTour solveNumbered(const UavTour& base, const std::vector<int>& nodes,
+                        const tsp::CostMatrix& u, std::span<const int> initial,
+                        std::span<const int> active, int kicks, std::uint64_t number) const {
     tsp::SolverConfig sc;
     sc.max_kicks = kicks;
     sc.neighbours = cfg_.neighbours;
-    sc.seed = cfg_.seed + 0x9e37 * ++solves_;
+    sc.seed = cfg_.seed + 0x9e37 * number;
     const tsp::UtilityPathResult r = tsp::solveMaxUtilityPath(u, 0, sc, initial, active);
     UavTour out{base.uav, base.node, {}, r.utility};
     for (std::size_t i = 1; i < r.order.size(); ++i)
@@ -145,7 +175,7 @@ Allocation TsgaAllocator::allocate(const ClusterGraph& graph, std::span<const in
       tours[best_k] = std::move(best_tour);
       if (config_.commit_kicks > 0) run.refine(tours[best_k], config_.commit_kicks, false);
     }
-    for (UavTour& t : tours) run.refine(t, config_.final_kicks, true);
+    run.refineAll(tours, config_.final_kicks, config_.parallel_for);
   }
 
   Allocation out;

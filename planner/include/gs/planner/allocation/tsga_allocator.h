@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "gs/planner/allocation/allocator.h"
+#include "gs/planner/common.h"
 
 namespace gs::planner::allocation {
 
@@ -17,6 +18,9 @@ struct TsgaConfig {
   int final_kicks = 200;    // kicks of the last full solve of every UAV's tour
   int neighbours = 8;
   std::uint64_t seed = 1;
+  // Runs the final solves (two per UAV) concurrently; each solve's seed is fixed by its place
+  // in the sequence, so the allocation is the same for any thread count. Empty: serially.
+  ParallelFor parallel_for;
 };
 
 class TsgaAllocator final : public Allocator {
