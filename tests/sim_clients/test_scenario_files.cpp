@@ -63,6 +63,7 @@ void checkScenario(const std::string& file, bool needs_scene_dir, bool starts_ap
 TEST(ScenarioFiles, S1Builtin) { checkScenario("S1_builtin.yaml", false, false); }
 TEST(ScenarioFiles, S2Builtin) { checkScenario("S2_builtin.yaml", false, false); }
 TEST(ScenarioFiles, BoxSmall) { checkScenario("box_small.yaml", false, false); }
+TEST(ScenarioFiles, BoxSmallWide) { checkScenario("box_small_wide.yaml", false, false); }
 TEST(ScenarioFiles, CourtyardSmall) { checkScenario("courtyard_small.yaml", false, false); }
 TEST(ScenarioFiles, S1Powerplant) { checkScenario("S1_powerplant.yaml", true); }
 TEST(ScenarioFiles, S2Liberty) { checkScenario("S2_liberty.yaml", true); }
