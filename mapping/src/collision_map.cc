@@ -1,5 +1,7 @@
 #include "gs/mapping/collision_map.h"
 
+#include "parallel.h"
+
 #include <algorithm>
 #include <cmath>
 #include <iterator>
@@ -145,22 +147,28 @@ void CollisionMap::recompute(std::span<const BlockIndex> dirty) {
             }
       }
 
-  // Separable squared EDT, one axis at a time.
+  // Separable squared EDT, one axis at a time; the lines of a pass are independent, so they
+  // are split over threads in slabs of `b` (the passes themselves run in order).
   const std::size_t nmax = std::max({nx, ny, nz});
-  std::vector<double> f(nmax), d(nmax), z(nmax + 1);
-  std::vector<int> vv(nmax);
   auto pass = [&](std::size_t n, std::size_t count_a, std::size_t count_b, auto index) {
-    for (std::size_t b = 0; b < count_b; ++b)
-      for (std::size_t a = 0; a < count_a; ++a) {
-        bool any_free = false;
-        for (std::size_t i = 0; i < n; ++i) {
-          f[i] = grid[index(i, a, b)];
-          any_free |= f[i] > 0.0;
+    // A thread only for ~64k cells or more: below that, waking it costs more than it saves.
+    const int threads =
+        threadsFor(n * count_a * count_b, std::size_t{1} << 16, config_.num_threads);
+    parallelFor(count_b, threads, [&](int, std::size_t b0, std::size_t b1) {
+      std::vector<double> f(nmax), d(nmax), z(nmax + 1);
+      std::vector<int> vv(nmax);
+      for (std::size_t b = b0; b < b1; ++b)
+        for (std::size_t a = 0; a < count_a; ++a) {
+          bool any_free = false;
+          for (std::size_t i = 0; i < n; ++i) {
+            f[i] = grid[index(i, a, b)];
+            any_free |= f[i] > 0.0;
+          }
+          if (!any_free) continue;
+          edt1d(f.data(), static_cast<int>(n), d.data(), vv.data(), z.data());
+          for (std::size_t i = 0; i < n; ++i) grid[index(i, a, b)] = d[i];
         }
-        if (!any_free) continue;
-        edt1d(f.data(), static_cast<int>(n), d.data(), vv.data(), z.data());
-        for (std::size_t i = 0; i < n; ++i) grid[index(i, a, b)] = d[i];
-      }
+    });
   };
   pass(nx, ny, nz, [&](std::size_t i, std::size_t a, std::size_t b) { return at(i, a, b); });
   pass(ny, nx, nz, [&](std::size_t i, std::size_t a, std::size_t b) { return at(a, i, b); });

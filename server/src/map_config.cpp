@@ -17,6 +17,7 @@ mapping::Mapper::Config mapperConfig(const protocol::Scenario& s, int integratio
   c.integrator.projective = s.map.integration == "projective";
   // Clearance queries must answer for the collision radius plus a voxel diagonal.
   c.collision.max_distance = s.uav.collision_radius + 2.0 * s.map.voxel + 0.5;
+  c.collision.num_threads = c.integrator.num_threads;
   c.surface_collision = s.uav.unknownClearance() < s.uav.collision_radius;
   c.hit_obstacles = s.map.hit_obstacles;
   // Depth noise must not clear a surface: 3 sigma of the stereo model (sigma = e_d z² / (f B)).

@@ -76,6 +76,27 @@ TEST_F(CollisionGrid, IncrementalUpdateEqualsRecompute) {
   EXPECT_NEAR(incremental.distance(layer_.voxelCenter({0, 0, 0})), 1.5, 1e-6);
 }
 
+TEST_F(CollisionGrid, TheSameDistancesOnAnyNumberOfThreads) {
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> idx(-kHalf, kHalf);
+  for (int i = 0; i < 40; ++i)
+    testing::setState(&layer_, {idx(rng), idx(rng), idx(rng)}, VoxelState::kOccupied);
+  for (bool cautious : {true, false}) {
+    CollisionMapConfig one{cap_, false, cautious};
+    CollisionMapConfig three = one;
+    three.num_threads = 3;
+    CollisionMap a(&layer_, one), b(&layer_, three);
+    a.recomputeAll();
+    b.recomputeAll();
+    for (int z = -kHalf - 2; z <= kHalf + 2; z += 2)
+      for (int y = -kHalf - 2; y <= kHalf + 2; ++y)
+        for (int x = -kHalf - 2; x <= kHalf + 2; ++x) {
+          const Eigen::Vector3d p = layer_.voxelCenter({x, y, z});
+          ASSERT_EQ(a.distance(p), b.distance(p)) << x << " " << y << " " << z;
+        }
+  }
+}
+
 TEST_F(CollisionGrid, SphereAndSegmentQueries) {
   CollisionMap map(&layer_, {cap_, false});
   map.recomputeAll();

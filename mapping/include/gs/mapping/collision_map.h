@@ -26,6 +26,9 @@ struct CollisionMapConfig {
   double max_distance = 2.0;                // [m] distances saturate here; must exceed query radii
   bool outside_bounds_is_obstacle = false;  // treat space outside mission bounds as blocked
   bool unknown_is_obstacle = true;          // false: only occupied voxels are obstacles
+  // Threads for the distance transform's lines (each line is independent: the same distances
+  // for any count).
+  int num_threads = 1;
 };
 
 class CollisionMap {
