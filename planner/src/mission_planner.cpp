@@ -19,7 +19,6 @@ namespace gs::planner {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 // Dead ends after which an ISE is given up: more than one, since a map update can open a path.
 constexpr int kMaxDeadEnds = 3;
 // Voxels around an ISE whose unknown part gives its frontier direction (frontier_shift).
@@ -31,17 +30,9 @@ double msSince(Clock::time_point t0) {
 
 RoundConfig roundConfig(const MissionPlannerConfig& c) {
   RoundConfig r;
-  r.viewpoints.delta_pose = c.delta_pose;
-  r.viewpoints.camera.horizontal_fov_deg = 2.0 * std::atan(0.5 * c.image_width / c.fx) * kRadToDeg;
-  r.viewpoints.camera.vertical_fov_deg = 2.0 * std::atan(0.5 * c.image_height / c.fy) * kRadToDeg;
-  r.viewpoints.camera.min_range = c.min_range;
-  r.viewpoints.camera.max_range = c.max_range;
-  r.viewpoints.merge_distance = c.aggregation_eps;
-  r.viewpoints.merge_angle_deg = c.aggregation_angle_deg;
-  r.viewpoints.frontier_shift = c.frontier_shift;
-  r.clustering.d_v = c.d_v;
-  r.clustering.d_v_max = c.d_v_max;
-  r.roadmap.bounds = c.bounds;
+  r.viewpoints = c.viewpoints;
+  r.clustering = c.clustering;
+  r.roadmap.bounds = c.map_view.bounds;
   r.roadmap.seed = c.seed;
   r.reuse_between_rounds = c.reuse_between_rounds;
   return r;
@@ -73,7 +64,7 @@ MissionPlanner::MissionPlanner(const MissionPlannerConfig& config, ParallelFor p
   if (config_.first_cluster != "best" && config_.first_cluster != "tour")
     throw std::invalid_argument("MissionPlanner: first_cluster must be best or tour, not '" +
                                 config_.first_cluster + "'");
-  if (!(config_.frontier_shift >= 0.0 && config_.frontier_shift < 1.0))
+  if (!(config_.viewpoints.frontier_shift >= 0.0 && config_.viewpoints.frontier_shift < 1.0))
     throw std::invalid_argument("MissionPlanner: frontier_shift must be in [0, 1)");
   if (config_.min_member_ises < 1)
     throw std::invalid_argument("MissionPlanner: min_member_ises must be >= 1");
@@ -129,7 +120,7 @@ bool MissionPlanner::shouldReplan(const std::vector<mapping::GlobalVoxelIndex>& 
   allocation::PlanProgress progress;
   progress.scheduled_ises = static_cast<int>(scheduled.size());
   for (const auto& v : scheduled) progress.completed_ises += ises.contains(v) ? 0 : 1;
-  const allocation::ReplanPolicy policy({config_.replan_fraction});
+  const allocation::ReplanPolicy policy(config_.replan);
   return policy.decide(progress) == allocation::ReplanAction::kReplan;
 }
 
@@ -142,12 +133,8 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
 
   // The map view and the roadmap live as long as the mapper they read.
   if (st.mapper != &map || !st.round) {
-    LayerMapView::Config vc;
-    vc.collision_radius = config_.collision_radius;
-    vc.unknown_clearance = config_.unknown_clearance;
-    vc.min_altitude = config_.min_altitude;
-    vc.bounds = config_.bounds;
-    st.view = std::make_unique<LayerMapView>(&layer, &map.collision(), vc, map.surfaceCollision(),
+    st.view = std::make_unique<LayerMapView>(&layer, &map.collision(), config_.map_view,
+                                             map.surfaceCollision(),
                                              map.config().hit_obstacles ? &map.hits() : nullptr);
     st.round = std::make_unique<RoundPlanner>(st.view.get(), roundConfig(config_));
     st.mapper = &map;
@@ -193,12 +180,12 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
   }
   out.ises = free_ises.size() + held.size() + out.ises_given_up;
   out.ises_held = held.size();
-  const std::vector<IseInput> ise_inputs =
-      makeIseInputs(layer, free_ises, config_.frontier_shift > 0.0 ? kFrontierRadius : 0);
+  const std::vector<IseInput> ise_inputs = makeIseInputs(
+      layer, free_ises, config_.viewpoints.frontier_shift > 0.0 ? kFrontierRadius : 0);
 
   std::vector<UavState> round_uavs;
   for (const auto& u : uavs) {
-    round_uavs.push_back({u.id, u.pose.position_W, u.pose.yaw, config_.collision_radius});
+    round_uavs.push_back({u.id, u.pose.position_W, u.pose.yaw, config_.map_view.collision_radius});
   }
   const RoundResult round = st.round->run(ise_inputs, round_uavs, parallel_for_);
   ++st.rounds;
@@ -258,7 +245,7 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
       if (moves >= config_.max_relocations) return;
       // The blind ball around the UAV (never in front of its camera) is exempt from the check,
       // as it is for the roadmap's UAV queries.
-      const double blind = config_.collision_radius + config_.min_range;
+      const double blind = config_.map_view.collision_radius + config_.viewpoints.camera.min_range;
       bool moved = false;
       for (double frac : {1.0, 0.5, 0.25}) {
         const double step = blind + frac * config_.relocation_step;
@@ -271,9 +258,10 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
           const Eigen::Vector3d from = p + std::min(step, blind + 0.5) * dir;
           if (st.swept.count(spotOf(to)) || !isSegmentFree(*st.view, from, to)) continue;
           // The blind part keeps clear of surface already seen (no nearer than the UAV is).
-          const double need = std::min(config_.collision_radius,
-                                       st.view->seenSurfaceDistance(p, config_.collision_radius)) -
-                              1e-6;
+          const double need =
+              std::min(config_.map_view.collision_radius,
+                       st.view->seenSurfaceDistance(p, config_.map_view.collision_radius)) -
+              1e-6;
           bool near_clear = true;
           const double res = st.view->motionResolution();
           for (double s = 0.0; s < (from - p).norm() && near_clear; s += res) {
@@ -301,7 +289,7 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
     std::vector<SphereObstacle> obstacles;
     for (size_t j = 0; j < uavs.size(); ++j) {
       if (static_cast<int>(j) == k) continue;
-      const SphereObstacle o{uavs[j].pose.position_W, 2.0 * config_.collision_radius};
+      const SphereObstacle o{uavs[j].pose.position_W, 2.0 * config_.map_view.collision_radius};
       if ((o.center_W - from).norm() > o.radius && (o.center_W - to).norm() > o.radius) {
         obstacles.push_back(o);
       }
@@ -315,8 +303,9 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
       !surfaceSeen(layer, map.config().hit_obstacles ? &map.hits() : nullptr)) {
     FrontierConfig fc;
     fc.cell_size = config_.frontier_cell;
-    const double clearance =
-        config_.unknown_clearance >= 0.0 ? config_.unknown_clearance : config_.collision_radius;
+    const double clearance = config_.map_view.unknown_clearance >= 0.0
+                                 ? config_.map_view.unknown_clearance
+                                 : config_.map_view.collision_radius;
     const std::vector<FrontierTarget> targets = frontierTargets(layer, *st.view, clearance, fc);
     std::vector<QueryId> target_query;
     std::vector<size_t> target_of;

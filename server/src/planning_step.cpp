@@ -44,31 +44,28 @@ json roundJson(const planner::FleetPlan& plan, double sim_time_s) {
 planner::MissionPlannerConfig plannerConfig(const MissionConfig& mc) {
   const auto& s = mc.scenario;
   planner::MissionPlannerConfig c;
-  c.delta_pose = s.planner.delta_pose;
-  c.d_v = s.planner.d_v;
-  c.d_v_max = s.planner.d_v_max;
+  c.viewpoints.delta_pose = s.planner.delta_pose;
+  c.viewpoints.merge_distance = s.planner.aggregation_eps;
+  c.viewpoints.merge_angle_deg = s.planner.aggregation_angle_deg;
+  c.viewpoints.frontier_shift = s.planner.frontier_shift;
+  c.viewpoints.camera =
+      planner::CameraModel::fromPinhole(s.camera.width, s.camera.height, s.camera.fx, s.camera.fy,
+                                        s.camera.min_range, s.camera.max_range);
+  c.clustering.d_v = s.planner.d_v;
+  c.clustering.d_v_max = s.planner.d_v_max;
   c.lambda_tc = s.planner.lambda_tc;
   c.lambda_ic = s.planner.lambda_ic;
-  c.replan_fraction = s.planner.replan_fraction;
-  c.aggregation_eps = s.planner.aggregation_eps;
-  c.aggregation_angle_deg = s.planner.aggregation_angle_deg;
-  c.collision_radius = s.uav.collision_radius;
-  c.unknown_clearance = s.uav.unknownClearance();
-  c.min_altitude = s.bounds.min.z() + s.uav.min_altitude;
-  c.image_width = s.camera.width;
-  c.image_height = s.camera.height;
-  c.fx = s.camera.fx;
-  c.fy = s.camera.fy;
-  c.min_range = s.camera.min_range;
-  c.max_range = s.camera.max_range;
-  c.bounds.min = s.bounds.min;
-  c.bounds.max = s.bounds.max;
+  c.replan.replan_fraction = s.planner.replan_fraction;
+  c.map_view.collision_radius = s.uav.collision_radius;
+  c.map_view.unknown_clearance = s.uav.unknownClearance();
+  c.map_view.min_altitude = s.bounds.min.z() + s.uav.min_altitude;
+  c.map_view.bounds.min = s.bounds.min;
+  c.map_view.bounds.max = s.bounds.max;
   c.algorithm = mc.planner;
   c.horizon_clusters = s.planner.horizon_clusters;
   c.max_visits_per_ise = s.planner.max_visits_per_ise;
   c.fleet_allocation = s.planner.fleet_allocation;
   c.first_cluster = s.planner.first_cluster;
-  c.frontier_shift = s.planner.frontier_shift;
   c.min_member_ises = s.planner.min_member_ises;
   c.explore_without_surface = s.planner.explore;
   c.seed = mc.seed;

@@ -81,12 +81,12 @@ TEST(MissionPlannerConfig, BadAlgorithmFirstClusterShiftOrMemberThresholdThrows)
   c.algorithm = "greedy";
   EXPECT_THROW(MissionPlanner{c}, std::invalid_argument);
   c.algorithm = "tsga";
-  EXPECT_EQ(c.frontier_shift, 0.0);  // centred viewpoints, as in the paper
+  EXPECT_EQ(c.viewpoints.frontier_shift, 0.0);  // centred viewpoints, as in the paper
   for (double shift : {-0.5, 1.0, std::nan("")}) {
-    c.frontier_shift = shift;
+    c.viewpoints.frontier_shift = shift;
     EXPECT_THROW(MissionPlanner{c}, std::invalid_argument) << shift;
   }
-  c.frontier_shift = 0.5;
+  c.viewpoints.frontier_shift = 0.5;
   EXPECT_NO_THROW(MissionPlanner{c});
   c.min_member_ises = 0;
   EXPECT_THROW(MissionPlanner{c}, std::invalid_argument);
@@ -138,10 +138,10 @@ struct EmptySite {
 
 MissionPlannerConfig exploringConfig(const Aabb& bounds) {
   MissionPlannerConfig c;
-  c.collision_radius = 0.5;
-  c.min_range = 1.0;
-  c.max_range = 6.0;
-  c.bounds = bounds;
+  c.map_view.collision_radius = 0.5;
+  c.viewpoints.camera.min_range = 1.0;
+  c.viewpoints.camera.max_range = 6.0;
+  c.map_view.bounds = bounds;
   return c;
 }
 

@@ -69,11 +69,9 @@ SiteResult measureSite(int plants, int rounds) {
   out.blocks = mapper.layer().numBlocks();
 
   planner::MissionPlannerConfig pc;  // Table I scenario 1 defaults
-  pc.image_width = kW;
-  pc.image_height = kH;
-  pc.fx = pc.fy = 188;
-  pc.bounds.min = mc.layer.bounds.min;
-  pc.bounds.max = mc.layer.bounds.max;
+  pc.viewpoints.camera = planner::CameraModel::fromPinhole(kW, kH, 188, 188, 1.6, 8.0);
+  pc.map_view.bounds.min = mc.layer.bounds.min;
+  pc.map_view.bounds.max = mc.layer.bounds.max;
   planner::MissionPlannerConfig pc_full = pc;
   pc_full.reuse_between_rounds = false;
   planner::MissionPlanner with_reuse(pc, bench::threadsParallelFor(2));

@@ -14,6 +14,18 @@ struct CameraModel {
   double min_range = 1.6;  // [m] depth along the optical axis
   double max_range = 8.0;  // [m] Euclidean distance (>= depth: conservative)
 
+  // The FOV of a pinhole image of width x height pixels with focal lengths fx, fy [px].
+  static CameraModel fromPinhole(int width, int height, double fx, double fy, double min_range_m,
+                                 double max_range_m) {
+    constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+    CameraModel c;
+    c.horizontal_fov_deg = 2.0 * std::atan(0.5 * width / fx) * kRadToDeg;
+    c.vertical_fov_deg = 2.0 * std::atan(0.5 * height / fy) * kRadToDeg;
+    c.min_range = min_range_m;
+    c.max_range = max_range_m;
+    return c;
+  }
+
   bool valid() const {
     return horizontal_fov_deg > 0.0 && horizontal_fov_deg < 180.0 && vertical_fov_deg > 0.0 &&
            vertical_fov_deg < 180.0 && min_range >= 0.0 && max_range > min_range;

@@ -20,26 +20,14 @@
 namespace gs::planner {
 
 struct MissionPlannerConfig {
-  // Paper Table I and IV-B/C. Each default is declared once, by the stage it configures.
-  double delta_pose = ViewpointConfig{}.delta_pose;
-  double d_v = ClusteringConfig{}.d_v;
-  double d_v_max = ClusteringConfig{}.d_v_max;
-  double lambda_tc = allocation::ClusterGraph{}.lambda_tc;
+  // The stages' own parameters (paper Table I and IV-B/C), each default declared once, by the
+  // stage it configures.
+  ViewpointConfig viewpoints;  // δ_pose, aggregation (ε, θ), frontier shift, the camera's FOV/range
+  ClusteringConfig clustering;      // d_v, d_v_max
+  allocation::ReplanConfig replan;  // replan fraction
+  LayerMapView::Config map_view;    // collision radius, unknown clearance, min altitude, bounds
+  double lambda_tc = allocation::ClusterGraph{}.lambda_tc;  // the utility's weights (ClusterGraph)
   double lambda_ic = allocation::ClusterGraph{}.lambda_ic;
-  double replan_fraction = allocation::ReplanConfig{}.replan_fraction;
-  double aggregation_eps = ViewpointConfig{}.merge_distance;
-  double aggregation_angle_deg = ViewpointConfig{}.merge_angle_deg;
-  // UAV and camera.
-  double collision_radius = LayerMapView::Config{}.collision_radius;
-  double unknown_clearance = -1.0;  // from unknown space; < 0: collision_radius (LayerMapView)
-  double min_altitude = LayerMapView::Config{}.min_altitude;
-  int image_width = 752;
-  int image_height = 434;
-  double fx = 376.0;
-  double fy = 376.0;
-  double min_range = 1.6;
-  double max_range = 8.0;
-  Aabb bounds;
   std::string algorithm = "tsga";  // tsga | nnb
   uint64_t seed = 1;
   // An ISE still incomplete after this many finished visits of plans scheduled to see it is
@@ -55,9 +43,6 @@ struct MissionPlannerConfig {
   // order). With horizon_clusters 1 the allocation decides which clusters are a UAV's and
   // "best" which one it flies.
   std::string first_cluster = "tour";
-  // Viewpoints aim past their ISE along the surface towards its unknown part by this fraction
-  // of the image's half-height (ViewpointConfig::frontier_shift; 0 = centred, the paper).
-  double frontier_shift = 0.0;
   // A cluster member is flown only if it adds at least this many ISEs to what the members
   // before it see (coveringMembers; 1 = every ISE of the cluster covered).
   int min_member_ises = 1;
