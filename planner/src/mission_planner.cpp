@@ -56,19 +56,33 @@ struct MissionPlanner::State {
   uint64_t rounds = 0;
 };
 
-MissionPlanner::MissionPlanner(const MissionPlannerConfig& config, ParallelFor parallel_for)
-    : config_(config), parallel_for_(std::move(parallel_for)), state_(std::make_unique<State>()) {
-  if (config_.algorithm != "tsga" && config_.algorithm != "nnb")
-    throw std::invalid_argument("MissionPlanner: algorithm must be tsga or nnb, not '" +
-                                config_.algorithm + "'");
-  if (config_.first_cluster != "best" && config_.first_cluster != "tour")
-    throw std::invalid_argument("MissionPlanner: first_cluster must be best or tour, not '" +
-                                config_.first_cluster + "'");
-  if (!(config_.viewpoints.frontier_shift >= 0.0 && config_.viewpoints.frontier_shift < 1.0))
-    throw std::invalid_argument("MissionPlanner: frontier_shift must be in [0, 1)");
-  if (config_.min_member_ises < 1)
-    throw std::invalid_argument("MissionPlanner: min_member_ises must be >= 1");
+Status validate(const MissionPlannerConfig& c) {
+  auto bad = [](const std::string& what) {
+    return Status::error(ErrorCode::kBadArgument, "planner: " + what);
+  };
+  if (c.algorithm != "tsga" && c.algorithm != "nnb")
+    return bad("algorithm must be tsga or nnb, not '" + c.algorithm + "'");
+  if (c.first_cluster != "best" && c.first_cluster != "tour")
+    return bad("first_cluster must be best or tour, not '" + c.first_cluster + "'");
+  if (!(c.viewpoints.frontier_shift >= 0.0 && c.viewpoints.frontier_shift < 1.0))
+    return bad("frontier_shift must be in [0, 1)");
+  if (c.min_member_ises < 1) return bad("min_member_ises must be >= 1");
+  if (!(c.replan.replan_fraction > 0.0 && c.replan.replan_fraction <= 1.0))
+    return bad("replan_fraction must be in (0, 1]");
+  if (!(std::isfinite(c.lambda_tc) && c.lambda_tc >= 0.0) ||
+      !(std::isfinite(c.lambda_ic) && c.lambda_ic >= 0.0))
+    return bad("lambda_tc and lambda_ic must be finite and >= 0");
+  if (!(std::isfinite(c.map_view.collision_radius) && c.map_view.collision_radius >= 0.0))
+    return bad("collision_radius must be finite and >= 0");
+  if (Status s = validate(c.viewpoints); !s.ok()) return s;
+  return validate(c.clustering);
 }
+
+MissionPlanner::MissionPlanner(const MissionPlannerConfig& config, ParallelFor parallel_for)
+    : config_(config),
+      status_(validate(config)),
+      parallel_for_(std::move(parallel_for)),
+      state_(std::make_unique<State>()) {}
 
 MissionPlanner::~MissionPlanner() = default;
 
@@ -126,6 +140,23 @@ bool MissionPlanner::shouldReplan(const std::vector<mapping::GlobalVoxelIndex>& 
 
 FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
                                const std::vector<UavPlanningInput>& uavs) {
+  FleetPlan out;
+  if (!status_.ok()) {
+    out.status = status_;
+    return out;
+  }
+  try {
+    return planRound(map, uavs);
+  } catch (const std::exception& e) {
+    // The allocation and TSP libraries check their preconditions by throwing; a round that
+    // breaks one is a failed round, not a station that stops.
+    out.status = Status::error(ErrorCode::kBadArgument, std::string("planner: ") + e.what());
+    return out;
+  }
+}
+
+FleetPlan MissionPlanner::planRound(const mapping::Mapper& map,
+                                    const std::vector<UavPlanningInput>& uavs) {
   const auto t_start = Clock::now();
   FleetPlan out;
   State& st = *state_;
@@ -146,7 +177,10 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
     st.round->mapChanged(st.pending_changes, layer.blockSize());
     st.pending_changes.clear();
   }
-  if (!st.round->status().ok()) return out;
+  if (!st.round->status().ok()) {
+    out.status = st.round->status();
+    return out;
+  }
 
   // ISEs the UAVs keeping their plans will see are theirs: leave them out of this round so an
   // idle UAV gets only clusters no other UAV holds (paper, end of IV-C).
@@ -190,6 +224,7 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
   const RoundResult round = st.round->run(ise_inputs, round_uavs, parallel_for_);
   ++st.rounds;
   if (!round.status.ok()) {
+    out.status = round.status;
     out.ms_total = msSince(t_start);
     return out;
   }

@@ -163,6 +163,7 @@ void Mission::restoreCounters(const nlohmann::json& cp) {
   PlanningStats stats;
   stats.replans = count("replans");
   stats.exploration_plans = count("exploration_plans");
+  stats.planning_errors = count("planning_errors");
   const auto ms = c.find("planning_ms");
   if (ms != c.end() && ms->is_array() && ms->size() <= 10'000'000) {
     for (const auto& x : *ms) {
@@ -227,6 +228,7 @@ void Mission::writeCheckpoint(bool with_map) {
     const FrameCounts frames = map_.counts();
     cp["counters"] = {{"replans", plans.replans},
                       {"exploration_plans", plans.exploration_plans},
+                      {"planning_errors", plans.planning_errors},
                       {"planning_ms", plans.planning_ms},
                       {"frames_dropped", frames.dropped},
                       {"frames_rejected", frames.rejected}};

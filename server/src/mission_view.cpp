@@ -201,6 +201,7 @@ json MissionView::metrics() const {
           {"fleet_authenticated", !config_.fleet_identities.empty()},
           {"replans", plans.replans},
           {"exploration_plans", plans.exploration_plans},
+          {"planning_errors", plans.planning_errors},
           {"planning_ms", summary(plans.planning_ms)},
           {"planning_stage_ms_total", plans.stage_ms_total},
           {"integration_ms", summary(map_->integrationMs())},

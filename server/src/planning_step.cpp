@@ -72,6 +72,12 @@ planner::MissionPlannerConfig plannerConfig(const MissionConfig& mc) {
   return c;
 }
 
+protocol::Status validatePlannerConfig(const MissionConfig& mission) {
+  const planner::Status s = planner::validate(plannerConfig(mission));
+  if (s.ok()) return std::nullopt;
+  return protocol::makeError("planner", s.message);
+}
+
 PlanningStep::PlanningStep(const MissionConfig& config, FleetRegistry* fleet, MapPipeline* map,
                            EventBus* events)
     : fleet_(fleet), map_(map), events_(events) {
@@ -128,6 +134,18 @@ bool PlanningStep::step(double sim_time_s) {
         planner_->mapChanged(changed);
         return planner_->plan(mapper, inputs);
       });
+  if (!plan.status.ok()) {
+    uint64_t n = 0;
+    {
+      std::lock_guard lock(mutex_);
+      n = ++stats_.planning_errors;
+    }
+    if ((n & (n - 1)) == 0) {  // the 1st, 2nd, 4th, ... so a failing planner cannot flood the log
+      spdlog::error("t={:.1f}s planning round failed ({} so far): {}; the UAVs keep their plans",
+                    sim_time_s, n, plan.status.message);
+    }
+    return false;
+  }
   {
     std::lock_guard lock(mutex_);
     ++stats_.replans;
@@ -243,6 +261,7 @@ void PlanningStep::restoreStats(const PlanningStats& stats) {
   stats_.replans = stats.replans;
   stats_.planning_ms = stats.planning_ms;
   stats_.exploration_plans = stats.exploration_plans;
+  stats_.planning_errors = stats.planning_errors;
 }
 
 PlanningStats PlanningStep::stats() const {

@@ -27,6 +27,7 @@
 #include "gs/server/dds_bridge.h"
 #include "gs/server/http_api.h"
 #include "gs/server/mission.h"
+#include "gs/server/planning_step.h"
 
 namespace {
 
@@ -342,6 +343,10 @@ int main(int argc, char** argv) {
                  mc.fleet_identities.size());
   }
 
+  if (auto e = gs::server::validatePlannerConfig(mc)) {
+    spdlog::error("{}", e->message());
+    return 2;
+  }
   SignalWatcher signals;  // first: every thread below inherits the blocked signals
   gs::server::EventBus events;
   gs::server::Mission mission(mc, &events);

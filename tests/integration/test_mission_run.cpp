@@ -82,6 +82,7 @@ TEST(MissionRun, TwoUavsCompleteASmallSceneWithEveryMetric) {
     EXPECT_TRUE(m.contains(key)) << key;
   }
   EXPECT_EQ(m["state"], "complete");
+  EXPECT_EQ(m["planning_errors"], 0);  // every round of the mission planned
   EXPECT_GT(m["completion_time_s"].get<double>(), 0.0);
   EXPECT_GT(m["path_length_m"].get<double>(), 0.0);
   EXPECT_EQ(m["path_length_per_uav_m"].size(), 2u);

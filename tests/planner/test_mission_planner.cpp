@@ -69,27 +69,54 @@ TEST(CoveringMembers, SingleMemberAndEmptySets) {
   EXPECT_EQ(coveringMembers(c, visible, 1), (std::vector<int>{1}));
 }
 
-TEST(MissionPlannerConfig, BadAlgorithmFirstClusterShiftOrMemberThresholdThrows) {
+// The error names the field; a planner made from a bad config says so, and so does each plan.
+void expectRefused(const MissionPlannerConfig& c, const std::string& field) {
+  const Status s = validate(c);
+  EXPECT_FALSE(s.ok()) << field;
+  EXPECT_NE(s.message.find(field), std::string::npos) << s.message;
+  MissionPlanner p(c);
+  EXPECT_FALSE(p.status().ok()) << field;
+  mapping::Mapper::Config mc;
+  mc.layer.bounds.max = Eigen::Vector3d(4, 4, 4);
+  const mapping::Mapper map(mc);
+  const FleetPlan plan = p.plan(map, {UavPlanningInput{1, {}, true, false, {}}});
+  EXPECT_FALSE(plan.status.ok()) << field;
+  EXPECT_TRUE(plan.paths.empty());
+}
+
+TEST(MissionPlannerConfig, BadAlgorithmFirstClusterShiftThresholdOrFractionIsRefused) {
   MissionPlannerConfig c;
   EXPECT_EQ(c.first_cluster, "tour");  // the library default is the paper's order
-  EXPECT_NO_THROW(MissionPlanner{c});
+  EXPECT_TRUE(validate(c).ok()) << validate(c).message;
+  EXPECT_TRUE(MissionPlanner(c).status().ok());
   c.first_cluster = "best";
-  EXPECT_NO_THROW(MissionPlanner{c});
+  EXPECT_TRUE(validate(c).ok());
   c.first_cluster = "nearest";
-  EXPECT_THROW(MissionPlanner{c}, std::invalid_argument);
+  expectRefused(c, "first_cluster");
   c.first_cluster = "tour";
   c.algorithm = "greedy";
-  EXPECT_THROW(MissionPlanner{c}, std::invalid_argument);
+  expectRefused(c, "algorithm");
   c.algorithm = "tsga";
   EXPECT_EQ(c.viewpoints.frontier_shift, 0.0);  // centred viewpoints, as in the paper
   for (double shift : {-0.5, 1.0, std::nan("")}) {
     c.viewpoints.frontier_shift = shift;
-    EXPECT_THROW(MissionPlanner{c}, std::invalid_argument) << shift;
+    expectRefused(c, "frontier_shift");
   }
   c.viewpoints.frontier_shift = 0.5;
-  EXPECT_NO_THROW(MissionPlanner{c});
+  EXPECT_TRUE(validate(c).ok());
   c.min_member_ises = 0;
-  EXPECT_THROW(MissionPlanner{c}, std::invalid_argument);
+  expectRefused(c, "min_member_ises");
+  c.min_member_ises = 1;
+  for (double f : {0.0, 1.5, std::nan("")}) {
+    c.replan.replan_fraction = f;
+    expectRefused(c, "replan_fraction");
+  }
+  c.replan.replan_fraction = 0.5;
+  c.lambda_tc = -1.0;
+  expectRefused(c, "lambda_tc");
+  c.lambda_tc = 0.3;
+  c.map_view.collision_radius = std::nan("");
+  expectRefused(c, "collision_radius");
 }
 
 // A map with no surface: four no-return frames (the camera saw nothing within range) from a

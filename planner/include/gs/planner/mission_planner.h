@@ -107,6 +107,9 @@ struct ClusterInfo {
 };
 
 struct FleetPlan {
+  // Not ok: the round failed (the message says why) and nothing else here holds; the UAVs keep
+  // the plans they have.
+  Status status;
   std::vector<UavPath> paths;  // one per UAV that needed a plan (possibly empty paths)
   std::vector<ViewpointInfo> viewpoints;
   std::vector<ClusterInfo> clusters;
@@ -142,8 +145,14 @@ struct PlannerMemory {
   std::vector<mapping::Index3> explored, swept;
 };
 
+// Checks a config before use: the algorithm and first-cluster names, the ranges of the shift,
+// the member threshold and the replan fraction, and the stages' own configs. The error names
+// the field.
+Status validate(const MissionPlannerConfig& config);
+
 class MissionPlanner {
  public:
+  // With an invalid config (validate) status() says why and every plan() returns that error.
   explicit MissionPlanner(const MissionPlannerConfig& config, ParallelFor parallel_for = {});
   ~MissionPlanner();
   MissionPlanner(const MissionPlanner&) = delete;
@@ -154,8 +163,11 @@ class MissionPlanner {
   void mapChanged(std::span<const mapping::BlockIndex> blocks);
 
   // Runs one round on `map` (read only, must not change during the call). The same Mapper
-  // must be passed every round: the roadmap reads it between rounds.
+  // must be passed every round: the roadmap reads it between rounds. Never throws: a round that
+  // fails (a stage's error, or a broken precondition inside the allocation or TSP libraries,
+  // which throw std::invalid_argument) returns FleetPlan::status not ok.
   FleetPlan plan(const mapping::Mapper& map, const std::vector<UavPlanningInput>& uavs);
+  const Status& status() const { return status_; }
 
   // The station could not send a plan of a round (the separation check found no way to keep
   // it apart from a UAV that will not move: the station calls this only while one is lost).
@@ -177,7 +189,9 @@ class MissionPlanner {
 
  private:
   struct State;
+  FleetPlan planRound(const mapping::Mapper& map, const std::vector<UavPlanningInput>& uavs);
   MissionPlannerConfig config_;
+  Status status_;
   ParallelFor parallel_for_;
   std::unique_ptr<State> state_;
 };

@@ -33,6 +33,8 @@ namespace gs::server {
 
 // The scenario's planner parameters as the planner's config (Table I names).
 planner::MissionPlannerConfig plannerConfig(const MissionConfig& mission);
+// The planner's check of that config (planner::validate): gsd refuses to start on an error.
+protocol::Status validatePlannerConfig(const MissionConfig& mission);
 
 struct PlanningStats {
   uint64_t replans = 0;
@@ -42,6 +44,7 @@ struct PlanningStats {
   std::map<std::string, double> stage_ms_total;
   size_t ises_reachable = 0, ises_unreachable = 0;
   uint64_t exploration_plans = 0;  // paths to a frontier sent while no surface was seen
+  uint64_t planning_errors = 0;    // rounds that failed (logged; the UAVs kept their plans)
 };
 
 class PlanningStep {
