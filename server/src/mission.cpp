@@ -366,7 +366,13 @@ MissionPhase Mission::run() {
                             " frames integrated; the fleet explored every reachable frontier "
                             "of the bounds and saw no surface"};
     }
-    return MissionEnd{MissionPhase::kComplete, "no reachable ISE left"};
+    // What is left unseen is part of the outcome: a fleet that could reach no more of the
+    // structure is done, but not with all of it.
+    const size_t unreachable = planning_.stats().ises_unreachable;
+    return MissionEnd{MissionPhase::kComplete,
+                      unreachable == 0 ? std::string("no reachable ISE left")
+                                       : "no reachable ISE left; " + std::to_string(unreachable) +
+                                             " ISEs unreachable (no pose, no path or given up)"};
   };
   steps.charged = [this](double t, double hold_s) { planning_.delayAll(t, hold_s); };
   steps.after = [this](uint64_t step) {

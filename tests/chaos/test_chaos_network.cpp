@@ -313,7 +313,7 @@ class ChaosNetwork : public ::testing::Test {
     EXPECT_EQ(lossy.eval_rc, 0) << m.dump();
     EXPECT_EQ(m.value("state", ""), "complete") << m.dump();
     EXPECT_EQ(m.value("completed", false), true);
-    EXPECT_EQ(m.value("end_reason", ""), "no reachable ISE left");
+    EXPECT_EQ(m.value("end_reason", "").rfind("no reachable ISE left", 0), 0u) << m.dump();
     EXPECT_EQ(m.value("ises_remaining", -1), 0);
     EXPECT_EQ(m.value("surface_crossings", -1), 0) << m.dump();
     EXPECT_EQ(m.value("frames_rejected", -1), 0);

@@ -83,6 +83,16 @@ TEST(MissionRun, TwoUavsCompleteASmallSceneWithEveryMetric) {
   }
   EXPECT_EQ(m["state"], "complete");
   EXPECT_EQ(m["planning_errors"], 0);  // every round of the mission planned
+  {
+    // Complete says what it could not reach.
+    const std::string reason = m["end_reason"];
+    EXPECT_EQ(reason.rfind("no reachable ISE left", 0), 0u) << reason;
+    const int unreachable = m["ises_unreachable"];
+    if (unreachable > 0) {
+      EXPECT_NE(reason.find(std::to_string(unreachable) + " ISEs unreachable"), std::string::npos)
+          << reason;
+    }
+  }
   EXPECT_GT(m["completion_time_s"].get<double>(), 0.0);
   EXPECT_GT(m["path_length_m"].get<double>(), 0.0);
   EXPECT_EQ(m["path_length_per_uav_m"].size(), 2u);
