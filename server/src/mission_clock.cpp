@@ -14,11 +14,13 @@ Clock::duration seconds(double s) {
   return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
 }
 
-// Adds the wall time since `t0` to `sum` and restarts `t0`.
-void lap(Clock::time_point& t0, double& sum) {
+// Adds the wall time since `t0` to `sum`, restarts `t0` and returns that time [s].
+double lap(Clock::time_point& t0, double& sum) {
   const auto now = Clock::now();
-  sum += std::chrono::duration<double>(now - t0).count();
+  const double s = std::chrono::duration<double>(now - t0).count();
+  sum += s;
   t0 = now;
+  return s;
 }
 
 }  // namespace
@@ -255,8 +257,7 @@ void MissionClock::runLockstep(const MissionSteps& steps) {
     if (steps.record) steps.record(t);
     lap(t0, w.record);
     const std::optional<MissionEnd> over = steps.plan ? steps.plan(t) : std::nullopt;
-    const double plan_s = std::chrono::duration<double>(Clock::now() - t0).count();
-    lap(t0, w.plan);
+    const double plan_s = lap(t0, w.plan);
     hold_ns = config_.charge_planning_time ? protocol::secondsToNs(plan_s) : 0;
     if (hold_ns > 0 && steps.charged) steps.charged(t, protocol::nsToSeconds(hold_ns));
     if (steps.after) steps.after(tick.step_id);
