@@ -1,6 +1,10 @@
 # Wire types: IDL compiled by Cyclone's idlc into C, wrapped so the generated header stays
 # private to this library (and to its tests, through gs_protocol_internal).
 idlc_generate(TARGET gs_protocol_idl FILES idl/gs_messages.idl DEFAULT_EXTENSIBILITY final)
+# ROS 2's types as rmw_cyclonedds puts them on the wire: case-sensitive names, no type
+# information (ROS 2 sends none), final.
+idlc_generate(TARGET gs_ros2_idl FILES idl/ros2_messages.idl DEFAULT_EXTENSIBILITY final
+  FEATURES case-sensitive NO_TYPE_INFO)
 
 gs_add_library(gs_protocol
   SOURCES
@@ -12,8 +16,10 @@ gs_add_library(gs_protocol
     src/dds.cpp
     src/scenario.cpp
     src/fleet_keys.cpp
+    src/ros2_convert.cpp
+    src/ros2_cdr.cpp
   PUBLIC_LIBS Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE_LIBS gs_protocol_idl CycloneDDS::ddsc yaml-cpp OpenSSL::Crypto)
+  PRIVATE_LIBS gs_protocol_idl gs_ros2_idl CycloneDDS::ddsc yaml-cpp OpenSSL::Crypto)
 
 # Debian's Cyclone DDS keeps its security plugins (libdds_security_auth/_ac/_crypto) in a
 # private directory: find it here, so a participant can load them by full path.
@@ -33,4 +39,4 @@ add_library(gs_protocol_internal INTERFACE)
 target_include_directories(gs_protocol_internal INTERFACE
   ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(gs_protocol_internal INTERFACE gs_protocol CycloneDDS::ddsc)
-add_dependencies(gs_protocol_internal gs_protocol_idl_generate)
+add_dependencies(gs_protocol_internal gs_protocol_idl_generate gs_ros2_idl_generate)

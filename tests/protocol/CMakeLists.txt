@@ -8,3 +8,6 @@ gs_add_gtest(test_protocol_dds_security SOURCES test_dds_security.cpp LIBS gs_pr
 add_executable(gs-dds-probe dds_probe_main.cpp)
 target_link_libraries(gs-dds-probe PRIVATE gs_protocol)
 add_dependencies(test_protocol_dds_security gs-dds-probe)
+gs_add_gtest(test_protocol_ros2_cdr SOURCES test_ros2_cdr.cpp LIBS gs_protocol)
+target_compile_definitions(test_protocol_ros2_cdr PRIVATE
+  GS_ROS2_GOLDEN="${CMAKE_CURRENT_SOURCE_DIR}/ros2_golden/golden.json")
