@@ -18,6 +18,7 @@ gs_add_library(gs_protocol
     src/fleet_keys.cpp
     src/ros2_convert.cpp
     src/ros2_cdr.cpp
+    src/ros2_dds.cpp
   PUBLIC_LIBS Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE_LIBS gs_protocol_idl gs_ros2_idl CycloneDDS::ddsc yaml-cpp OpenSSL::Crypto)
 

@@ -7,6 +7,7 @@
 #include <map>
 #include <thread>
 
+#include "dds_internal.h"
 #include "gs/protocol/fleet_keys.h"
 #include "idl_convert.h"
 
@@ -95,15 +96,6 @@ uint32_t keyOf(const typename Traits<Msg>::Idl& sample) {
     (void)sample;
     return 0;
   }
-}
-
-bool waitUntil(std::chrono::milliseconds timeout, const auto& predicate) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!predicate()) {
-    if (std::chrono::steady_clock::now() >= deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return true;
 }
 
 // The builtin security plugins (Debian installs them outside the loader's path) and the
@@ -315,31 +307,26 @@ std::string participantGuidHex(const dds_builtintopic_guid_t& key) {
   return guid;
 }
 
-template <typename Msg>
-struct Reader<Msg>::SenderCache {
-  std::mutex mutex;
-  std::map<uint64_t, std::string> guids;
-
-  std::string lookup(dds_entity_t reader, uint64_t publication_handle) {
-    {
-      std::lock_guard lock(mutex);
-      if (auto it = guids.find(publication_handle); it != guids.end()) return it->second;
-    }
-    dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, publication_handle);
-    if (!ep) return "";
-    std::string guid = participantGuidHex(ep->participant_key);
-    dds_builtintopic_free_endpoint(ep);
+std::string detail::SenderCache::lookup(dds_entity_t reader, uint64_t publication_handle) {
+  {
     std::lock_guard lock(mutex);
-    guids[publication_handle] = guid;  // only known writers are cached
-    return guid;
+    if (auto it = guids.find(publication_handle); it != guids.end()) return it->second;
   }
-  static void onMatched(dds_entity_t reader, const dds_subscription_matched_status_t status,
-                        void* arg) {
-    if (status.current_count_change > 0) {
-      static_cast<SenderCache*>(arg)->lookup(reader, status.last_publication_handle);
-    }
+  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, publication_handle);
+  if (!ep) return "";
+  std::string guid = participantGuidHex(ep->participant_key);
+  dds_builtintopic_free_endpoint(ep);
+  std::lock_guard lock(mutex);
+  guids[publication_handle] = guid;  // only known writers are cached
+  return guid;
+}
+
+void detail::SenderCache::onMatched(dds_entity_t reader,
+                                    const dds_subscription_matched_status_t status, void* arg) {
+  if (status.current_count_change > 0) {
+    static_cast<SenderCache*>(arg)->lookup(reader, status.last_publication_handle);
   }
-};
+}
 
 template <typename Msg>
 Result<Reader<Msg>> Reader<Msg>::create(std::shared_ptr<Participant> participant) {
@@ -349,10 +336,10 @@ Result<Reader<Msg>> Reader<Msg>::create(std::shared_ptr<Participant> participant
   if (!topic) return topic.error();
   Reader reader;
   reader.participant_ = participant;
-  reader.senders_ = std::make_shared<SenderCache>();
+  reader.senders_ = std::make_shared<detail::SenderCache>();
   dds_qos_t* qos = makeQos(T::qos(), participant->config());
   dds_listener_t* listener = dds_create_listener(reader.senders_.get());
-  dds_lset_subscription_matched(listener, &SenderCache::onMatched);
+  dds_lset_subscription_matched(listener, &detail::SenderCache::onMatched);
   reader.reader_ = dds_create_reader(participant->subscriber(), *topic, qos, listener);
   dds_delete_listener(listener);
   dds_delete_qos(qos);

@@ -161,6 +161,10 @@ struct FrameHeader {
 };
 using FramePrecheck = std::function<Status(const FrameHeader&)>;
 
+namespace detail {
+struct SenderCache;  // dds_internal.h
+}
+
 template <typename Msg>
 class Reader {
  public:
@@ -183,10 +187,7 @@ class Reader {
   void close();
   std::string senderOf(uint64_t publication_handle);
   std::shared_ptr<Participant> participant_;
-  // Publication handle -> participant GUID, filled when a writer matches (a listener), so the
-  // sender of a sample stays known after its writer left.
-  struct SenderCache;
-  std::shared_ptr<SenderCache> senders_;
+  std::shared_ptr<detail::SenderCache> senders_;  // who wrote each sample (participant GUID)
   FramePrecheck precheck_;
   int32_t reader_ = 0;
   int32_t waitset_ = 0;
