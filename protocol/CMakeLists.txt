@@ -16,6 +16,7 @@ gs_add_library(gs_protocol
     src/dds.cpp
     src/scenario.cpp
     src/fleet_keys.cpp
+    src/ros2_idl_convert.cpp
     src/ros2_convert.cpp
     src/ros2_cdr.cpp
     src/ros2_dds.cpp

@@ -5,7 +5,7 @@
 #include <bit>
 #include <cstring>
 
-#include "ros2_convert.h"
+#include "ros2_idl_convert.h"
 
 namespace gs::protocol::ros2 {
 namespace {

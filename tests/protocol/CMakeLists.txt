@@ -12,3 +12,4 @@ gs_add_gtest(test_protocol_ros2_cdr SOURCES test_ros2_cdr.cpp LIBS gs_protocol)
 target_compile_definitions(test_protocol_ros2_cdr PRIVATE
   GS_ROS2_GOLDEN="${CMAKE_CURRENT_SOURCE_DIR}/ros2_golden/golden.json")
 gs_add_gtest(test_protocol_ros2_dds SOURCES test_ros2_dds.cpp LIBS gs_protocol CycloneDDS::ddsc TIMEOUT 120)
+gs_add_gtest(test_protocol_ros2_convert SOURCES test_ros2_convert.cpp LIBS gs_protocol)
