@@ -37,6 +37,7 @@ gs_add_library(gs_server
     src/frame_upload.cpp
     src/mission.cpp
     src/dds_bridge.cpp
+    src/ros2_bridge.cpp
     src/fleet_separation.cpp
   PUBLIC_LIBS gs_protocol gs_mapping gs_map_config gs_planner gs_frame_journal nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE_LIBS Boost::headers OpenSSL::Crypto spdlog::spdlog opencv_core opencv_imgcodecs)

@@ -14,6 +14,7 @@ gs_add_library(gs_sim
     src/depth_smoothing.cpp
     src/kinematics.cpp
     src/uav_client.cpp
+    src/uav_client_ros2.cpp
     src/uav_state_file.cpp
   PUBLIC_LIBS gs_protocol Eigen3::Eigen Threads::Threads
   PRIVATE_LIBS embree assimp::assimp ${OpenCV_LIBS} spdlog::spdlog nlohmann_json::nlohmann_json)

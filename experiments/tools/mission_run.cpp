@@ -127,7 +127,8 @@ int runMission(RunOptions opt) {
                                        "--step",
                                        fmt(opt.step, 4)};
   if (!opt.security_dir.empty()) gsd_args.insert(gsd_args.end(), {"--security", opt.security_dir});
-  if (opt.free_running) gsd_args.push_back("--free-running");
+  if (opt.free_running || opt.ros2) gsd_args.push_back("--free-running");
+  if (opt.ros2) gsd_args.push_back("--ros2");
   if (opt.charge) gsd_args.push_back("--charge-planning-time");
   if (opt.linger > 0) gsd_args.insert(gsd_args.end(), {"--linger", fmt(opt.linger, 1)});
   if (opt.coverage_every > 0)
@@ -159,6 +160,7 @@ int runMission(RunOptions opt) {
     if (!opt.scene_dir.empty())
       a.insert(a.end(), {"--scene-dir", fs::absolute(opt.scene_dir).string()});
     if (!opt.security_dir.empty()) a.insert(a.end(), {"--security", opt.security_dir});
+    if (opt.ros2) a.push_back("--ros2");
     if (!spawnChild(children.back(), a, logs / ("uav-" + std::to_string(i) + ".log"))) {
       stopAll(children, std::chrono::seconds(2));
       return 1;

@@ -14,6 +14,7 @@ struct RunOptions {
   std::uint64_t seed = 1, start_set = 0;
   double timeout = 3600.0, linger = 0.0, step = 0.2, coverage_every = 0.0;
   bool no_eval = false, free_running = false, charge = false, no_security = false;
+  bool ros2 = false;  // every UAV on the ROS 2 wire (implies free_running)
   std::string security_dir;
 };
 

@@ -202,11 +202,28 @@ const std::vector<std::string> kUavTopics = {"gs_UavHello", "gs_DepthFrame", "gs
 const std::vector<std::string> kStationTopics = {"gs_PathAssignment", "gs_MissionState",
                                                  "gs_ClockTick"};
 
+// ROS 2 on the wire (protocol/ros2/dds.h): no partition, names under any namespace prefix.
+// Each UAV may write only its own topics, as on the native wire.
+std::vector<std::string> ros2UavPublishes(const std::string& uav) {
+  return {"rt/*" + uav + "/camera/depth/*", "rt/*" + uav + "/pose", "rt/*" + uav + "/status"};
+}
+std::vector<std::string> ros2UavSubscribes(const std::string& uav) {
+  return {"rt/*" + uav + "/plan", "rt/*clock", "rt/*gs/mission_state"};
+}
+const std::vector<std::string> kRos2StationPublishes = {"rt/*uav*/plan", "rt/*clock", "rt/tf",
+                                                        "rt/*gs/*"};
+const std::vector<std::string> kRos2StationSubscribes = {
+    "rt/*uav*/camera/depth/*", "rt/*uav*/pose", "rt/*uav*/status"};
+
+// One publish or subscribe rule; an empty partition = the default partition (ROS 2's).
 std::string rulePart(const char* tag, const std::vector<std::string>& topics,
                      const std::string& partition) {
   std::string x = std::string("        <") + tag + ">\n          <topics>";
   for (const auto& t : topics) x += "<topic>" + t + "</topic>";
-  x += "</topics>\n          <partitions><partition>" + partition + "</partition></partitions>\n";
+  x += "</topics>\n";
+  if (!partition.empty()) {
+    x += "          <partitions><partition>" + partition + "</partition></partitions>\n";
+  }
   return x + "        </" + tag + ">\n";
 }
 
@@ -226,6 +243,8 @@ std::string permissionsXml(const FleetKeysOptions& o, const std::string& grant,
     << "      <allow_rule>\n        " << domainsXml(o) << "\n"
     << rulePart("publish", station ? kStationTopics : kUavTopics, o.partition)
     << rulePart("subscribe", station ? kUavTopics : kStationTopics, o.partition)
+    << rulePart("publish", station ? kRos2StationPublishes : ros2UavPublishes(grant), "")
+    << rulePart("subscribe", station ? kRos2StationSubscribes : ros2UavSubscribes(grant), "")
     << "      </allow_rule>\n      <default>DENY</default>\n    </grant>\n"
     << "  </permissions>\n</dds>\n";
   return x.str();

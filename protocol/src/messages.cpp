@@ -2,6 +2,16 @@
 
 namespace gs::protocol {
 
+Eigen::Isometry3d forwardCameraMount(const Eigen::Vector3d& t_B_C) {
+  Eigen::Matrix3d R_B_C;
+  // Columns are the optical axes in body coordinates: x_C = -y_B, y_C = -z_B, z_C = x_B.
+  R_B_C << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = R_B_C;
+  T.translation() = t_B_C;
+  return T;
+}
+
 Eigen::Isometry3d Pose::isometry() const {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = rotation.normalized().toRotationMatrix();

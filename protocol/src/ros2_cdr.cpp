@@ -79,6 +79,7 @@ Result<Msg> deserialize(const uint8_t* data, size_t size, size_t max_bytes) {
 GS_ROS2_INSTANTIATE(Time)
 GS_ROS2_INSTANTIATE(Header)
 GS_ROS2_INSTANTIATE(String)
+GS_ROS2_INSTANTIATE(Clock)
 GS_ROS2_INSTANTIATE(Point)
 GS_ROS2_INSTANTIATE(Quaternion)
 GS_ROS2_INSTANTIATE(Pose)

@@ -143,6 +143,12 @@ bool Ros2Writer<Msg>::waitForReaders(uint32_t count, std::chrono::milliseconds t
   return waitUntil(timeout, [&] { return matchedReaders() >= count; });
 }
 
+template <typename Msg>
+bool Ros2Writer<Msg>::waitForAcks(std::chrono::milliseconds timeout) const {
+  if (writer_ <= 0) return false;
+  return dds_wait_for_acks(writer_, DDS_MSECS(timeout.count())) == DDS_RETCODE_OK;
+}
+
 // ---------------------------------------------------------------- Ros2Reader
 
 template <typename Msg>
@@ -259,6 +265,7 @@ bool Ros2Reader<Msg>::waitForWriters(uint32_t count, std::chrono::milliseconds t
   template class Ros2Writer<MSG>; \
   template class Ros2Reader<MSG>;
 GS_ROS2_INSTANTIATE(String)
+GS_ROS2_INSTANTIATE(Clock)
 GS_ROS2_INSTANTIATE(PoseStamped)
 GS_ROS2_INSTANTIATE(TFMessage)
 GS_ROS2_INSTANTIATE(Image)

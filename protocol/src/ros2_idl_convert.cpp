@@ -144,6 +144,11 @@ void raise(const std_msgs_msg_dds__Header_& in, Header& out) {
 void lower(const String& in, std_msgs_msg_dds__String_& out, Arena&) { out.data = borrow(in.data); }
 void raise(const std_msgs_msg_dds__String_& in, String& out) { out.data = text(in.data); }
 
+void lower(const Clock& in, rosgraph_msgs_msg_dds__Clock_& out, Arena& arena) {
+  lower(in.clock, out.clock, arena);
+}
+void raise(const rosgraph_msgs_msg_dds__Clock_& in, Clock& out) { raise(in.clock, out.clock); }
+
 void lower(const Point& in, geometry_msgs_msg_dds__Point_& out, Arena&) {
   out.x = in.x;
   out.y = in.y;

@@ -45,6 +45,7 @@ struct Traits;
 GS_ROS2_TRAITS(Time, builtin_interfaces_msg_dds__Time_)
 GS_ROS2_TRAITS(Header, std_msgs_msg_dds__Header_)
 GS_ROS2_TRAITS(String, std_msgs_msg_dds__String_)
+GS_ROS2_TRAITS(Clock, rosgraph_msgs_msg_dds__Clock_)
 GS_ROS2_TRAITS(Point, geometry_msgs_msg_dds__Point_)
 GS_ROS2_TRAITS(Quaternion, geometry_msgs_msg_dds__Quaternion_)
 GS_ROS2_TRAITS(Pose, geometry_msgs_msg_dds__Pose_)
@@ -70,6 +71,7 @@ void lower(const MeshFile& in, visualization_msgs_msg_dds__MeshFile_& out, Arena
 void lower(const Time& in, builtin_interfaces_msg_dds__Time_& out, Arena& arena);
 void lower(const Header& in, std_msgs_msg_dds__Header_& out, Arena& arena);
 void lower(const String& in, std_msgs_msg_dds__String_& out, Arena& arena);
+void lower(const Clock& in, rosgraph_msgs_msg_dds__Clock_& out, Arena& arena);
 void lower(const Point& in, geometry_msgs_msg_dds__Point_& out, Arena& arena);
 void lower(const Quaternion& in, geometry_msgs_msg_dds__Quaternion_& out, Arena& arena);
 void lower(const Pose& in, geometry_msgs_msg_dds__Pose_& out, Arena& arena);
@@ -94,6 +96,7 @@ void raise(const visualization_msgs_msg_dds__MeshFile_& in, MeshFile& out);
 void raise(const builtin_interfaces_msg_dds__Time_& in, Time& out);
 void raise(const std_msgs_msg_dds__Header_& in, Header& out);
 void raise(const std_msgs_msg_dds__String_& in, String& out);
+void raise(const rosgraph_msgs_msg_dds__Clock_& in, Clock& out);
 void raise(const geometry_msgs_msg_dds__Point_& in, Point& out);
 void raise(const geometry_msgs_msg_dds__Quaternion_& in, Quaternion& out);
 void raise(const geometry_msgs_msg_dds__Pose_& in, Pose& out);

@@ -382,4 +382,18 @@ Result<std::filesystem::path> resolveMeshPath(const Scenario& s,
                        ")");
 }
 
+CameraModel scenarioCamera(const Scenario& s) {
+  CameraModel m;
+  m.width = static_cast<uint32_t>(s.camera.width);
+  m.height = static_cast<uint32_t>(s.camera.height);
+  m.fx = s.camera.fx;
+  m.fy = s.camera.fy;
+  m.cx = s.cxOrCentre();
+  m.cy = s.cyOrCentre();
+  m.min_range_m = s.camera.min_range;
+  m.max_range_m = s.camera.max_range;
+  m.T_B_C = Pose::fromIsometry(forwardCameraMount());
+  return m;
+}
+
 }  // namespace gs::protocol

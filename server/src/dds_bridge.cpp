@@ -53,6 +53,8 @@ DdsBridge::DdsBridge(Mission* mission, std::unique_ptr<Endpoints> endpoints)
 
 DdsBridge::~DdsBridge() { stop(); }
 
+std::shared_ptr<protocol::Participant> DdsBridge::participant() const { return ep_->participant; }
+
 void DdsBridge::start() {
   running_ = true;
   thread_ = std::thread([this] { readLoop(); });

@@ -255,6 +255,25 @@ std::string MissionView::meshPly() const {
   return out.str();
 }
 
+mapping::Mesh MissionView::mesh() const {
+  return map_->read([](const mapping::Mapper& m) { return m.mesh().extract(); });
+}
+
+std::vector<MissionView::UavPose> MissionView::uavPoses() const {
+  return fleet_->read([](const UavRegistry& registry) {
+    std::vector<UavPose> out;
+    for (uint32_t id : registry.activeIds()) {
+      const auto* r = registry.find(id);
+      if (r && r->state_received) out.push_back({id, r->state.T_W_B, r->state.stamp_ns});
+    }
+    return out;
+  });
+}
+
+double MissionView::voxelSize() const {
+  return map_->read([](const mapping::Mapper& m) { return m.layer().voxelSize(); });
+}
+
 std::string MissionView::octomapBt() const {
   std::ostringstream out;
   const bool ok = map_->read(

@@ -25,6 +25,7 @@
 #include "gs/protocol/dds_cli.h"
 #include "gs/protocol/scenario.h"
 #include "gs/server/dds_bridge.h"
+#include "gs/server/ros2_bridge.h"
 #include "gs/server/http_api.h"
 #include "gs/server/mission.h"
 #include "gs/server/planning_step.h"
@@ -208,6 +209,16 @@ int main(int argc, char** argv) {
                  "DDS Security: the fleet's key directory (`gsd keys init`); only UAVs with "
                  "its certificates may join, each only as its own id")
       ->check(CLI::ExistingDirectory);
+  bool ros2 = false;
+  std::string ros2_ns;
+  int ros2_uavs = -1;
+  app.add_flag("--ros2", ros2,
+               "Also speak ROS 2 on the wire (rt/ topics, ROS 2 types and QoS; README: ROS 2)");
+  app.add_option("--ros2-namespace", ros2_ns, "Prefix of the station's ROS 2 topics, e.g. site1");
+  app.add_option("--ros2-uavs", ros2_uavs,
+                 "ROS 2 UAVs listened for, uav0..uav<N-1> (default: the expected fleet with "
+                 "--free-running, 0 in lockstep)")
+      ->check(CLI::Range(0, 256));
   app.add_option("--out", out_dir, "Directory for mesh.ply, metrics.json, paths.csv, map.gsmap");
   double mesh_every = 0.0;
   app.add_option("--mesh-every", mesh_every,
@@ -368,6 +379,30 @@ int main(int argc, char** argv) {
   }
   mission.setFleetLink(bridge->get());
   (*bridge)->start();
+  std::unique_ptr<gs::server::Ros2Bridge> ros2_bridge;
+  if (ros2) {
+    gs::server::Ros2BridgeConfig rc;
+    rc.ns = ros2_ns;
+    // ROS 2 UAVs fly in real time and never acknowledge a lockstep step.
+    rc.uavs = static_cast<uint32_t>(ros2_uavs >= 0 ? ros2_uavs : free_running ? mc.expected_uavs : 0);
+    if (rc.uavs > 0 && !free_running) {
+      spdlog::error("--ros2-uavs {}: ROS 2 UAVs fly in real time, they need --free-running "
+                    "(in lockstep, --ros2 serves ROS 2 tools only)",
+                    rc.uavs);
+      return 2;
+    }
+    rc.mounting = gs::protocol::scenarioCamera(mc.scenario);
+    auto rb = gs::server::Ros2Bridge::create((*bridge)->participant(), rc, &mission, bridge->get());
+    if (!rb.ok()) {
+      spdlog::error("ROS 2: {}", rb.error().message());
+      return 2;
+    }
+    ros2_bridge = std::move(rb).value();
+    mission.setFleetLink(ros2_bridge.get());
+    ros2_bridge->start();
+    spdlog::info("ROS 2 on the wire: topics under rt/{}, {} ROS 2 UAVs listened for", rc.ns,
+                 rc.uavs);
+  }
 
   std::unique_ptr<gs::server::HttpApi> api;
   if (!no_http) {
@@ -411,6 +446,7 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
   }
+  if (ros2_bridge) ros2_bridge->stop();
   (*bridge)->stop();
   if (api) {
     // The request that ended the mission (a REST stop) is still being answered on an I/O

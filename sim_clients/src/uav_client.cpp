@@ -14,6 +14,7 @@
 #include "gs/sim/raycast_scene.h"
 #include "gs/sim/scenes.h"
 #include "gs/sim/uav_state_file.h"
+#include "uav_client_internal.h"
 
 namespace gs::sim {
 namespace {
@@ -22,40 +23,10 @@ using Clock = std::chrono::steady_clock;
 using protocol::Reader;
 using protocol::Writer;
 
-protocol::CameraModel cameraModel(const DepthCameraConfig& c, const Eigen::Isometry3d& T_B_C) {
-  protocol::CameraModel m;
-  m.width = static_cast<uint32_t>(c.width);
-  m.height = static_cast<uint32_t>(c.height);
-  m.fx = c.fx;
-  m.fy = c.fy;
-  m.cx = c.cx;
-  m.cy = c.cy;
-  m.min_range_m = c.min_range;
-  m.max_range_m = c.max_range;
-  m.T_B_C = protocol::Pose::fromIsometry(T_B_C);
-  return m;
-}
-
-// Seed of one capture's noise: distinct per UAV and capture, fixed by the run's seed.
-uint64_t captureSeed(uint64_t seed, uint32_t uav, uint64_t seq) {
-  uint64_t h = seed * 0x9E3779B97F4A7C15ULL;
-  h ^= (uint64_t{uav} + 1) * 0xC2B2AE3D27D4EB4FULL;
-  h ^= seq * 0x165667B19E3779F9ULL;
-  return h ^ (h >> 29);
-}
-
-std::vector<Waypoint> yawSweep(const UavPose& start, int captures) {
-  std::vector<Waypoint> path;
-  for (int i = 0; i < captures; ++i) {
-    const double yaw = start.yaw + 2.0 * std::numbers::pi * i / captures;
-    path.push_back({start.position, std::remainder(yaw, 2.0 * std::numbers::pi), true});
-  }
-  return path;
-}
-
 }  // namespace
 
 int UavClient::run() {
+  if (config_.ros2) return runRos2();
   const auto& sc = config_.scenario;
   const uint32_t id = config_.id;
   auto mesh = loadScene(sc, config_.scene_dir);
@@ -117,7 +88,7 @@ int UavClient::run() {
 
   protocol::UavHello hello;
   hello.uav_id = id;
-  hello.camera = cameraModel(cam_cfg, T_B_C);
+  hello.camera = detail::cameraModel(cam_cfg, T_B_C);
   if (auto e = hello_w->write(hello)) {
     spdlog::error("UAV {}: hello: {}", id, e->message());
     return 2;
@@ -126,7 +97,7 @@ int UavClient::run() {
                start.position.x(), start.position.y(), start.position.z());
 
   UavKinematics kin(kinematicsConfig(sc), start, 0.0);
-  kin.setPath(yawSweep(start, config_.sweep_captures));
+  kin.setPath(detail::yawSweep(start, config_.sweep_captures));
   uint64_t plan_id = 0, seq = 0, last_step = 0;
   uint64_t last_sent_seq = 0;  // newest frame the writer accepted
   uint64_t acked_seq = 0;      // newest frame the station said is journaled
@@ -301,7 +272,7 @@ int UavClient::run() {
     const double fly = std::max(0.0, target - held - kin.simTime());
     for (const auto& c : kin.step(fly)) {
       const auto image =
-          camera.render(*scene, T_W_C(c.pose, T_B_C), captureSeed(config_.seed, id, seq + 1));
+          camera.render(*scene, T_W_C(c.pose, T_B_C), detail::captureSeed(config_.seed, id, seq + 1));
       protocol::DepthFrame f;
       f.uav_id = id;
       f.seq = ++seq;

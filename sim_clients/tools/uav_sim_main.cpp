@@ -153,6 +153,12 @@ int main(int argc, char** argv) {
                  "keep pose and distance here (JSON, after every step); a restarted uav-sim "
                  "resumes from it");
   app.add_option("--threads", threads, "ray-casting threads")->capture_default_str();
+  bool ros2 = false;
+  std::string ros2_ns;
+  app.add_flag("--ros2", ros2,
+               "Speak only ROS 2 topics (rt/uav<id>/..., README: ROS 2); needs gsd --ros2 "
+               "--free-running");
+  app.add_option("--ros2-namespace", ros2_ns, "Prefix of the ROS 2 topics, as given to gsd");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -192,6 +198,8 @@ int main(int argc, char** argv) {
   cfg.sweep_captures = sweep;
   cfg.camera_threads = threads;
   cfg.state_file = state_file;
+  cfg.ros2 = ros2;
+  cfg.ros2_ns = ros2_ns;
   cfg.dds.domain_id = domain;
   cfg.dds.partition = partition;
   if (!(lease > 0.05 && lease < 3600)) {

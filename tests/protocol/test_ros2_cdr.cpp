@@ -93,6 +93,7 @@ TEST(Ros2Cdr, EveryTypeMatchesTheIndependentSerializerBothWays) {
   expectGolden("builtin_interfaces/Time", Time{-7, 123456789});
   expectGolden("std_msgs/Header", header(1700000000, 500, "map"));
   expectGolden("std_msgs/String", String{R"({"phase":"running"})"});
+  expectGolden("rosgraph_msgs/Clock", Clock{Time{1896, 200000000}});
   expectGolden("geometry_msgs/Point", kPoint);
   expectGolden("geometry_msgs/Quaternion", kQuaternion);
   expectGolden("geometry_msgs/Pose", kPose);
@@ -141,6 +142,7 @@ TEST(Ros2Cdr, TypeNamesAreTheOnesRos2Registers) {
   EXPECT_STREQ(ddsTypeName<TFMessage>(), "tf2_msgs::msg::dds_::TFMessage_");
   EXPECT_STREQ(ddsTypeName<MarkerArray>(), "visualization_msgs::msg::dds_::MarkerArray_");
   EXPECT_STREQ(ddsTypeName<String>(), "std_msgs::msg::dds_::String_");
+  EXPECT_STREQ(ddsTypeName<Clock>(), "rosgraph_msgs::msg::dds_::Clock_");
 }
 
 TEST(Ros2Cdr, BigEndianDecodesToTheSameValue) {

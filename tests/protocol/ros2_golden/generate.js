@@ -89,6 +89,7 @@ const samples = [
   ["builtin_interfaces/Time", { sec: -7, nanosec: 123456789 }],
   ["std_msgs/Header", header(1700000000, 500, "map")],
   ["std_msgs/String", { data: '{"phase":"running"}' }],
+  ["rosgraph_msgs/Clock", { clock: { sec: 1896, nanosec: 200000000 } }],
   ["geometry_msgs/Point", point],
   ["geometry_msgs/Quaternion", quaternion],
   ["geometry_msgs/Pose", pose],

@@ -23,6 +23,11 @@ struct Pose {
   friend bool operator==(const Pose& a, const Pose& b);
 };
 
+// The mounting of a forward-looking camera: optical frame C (z forward, x right, y down) in
+// the body frame B (x forward, y left, z up), offset by t_B_C [m, body frame]. Every UAV of a
+// scenario carries its camera so (sim/frames.h).
+Eigen::Isometry3d forwardCameraMount(const Eigen::Vector3d& t_B_C = Eigen::Vector3d::Zero());
+
 struct CameraModel {
   uint32_t width = 0;
   uint32_t height = 0;

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "gs/protocol/messages.h"
 #include "gs/protocol/result.h"
 
 namespace gs::protocol {
@@ -123,6 +124,9 @@ struct Scenario {
 Result<Scenario> parseScenario(const std::string& yaml_text,
                                const std::filesystem::path& file_dir = {});
 Result<Scenario> loadScenario(const std::filesystem::path& file);
+// The camera every UAV of the scenario carries: its intrinsics and ranges, mounted looking
+// forward (forwardCameraMount).
+CameraModel scenarioCamera(const Scenario& s);
 
 // Semantic checks (ranges, bounds non-empty, starts inside bounds, ...). parseScenario runs it.
 Status validateScenario(const Scenario& s);

@@ -21,6 +21,9 @@ class DdsBridge : public FleetLink {
 
   void start();
   void stop();
+  // The participant the bridge speaks on (network, domain, DDS Security): the ROS 2 endpoints
+  // (ros2_bridge.h) use it too.
+  std::shared_ptr<protocol::Participant> participant() const;
 
   protocol::Status sendPlan(const protocol::PathAssignment& plan) override;
   protocol::Status sendTick(const protocol::ClockTick& tick) override;

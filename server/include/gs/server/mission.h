@@ -48,6 +48,7 @@ class Mission : public MissionService {
   // from it and restores the clock from out_dir/checkpoint.json. Call before frames flow.
   protocol::Status openJournal();
   const MissionConfig& config() const { return config_; }
+  const MissionView& view() const { return view_; }
 
   // ---- inputs from the transport (any thread) ----
   // `sender` names who wrote the input (the DDS participant; empty when the transport has no

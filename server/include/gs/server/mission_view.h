@@ -58,6 +58,15 @@ class MissionView {
   nlohmann::json metrics() const;
   std::string prometheusMetrics() const;
   std::string meshPly() const;
+  mapping::Mesh mesh() const;  // the reconstructed surface so far (world frame)
+  // Every registered UAV that reported a state: its id, newest pose and that pose's stamp.
+  struct UavPose {
+    uint32_t id = 0;
+    protocol::Pose T_W_B;
+    int64_t stamp_ns = 0;
+  };
+  std::vector<UavPose> uavPoses() const;
+  double voxelSize() const;
   std::string octomapBt() const;
   std::string mapSnapshot() const;
 

@@ -6,6 +6,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "gs/protocol/messages.h"
+
 namespace gs::sim {
 
 struct UavPose {
@@ -22,13 +24,7 @@ inline Eigen::Isometry3d T_W_B(const UavPose& pose) {
 
 // Body -> optical rotation of a forward-looking camera, offset by `t_B_C` (m, body frame).
 inline Eigen::Isometry3d T_B_C_forward(const Eigen::Vector3d& t_B_C = Eigen::Vector3d::Zero()) {
-  Eigen::Matrix3d R_B_C;
-  // Columns are the optical axes in body coordinates: x_C = -y_B, y_C = -z_B, z_C = x_B.
-  R_B_C << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = R_B_C;
-  T.translation() = t_B_C;
-  return T;
+  return protocol::forwardCameraMount(t_B_C);
 }
 
 inline Eigen::Isometry3d T_W_C(const UavPose& pose,

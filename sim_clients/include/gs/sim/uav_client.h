@@ -33,6 +33,10 @@ struct UavClientConfig {
   // Where this UAV keeps its pose and distance (uav_state_file.h); empty = none. If the file
   // exists at start, the UAV resumes from it instead of `start`.
   std::filesystem::path state_file;
+  // ROS 2 on the wire (issue 24): only ROS 2 topics (protocol/ros2/convert.h), under this
+  // prefix, following the station's rt/clock. Free-running only; no crash-recovery resend.
+  bool ros2 = false;
+  std::string ros2_ns;
 };
 
 class UavClient {
@@ -44,6 +48,7 @@ class UavClient {
   int run();
 
  private:
+  int runRos2();  // uav_client_ros2.cpp
   UavClientConfig config_;
 };
 

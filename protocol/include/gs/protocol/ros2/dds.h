@@ -29,11 +29,12 @@ struct Ros2Qos {
   uint32_t depth = 10;  // keep-last
 
   // rclcpp's profiles: SensorDataQoS (cameras, poses), the default (reliable, volatile, 10),
-  // the profile of latched topics (plans: a late subscriber gets the newest), tf's.
+  // the profile of latched topics (plans: a late subscriber gets the newest), tf's, /clock's.
   static Ros2Qos sensorData() { return {false, false, 5}; }
   static Ros2Qos reliableDefault() { return {true, false, 10}; }
   static Ros2Qos latched() { return {true, true, 1}; }
   static Ros2Qos tf() { return {true, false, 100}; }
+  static Ros2Qos clock() { return {false, false, 1}; }  // rclcpp::ClockQoS
 };
 
 // A ROS name: non-empty segments of [A-Za-z0-9_] separated by '/', no leading digit, no
@@ -53,6 +54,8 @@ class Ros2Writer {
   Status write(const Msg& message);
   uint32_t matchedReaders() const;
   bool waitForReaders(uint32_t count, std::chrono::milliseconds timeout) const;
+  // Reliable delivery to every matched reader acknowledged.
+  bool waitForAcks(std::chrono::milliseconds timeout) const;
   const std::string& rosName() const { return ros_name_; }
 
  private:

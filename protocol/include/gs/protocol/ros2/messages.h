@@ -36,6 +36,11 @@ struct String {  // std_msgs/String
   friend bool operator==(const String&, const String&) = default;
 };
 
+struct Clock {  // rosgraph_msgs/Clock: sim time, on /clock
+  Time clock;
+  friend bool operator==(const Clock&, const Clock&) = default;
+};
+
 struct ColorRGBA {  // std_msgs/ColorRGBA
   float r = 0.0f, g = 0.0f, b = 0.0f, a = 0.0f;
   friend bool operator==(const ColorRGBA&, const ColorRGBA&) = default;
