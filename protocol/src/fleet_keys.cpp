@@ -212,8 +212,8 @@ std::vector<std::string> ros2UavSubscribes(const std::string& uav) {
 }
 const std::vector<std::string> kRos2StationPublishes = {"rt/*uav*/plan", "rt/*clock", "rt/tf",
                                                         "rt/*gs/*"};
-const std::vector<std::string> kRos2StationSubscribes = {
-    "rt/*uav*/camera/depth/*", "rt/*uav*/pose", "rt/*uav*/status"};
+const std::vector<std::string> kRos2StationSubscribes = {"rt/*uav*/camera/depth/*", "rt/*uav*/pose",
+                                                         "rt/*uav*/status"};
 
 // One publish or subscribe rule; an empty partition = the default partition (ROS 2's).
 std::string rulePart(const char* tag, const std::vector<std::string>& topics,

@@ -14,10 +14,10 @@ using ros2::Ros2Writer;
 
 namespace {
 
-constexpr size_t kPendingImages = 8;   // per UAV, waiting for their pose
-constexpr size_t kPoseHistory = 64;    // per UAV, for pairing images with poses
-constexpr size_t kPlanStamps = 32;     // per UAV, plan stamp -> plan id
-constexpr size_t kMeshChunksMax = 64;  // the mesh writer's history: one update's samples
+constexpr size_t kPendingImages = 8;       // per UAV, waiting for their pose
+constexpr size_t kPoseHistory = 64;        // per UAV, for pairing images with poses
+constexpr size_t kPlanStamps = 32;         // per UAV, plan stamp -> plan id
+constexpr size_t kMeshChunksMax = 64;      // the mesh writer's history: one update's samples
 constexpr int64_t kStampMatchNs = 500000;  // an image and its pose: the same stamp +- 0.5 ms
 
 std::string uavTopic(const std::string& ns, uint32_t id, const char* name) {
@@ -67,8 +67,11 @@ struct Ros2Bridge::UavInput {
   Clock::time_point last_pose_wall{};
   ros2::UavReport report;
   uint64_t seq = 0;
-  Clock::time_point last_refusal_log{};
-  uint64_t refusals_unlogged = 0;
+  struct Refusals {
+    Clock::time_point last_log{};
+    uint64_t unlogged = 0;
+  };
+  std::map<std::string, Refusals> refusals;  // per topic
 };
 
 struct Ros2Bridge::Endpoints {
@@ -82,8 +85,8 @@ struct Ros2Bridge::Endpoints {
 };
 
 protocol::Result<std::unique_ptr<Ros2Bridge>> Ros2Bridge::create(
-    std::shared_ptr<protocol::Participant> participant, Ros2BridgeConfig config,
-    Mission* mission, FleetLink* native) {
+    std::shared_ptr<protocol::Participant> participant, Ros2BridgeConfig config, Mission* mission,
+    FleetLink* native) {
   if (!participant || !mission) return protocol::makeError("ros2", "no participant or mission");
   if (!config.ns.empty()) {
     if (config.ns.back() != '/') config.ns += '/';
@@ -106,21 +109,25 @@ protocol::Result<std::unique_ptr<Ros2Bridge>> Ros2Bridge::create(
        {statusOf(clock), statusOf(tf), statusOf(ises), statusOf(mesh), statusOf(state)}) {
     if (s) return *s;
   }
-  auto ep = std::unique_ptr<Endpoints>(new Endpoints{
-      p, {}, std::move(clock).value(), std::move(tf).value(), std::move(ises).value(),
-      std::move(mesh).value(), std::move(state).value()});
+  auto ep = std::unique_ptr<Endpoints>(new Endpoints{p,
+                                                     {},
+                                                     std::move(clock).value(),
+                                                     std::move(tf).value(),
+                                                     std::move(ises).value(),
+                                                     std::move(mesh).value(),
+                                                     std::move(state).value()});
   for (uint32_t id = 0; id < config.uavs; ++id) {
     auto images = Ros2Reader<ros2::Image>::create(
         p, uavTopic(ns, id, "camera/depth/image_rect_raw"), Ros2Qos::sensorData());
     auto infos = Ros2Reader<ros2::CameraInfo>::create(
         p, uavTopic(ns, id, "camera/depth/camera_info"), Ros2Qos::sensorData());
-    auto poses = Ros2Reader<ros2::PoseStamped>::create(p, uavTopic(ns, id, "pose"),
-                                                       Ros2Qos::sensorData());
-    auto statuses = Ros2Reader<ros2::String>::create(p, uavTopic(ns, id, "status"),
-                                                     Ros2Qos::reliableDefault());
+    auto poses =
+        Ros2Reader<ros2::PoseStamped>::create(p, uavTopic(ns, id, "pose"), Ros2Qos::sensorData());
+    auto statuses =
+        Ros2Reader<ros2::String>::create(p, uavTopic(ns, id, "status"), Ros2Qos::reliableDefault());
     auto plan = Ros2Writer<ros2::Path>::create(p, uavTopic(ns, id, "plan"), Ros2Qos::latched());
-    for (const protocol::Status& s : {statusOf(images), statusOf(infos), statusOf(poses),
-                                      statusOf(statuses), statusOf(plan)}) {
+    for (const protocol::Status& s :
+         {statusOf(images), statusOf(infos), statusOf(poses), statusOf(statuses), statusOf(plan)}) {
       if (s) return *s;
     }
     ep->uavs.push_back(std::make_unique<UavInput>(
@@ -145,8 +152,9 @@ void Ros2Bridge::start() {
 void Ros2Bridge::stop() {
   if (!running_.exchange(false)) return;
   if (thread_.joinable()) thread_.join();
-  // The last word (complete / aborted) reaches every ROS 2 reader before the station goes.
-  publishOutputs(false);
+  // The last word (complete / aborted) and the final mesh reach every ROS 2 reader before
+  // the station goes.
+  publishOutputs(true);
   ep_->mission_state.waitForAcks(std::chrono::seconds(2));
 }
 
@@ -222,10 +230,11 @@ void Ros2Bridge::publishOutputs(bool with_mesh) {
   if (!with_mesh) return;
   const mapping::Mesh mesh = view.mesh();
   const size_t per_chunk = std::max<size_t>(1, config_.mesh_chunk_triangles);
-  const size_t chunks = std::min(kMeshChunksMax, (mesh.triangles.size() + per_chunk - 1) / per_chunk);
+  const size_t chunks =
+      std::min(kMeshChunksMax, (mesh.triangles.size() + per_chunk - 1) / per_chunk);
   if (chunks * per_chunk < mesh.triangles.size()) {
-    spdlog::warn("ROS 2 mesh: {} triangles, only the first {} are published",
-                 mesh.triangles.size(), chunks * per_chunk);
+    spdlog::warn("ROS 2 mesh: {} triangles, only the first {} are published", mesh.triangles.size(),
+                 chunks * per_chunk);
   }
   for (size_t c = 0; c < std::max<size_t>(chunks, 1); ++c) {
     ros2::MarkerArray array;
@@ -266,18 +275,28 @@ void Ros2Bridge::publishOutputs(bool with_mesh) {
 void Ros2Bridge::refuse(uint32_t id, const std::string& topic, const protocol::Error& error) {
   ++inputs_refused_;
   UavInput& u = *ep_->uavs[id];
-  // Rate-limited: a misconfigured UAV sends the same bad field at frame rate.
-  const auto now = Clock::now();
-  if (now - u.last_refusal_log < std::chrono::seconds(2)) {
-    ++u.refusals_unlogged;
+  // Images count as refused frames, as on the native wire (mission metrics); the rest is
+  // reported at most every 2 s per UAV and topic: a misconfigured UAV repeats the same bad field at
+  // sensor rate.
+  if (topic == "image") {
+    protocol::Error named = error;
+    named.reason = "from ROS 2 UAV " + std::to_string(id) + ": " + error.reason;
+    mission_->onRejected("DepthFrame", named);
     return;
   }
-  spdlog::warn("ROS 2 UAV {}: {} refused: {}{}", id, topic, error.message(),
-               u.refusals_unlogged ? " (and " + std::to_string(u.refusals_unlogged) +
-                                         " more refusals since the last report)"
-                                   : std::string());
-  u.last_refusal_log = now;
-  u.refusals_unlogged = 0;
+  UavInput::Refusals& r = u.refusals[topic];
+  const auto now = Clock::now();
+  if (now - r.last_log < std::chrono::seconds(2)) {
+    ++r.unlogged;
+    return;
+  }
+  protocol::Error named = error;
+  if (r.unlogged > 0) {
+    named.reason += " (and " + std::to_string(r.unlogged) + " more since the last report)";
+  }
+  mission_->onRejected("ROS 2 UAV " + std::to_string(id) + " " + topic, named);
+  r.last_log = now;
+  r.unlogged = 0;
 }
 
 bool Ros2Bridge::readUav(uint32_t id) {
@@ -404,8 +423,9 @@ void Ros2Bridge::forwardFrames(uint32_t id) {
       continue;
     }
     // The same header check as a native frame, before the image is converted.
-    protocol::FrameHeader h{id,           u.seq + 1, p.image.width, p.image.height,
-                            uint64_t{p.image.width} * p.image.height, p.sender};
+    protocol::FrameHeader h{
+        id,      u.seq + 1, p.image.width, p.image.height, uint64_t{p.image.width} * p.image.height,
+        p.sender};
     protocol::Status e = mission_->precheckFrame(h);
     if (!e) {
       auto depth = ros2::fromRosDepth(p.image, limits);
@@ -418,8 +438,12 @@ void Ros2Bridge::forwardFrames(uint32_t id) {
         frame.stamp_ns = stamp;
         frame.T_W_B = *pose;
         frame.image = std::move(depth).value();
-        e = mission_->onFrame(std::move(frame), p.sender);
-        if (!e) ++frames_forwarded_;
+        // The mission counts and logs what it refuses itself.
+        if (mission_->onFrame(std::move(frame), p.sender)) {
+          ++inputs_refused_;
+        } else {
+          ++frames_forwarded_;
+        }
       }
     }
     if (e) refuse(id, "image", *e);

@@ -25,10 +25,10 @@
 #include "gs/protocol/dds_cli.h"
 #include "gs/protocol/scenario.h"
 #include "gs/server/dds_bridge.h"
-#include "gs/server/ros2_bridge.h"
 #include "gs/server/http_api.h"
 #include "gs/server/mission.h"
 #include "gs/server/planning_step.h"
+#include "gs/server/ros2_bridge.h"
 
 namespace {
 
@@ -384,11 +384,14 @@ int main(int argc, char** argv) {
     gs::server::Ros2BridgeConfig rc;
     rc.ns = ros2_ns;
     // ROS 2 UAVs fly in real time and never acknowledge a lockstep step.
-    rc.uavs = static_cast<uint32_t>(ros2_uavs >= 0 ? ros2_uavs : free_running ? mc.expected_uavs : 0);
+    rc.uavs = static_cast<uint32_t>(ros2_uavs >= 0 ? ros2_uavs
+                                    : free_running ? mc.expected_uavs
+                                                   : 0);
     if (rc.uavs > 0 && !free_running) {
-      spdlog::error("--ros2-uavs {}: ROS 2 UAVs fly in real time, they need --free-running "
-                    "(in lockstep, --ros2 serves ROS 2 tools only)",
-                    rc.uavs);
+      spdlog::error(
+          "--ros2-uavs {}: ROS 2 UAVs fly in real time, they need --free-running "
+          "(in lockstep, --ros2 serves ROS 2 tools only)",
+          rc.uavs);
       return 2;
     }
     rc.mounting = gs::protocol::scenarioCamera(mc.scenario);

@@ -271,8 +271,8 @@ int UavClient::run() {
     held += std::min(hold, std::max(0.0, target - sim_time));
     const double fly = std::max(0.0, target - held - kin.simTime());
     for (const auto& c : kin.step(fly)) {
-      const auto image =
-          camera.render(*scene, T_W_C(c.pose, T_B_C), detail::captureSeed(config_.seed, id, seq + 1));
+      const auto image = camera.render(*scene, T_W_C(c.pose, T_B_C),
+                                       detail::captureSeed(config_.seed, id, seq + 1));
       protocol::DepthFrame f;
       f.uav_id = id;
       f.seq = ++seq;

@@ -13,7 +13,8 @@
 
 namespace gs::sim::detail {
 
-inline protocol::CameraModel cameraModel(const DepthCameraConfig& c, const Eigen::Isometry3d& T_B_C) {
+inline protocol::CameraModel cameraModel(const DepthCameraConfig& c,
+                                         const Eigen::Isometry3d& T_B_C) {
   protocol::CameraModel m;
   m.width = static_cast<uint32_t>(c.width);
   m.height = static_cast<uint32_t>(c.height);

@@ -65,7 +65,8 @@ int UavClient::runRos2() {
   const std::string me = ns + "uav" + std::to_string(id) + "/";
   // Reliable writers: they match the station's best-effort readers as well as reliable ones.
   const ros2::Ros2Qos sensor{true, false, 5};
-  auto image_w = ros2::Ros2Writer<ros2::Image>::create(p, me + "camera/depth/image_rect_raw", sensor);
+  auto image_w =
+      ros2::Ros2Writer<ros2::Image>::create(p, me + "camera/depth/image_rect_raw", sensor);
   auto info_w =
       ros2::Ros2Writer<ros2::CameraInfo>::create(p, me + "camera/depth/camera_info", sensor);
   auto pose_w = ros2::Ros2Writer<ros2::PoseStamped>::create(p, me + "pose", sensor);
@@ -73,11 +74,11 @@ int UavClient::runRos2() {
       ros2::Ros2Writer<ros2::String>::create(p, me + "status", ros2::Ros2Qos::reliableDefault());
   auto clock_r = ros2::Ros2Reader<ros2::Clock>::create(p, ns + "clock", ros2::Ros2Qos::clock());
   auto plan_r = ros2::Ros2Reader<ros2::Path>::create(p, me + "plan", ros2::Ros2Qos::latched());
-  auto mission_r = ros2::Ros2Reader<ros2::String>::create(p, ns + "gs/mission_state",
-                                                         ros2::Ros2Qos::latched());
-  for (const protocol::Status& s : {statusOf(image_w), statusOf(info_w), statusOf(pose_w),
-                                    statusOf(status_w), statusOf(clock_r), statusOf(plan_r),
-                                    statusOf(mission_r)}) {
+  auto mission_r =
+      ros2::Ros2Reader<ros2::String>::create(p, ns + "gs/mission_state", ros2::Ros2Qos::latched());
+  for (const protocol::Status& s :
+       {statusOf(image_w), statusOf(info_w), statusOf(pose_w), statusOf(status_w),
+        statusOf(clock_r), statusOf(plan_r), statusOf(mission_r)}) {
     if (s) {
       spdlog::error("UAV {}: ROS 2 endpoint: {}", id, s->message());
       return 2;
@@ -93,12 +94,13 @@ int UavClient::runRos2() {
   bool clock_seen = false;
   auto last_clock_wall = Clock::now();
   auto last_status_wall = Clock::now() - std::chrono::seconds(10);
-  spdlog::info("UAV {} on ROS 2 (topics rt/{}...) at ({:.1f}, {:.1f}, {:.1f}), waiting for rt/{}clock",
-               id, me, start.position.x(), start.position.y(), start.position.z(), ns);
+  spdlog::info(
+      "UAV {} on ROS 2 (topics rt/{}...) at ({:.1f}, {:.1f}, {:.1f}), waiting for rt/{}clock", id,
+      me, start.position.x(), start.position.y(), start.position.z(), ns);
 
   auto publishPose = [&](const Eigen::Isometry3d& T_W_B_now, double t) {
-    const auto pose = ros2::toRosPose(protocol::Pose::fromIsometry(T_W_B_now),
-                                      protocol::secondsToNs(t));
+    const auto pose =
+        ros2::toRosPose(protocol::Pose::fromIsometry(T_W_B_now), protocol::secondsToNs(t));
     if (auto e = pose_w->write(pose)) spdlog::warn("UAV {}: pose: {}", id, e->message());
   };
   auto publishStatus = [&] {
@@ -137,8 +139,8 @@ int UavClient::runRos2() {
       const auto j = nlohmann::json::parse(m.data, nullptr, false);
       const std::string state = j.is_object() ? j.value("state", "") : "";
       if (state == "complete") {
-        spdlog::info("UAV {}: mission complete, {:.1f} m flown, {} frames", id,
-                     kin.distanceFlown(), seq);
+        spdlog::info("UAV {}: mission complete, {:.1f} m flown, {} frames", id, kin.distanceFlown(),
+                     seq);
         return 0;
       }
       if (state == "aborted") {
@@ -155,8 +157,8 @@ int UavClient::runRos2() {
     if (!target_ns || protocol::nsToSeconds(*target_ns) <= sim_time) {
       // The camera_info says who we are until the station hears us: sent once a second.
       if (Clock::now() - last_status_wall > std::chrono::seconds(1)) {
-        if (auto e = info_w->write(
-                ros2::toRosCameraInfo(id, model, protocol::secondsToNs(sim_time)))) {
+        if (auto e =
+                info_w->write(ros2::toRosCameraInfo(id, model, protocol::secondsToNs(sim_time)))) {
           spdlog::warn("UAV {}: camera_info: {}", id, e->message());
         }
         publishPose(T_W_B(kin.pose()), sim_time);
@@ -178,8 +180,8 @@ int UavClient::runRos2() {
     }
     const double target = protocol::nsToSeconds(*target_ns);
     for (const auto& c : kin.step(std::max(0.0, target - kin.simTime()))) {
-      const auto image =
-          camera.render(*scene, T_W_C(c.pose, T_B_C), detail::captureSeed(config_.seed, id, seq + 1));
+      const auto image = camera.render(*scene, T_W_C(c.pose, T_B_C),
+                                       detail::captureSeed(config_.seed, id, seq + 1));
       ++seq;
       const int64_t stamp = protocol::secondsToNs(c.time);
       protocol::DepthImage depth;

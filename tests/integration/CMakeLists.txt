@@ -16,3 +16,7 @@ gs_add_gtest(test_fleet_security SOURCES test_fleet_security.cpp
   LIBS gs_protocol PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
   LABELS slow integration TIMEOUT 600)
 add_dependencies(test_fleet_security gsd uav-sim)
+gs_add_gtest(test_ros2_wire SOURCES test_ros2_wire.cpp
+  LIBS gs_protocol PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+  LABELS slow integration TIMEOUT 600)
+add_dependencies(test_ros2_wire gsd uav-sim)

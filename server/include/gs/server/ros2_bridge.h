@@ -36,11 +36,11 @@
 namespace gs::server {
 
 struct Ros2BridgeConfig {
-  std::string ns;                  // topic prefix without "rt/", "" or ending in '/'
-  uint32_t uavs = 1;               // ROS 2 UAVs listened for: uav0 .. uav<uavs-1>
-  protocol::CameraModel mounting;  // ranges and T_B_C of every UAV's camera (the scenario's)
-  double outputs_period_s = 0.5;   // [wall s] tf, ISEs, mission state
-  double mesh_period_s = 5.0;      // [wall s] the mesh
+  std::string ns;                       // topic prefix without "rt/", "" or ending in '/'
+  uint32_t uavs = 1;                    // ROS 2 UAVs listened for: uav0 .. uav<uavs-1>
+  protocol::CameraModel mounting;       // ranges and T_B_C of every UAV's camera (the scenario's)
+  double outputs_period_s = 0.5;        // [wall s] tf, ISEs, mission state
+  double mesh_period_s = 5.0;           // [wall s] the mesh
   size_t mesh_chunk_triangles = 20000;  // per TRIANGLE_LIST marker (a DDS sample each)
   double lost_after_s = 3.0;            // [wall s] without a pose: the UAV is gone
   double pose_match_s = 1.0;  // [wall s] an image waits this long for its pose, then is dropped
@@ -50,8 +50,8 @@ class Ros2Bridge : public FleetLink {
  public:
   // `native` may be null (a ROS 2 only station); it must outlive the bridge.
   static protocol::Result<std::unique_ptr<Ros2Bridge>> create(
-      std::shared_ptr<protocol::Participant> participant, Ros2BridgeConfig config,
-      Mission* mission, FleetLink* native);
+      std::shared_ptr<protocol::Participant> participant, Ros2BridgeConfig config, Mission* mission,
+      FleetLink* native);
   ~Ros2Bridge() override;
 
   void start();

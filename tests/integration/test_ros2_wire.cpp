@@ -1,0 +1,185 @@
+// gsd --ros2 with real processes: a mission flown by uav-sim --ros2 over the ROS 2 wire only,
+// watched by a plain DDS reader using ROS 2's types (as `ros2 topic echo` would be); and a
+// hand-made ROS 2 UAV whose bad inputs are refused, naming the UAV and the field.
+#include <gtest/gtest.h>
+
+#include "gs/protocol/ros2/convert.h"
+#include "gs/protocol/ros2/dds.h"
+#include "gs/protocol/scenario.h"
+#include "gsd_fixture.h"
+
+namespace gs::testing {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+namespace ros2 = protocol::ros2;
+using namespace std::chrono_literals;
+
+std::shared_ptr<protocol::Participant> rosParticipant(uint32_t domain) {
+  protocol::DdsConfig c;
+  c.domain_id = domain;  // no partition: ROS 2 has none
+  auto p = protocol::Participant::create(c);
+  EXPECT_TRUE(p.ok()) << p.error().message();
+  return p.ok() ? *p : nullptr;
+}
+
+TEST(Ros2Wire, MissionOverRos2CompletesAndPlainDdsReadersSeeItsTopics) {
+  const auto dir = tempDir("ros2_mission");
+  const auto scenario = (sourceDir() / "sim_clients/scenarios/box_small.yaml").string();
+  Gsd gsd(dir, scenario, 2, {"--ros2", "--free-running"});
+  ASSERT_TRUE(gsd.ok()) << gsd.process.log();
+  auto tool = rosParticipant(gsd.domain());
+  ASSERT_TRUE(tool);
+  auto plans = ros2::Ros2Reader<ros2::Path>::create(tool, "uav0/plan", ros2::Ros2Qos::latched());
+  auto tf = ros2::Ros2Reader<ros2::TFMessage>::create(tool, "tf", ros2::Ros2Qos::tf());
+  auto state =
+      ros2::Ros2Reader<ros2::String>::create(tool, "gs/mission_state", ros2::Ros2Qos::latched());
+  auto ises = ros2::Ros2Reader<ros2::Marker>::create(tool, "gs/ises", ros2::Ros2Qos::latched());
+  auto mesh =
+      ros2::Ros2Reader<ros2::MarkerArray>::create(tool, "gs/mesh", ros2::Ros2Qos{true, true, 64});
+  ASSERT_TRUE(plans.ok() && tf.ok() && state.ok() && ises.ok() && mesh.ok());
+
+  Process uav0, uav1;
+  for (auto [p, id] : {std::pair{&uav0, 0}, std::pair{&uav1, 1}}) {
+    // No --partition: a ROS 2 UAV knows only the domain.
+    ASSERT_TRUE(p->start({(binDir() / "uav-sim").string(), "--id", std::to_string(id), "--scenario",
+                          scenario, "--domain", std::to_string(gsd.domain()), "--ros2"},
+                         dir / ("uav" + std::to_string(id) + ".log")));
+  }
+  std::vector<ros2::Path> got_plans;
+  bool tf_uav0 = false, ises_seen = false;
+  size_t mesh_triangles = 0;
+  std::string last_state;
+  const auto deadline = std::chrono::steady_clock::now() + 240s;
+  auto drain = [&] {
+    for (auto& p : plans->take().messages) got_plans.push_back(std::move(p));
+    for (const auto& m : tf->take().messages) {
+      for (const auto& t : m.transforms) {
+        tf_uav0 = tf_uav0 || (t.header.frame_id == "map" && t.child_frame_id == "uav0/base_link");
+      }
+    }
+    for (const auto& m : state->take().messages) last_state = m.data;
+    for (const auto& m : ises->take().messages) ises_seen = ises_seen || m.type == 8;
+    for (const auto& a : mesh->take().messages) {
+      for (const auto& m : a.markers) {
+        if (m.type == ros2::Marker::kTriangleList) mesh_triangles += m.points.size() / 3;
+      }
+    }
+  };
+  while (gsd.process.running() && std::chrono::steady_clock::now() < deadline) {
+    drain();
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_EQ(gsd.process.wait(std::chrono::seconds(30)), 0) << gsd.process.log();
+  std::this_thread::sleep_for(300ms);
+  drain();
+  EXPECT_EQ(uav0.wait(std::chrono::seconds(30)), 0) << uav0.log();
+  EXPECT_EQ(uav1.wait(std::chrono::seconds(30)), 0) << uav1.log();
+
+  // Plans on rt/uav0/plan: in map, strictly increasing stamps, positions inside the bounds.
+  ASSERT_FALSE(got_plans.empty()) << "no nav_msgs/Path on rt/uav0/plan";
+  int64_t last_stamp = -1;
+  size_t captures = 0;
+  for (const auto& p : got_plans) {
+    EXPECT_EQ(p.header.frame_id, "map");
+    const int64_t stamp = ros2::fromRosTime(p.header.stamp);
+    EXPECT_GT(stamp, last_stamp);
+    last_stamp = stamp;
+    for (const auto& w : p.poses) {
+      captures += w.header.frame_id == "map:capture";
+      EXPECT_LT(std::abs(w.pose.position.x), 20.0);
+    }
+  }
+  EXPECT_GT(captures, 0u) << "no capture waypoint in any plan";
+  EXPECT_TRUE(tf_uav0) << "no map -> uav0/base_link on rt/tf";
+  EXPECT_TRUE(ises_seen) << "no ISE marker on rt/gs/ises";
+  EXPECT_GT(mesh_triangles, 100u) << "no mesh on rt/gs/mesh";
+  const json s = json::parse(last_state, nullptr, false);
+  ASSERT_TRUE(s.is_object()) << last_state;
+  EXPECT_EQ(s["state"], "complete");
+
+  const json m = json::parse(readFile(dir / "out" / "metrics.json"), nullptr, false);
+  ASSERT_FALSE(m.is_discarded());
+  EXPECT_EQ(m["state"], "complete");
+  EXPECT_GT(m["frames"].get<int>(), 20);
+  EXPECT_EQ(m["frames_rejected"], 0);
+  fs::remove_all(dir);
+}
+
+TEST(Ros2Wire, BadRos2InputsAreRefusedNamingTheUavAndFieldAndChangeNothing) {
+  const auto dir = tempDir("ros2_bad");
+  const auto scenario = (sourceDir() / "sim_clients/scenarios/box_small.yaml").string();
+  // This UAV sends no frame the station could integrate, so the mission ends as soon as it
+  // registers: --linger keeps REST up for the checks.
+  Gsd gsd(dir, scenario, 1, {"--ros2", "--free-running", "--linger", "60"});
+  ASSERT_TRUE(gsd.ok()) << gsd.process.log();
+  auto uav = rosParticipant(gsd.domain());
+  ASSERT_TRUE(uav);
+  const ros2::Ros2Qos sensor{true, false, 5};
+  auto info_w =
+      ros2::Ros2Writer<ros2::CameraInfo>::create(uav, "uav0/camera/depth/camera_info", sensor);
+  auto image_w =
+      ros2::Ros2Writer<ros2::Image>::create(uav, "uav0/camera/depth/image_rect_raw", sensor);
+  auto pose_w = ros2::Ros2Writer<ros2::PoseStamped>::create(uav, "uav0/pose", sensor);
+  auto status_w =
+      ros2::Ros2Writer<ros2::String>::create(uav, "uav0/status", ros2::Ros2Qos::reliableDefault());
+  ASSERT_TRUE(info_w.ok() && image_w.ok() && pose_w.ok() && status_w.ok());
+  ASSERT_TRUE(info_w->waitForReaders(1, 10s));
+  ASSERT_TRUE(status_w->waitForReaders(1, 10s));
+  ASSERT_TRUE(image_w->waitForReaders(1, 10s));
+
+  auto logHas = [&](const std::string& needle) {
+    for (int i = 0; i < 200; ++i) {
+      if (gsd.process.log().find(needle) != std::string::npos) return true;
+      std::this_thread::sleep_for(25ms);
+    }
+    return false;
+  };
+  // A distorted camera: refused, nothing registered.
+  protocol::CameraModel camera = protocol::scenarioCamera(*protocol::loadScenario(scenario));
+  ros2::CameraInfo info = ros2::toRosCameraInfo(0, camera, 0);
+  info.d[0] = 0.2;
+  ASSERT_FALSE(info_w->write(info));
+  EXPECT_TRUE(logHas("ROS 2 UAV 0 camera_info sample refused: d[0]")) << gsd.process.log();
+  EXPECT_EQ(gsd.get("/api/v1/status")["uavs_registered"], 0);
+
+  // A good camera registers it (after the 1 s between attempts).
+  std::this_thread::sleep_for(1100ms);
+  ASSERT_FALSE(info_w->write(ros2::toRosCameraInfo(0, camera, 0)));
+  EXPECT_TRUE(logHas("ROS 2 UAV 0 registered")) << gsd.process.log();
+
+  // Bad status JSON: refused, the field named.
+  ASSERT_FALSE(status_w->write(ros2::String{R"({"state":"landing"})"}));
+  EXPECT_TRUE(logHas("ROS 2 UAV 0 status sample refused: status.state")) << gsd.process.log();
+
+  // A pose in the wrong frame: refused.
+  ros2::PoseStamped pose = ros2::toRosPose(protocol::Pose{}, 1000);
+  pose.header.frame_id = "odom";
+  ASSERT_FALSE(pose_w->write(pose));
+  EXPECT_TRUE(logHas("ROS 2 UAV 0 pose sample refused: header.frame_id")) << gsd.process.log();
+
+  // An RGB image with a valid pose: refused as a frame, counted, naming the field.
+  pose.header.frame_id = "map";
+  pose.pose.position = {0, -5.5, 1.5};
+  ASSERT_FALSE(pose_w->write(pose));
+  protocol::DepthImage d;
+  d.width = camera.width;
+  d.height = camera.height;
+  d.depth_mm.assign(size_t{d.width} * d.height, 2000);
+  ros2::Image image = ros2::toRosDepth(0, d, 1000);
+  image.encoding = "rgb8";
+  ASSERT_FALSE(image_w->write(image));
+  EXPECT_TRUE(logHas("DepthFrame sample refused: encoding: from ROS 2 UAV 0")) << gsd.process.log();
+  EXPECT_EQ(gsd.get("/api/v1/status")["frames_integrated"], 0);
+  json status = gsd.get("/api/v1/status");
+  for (int i = 0; i < 100 && status["frames_rejected"] != 1; ++i) {
+    std::this_thread::sleep_for(50ms);
+    status = gsd.get("/api/v1/status");
+  }
+  EXPECT_EQ(status["frames_rejected"], 1);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace gs::testing
