@@ -203,6 +203,26 @@ TEST(MissionRun, FreeRunningClockAlsoCompletes) {
   fs::remove_all(dir);
 }
 
+TEST(MissionRun, Ros2WireUnderSecurityCompletesLikeTheNativeFreeRunningRun) {
+  // The same seed flown natively and over the ROS 2 wire (free-running both: ROS 2 UAVs fly in
+  // real time), each under DDS Security (mission run's default). Free-running runs differ in
+  // timing, so the comparison is a tolerance, not equality.
+  const auto dir = tempDir("mission_ros2");
+  const json native = runMission(dir / "native", 5, 2, {"--free-running"});
+  const json ros2 = runMission(dir / "ros2", 5, 2, {"--ros2"});
+  ASSERT_FALSE(native.is_discarded() || ros2.is_discarded());
+  EXPECT_EQ(ros2["state"], "complete");
+  EXPECT_EQ(ros2["fleet_authenticated"], true);
+  EXPECT_EQ(ros2["frames_rejected"], 0);
+  EXPECT_EQ(ros2["surface_crossings"], 0);
+  EXPECT_EQ(ros2["safe"], true);
+  EXPECT_GE(ros2["min_separation_m"].get<double>(), 1.0 - 1e-6);
+  EXPECT_GE(ros2["coverage_pct"].get<double>(), 90.0);
+  EXPECT_NEAR(ros2["coverage_pct"].get<double>(), native["coverage_pct"].get<double>(), 3.0);
+  EXPECT_GT(ros2["frames"].get<int>(), native["frames"].get<int>() / 2);
+  fs::remove_all(dir);
+}
+
 TEST(MissionSweep, RunsTheGridResumesAndWritesTheTables) {
   const auto dir = tempDir("mission_sweep");
   const auto scenario = (sourceDir() / "sim_clients/scenarios/box_small.yaml").string();

@@ -1,7 +1,8 @@
 // gs-dds-probe: one DDS participant in a process of its own, for the security tests (Cyclone
 // allows one security configuration per domain and process, so the station under test and
 // each intruder must be separate processes, as on a real site). It says a hello for --hello-id
-// and tries to write the station's topics; prints what it could do as one JSON line.
+// and tries to write the station's topics, native and ROS 2 (rt/uav0/plan, rt/clock), and the
+// ROS 2 topics of UAVs 0 and 1 (rt/uav<k>/pose); prints what it could do as one JSON line.
 //   gs-dds-probe --domain D --partition P [--security DIR --identity WHO] --hello-id N
 //                [--wait-ms T]
 #include <chrono>
@@ -10,6 +11,7 @@
 #include <string>
 
 #include "gs/protocol/dds.h"
+#include "gs/protocol/ros2/dds.h"
 #include "sample_messages.h"
 
 using namespace gs::protocol;
@@ -48,10 +50,20 @@ int main(int argc, char** argv) {
     (void)plan->write(gs::protocol::testing::samplePath(3));
     plan->waitForAcks(std::chrono::milliseconds(500));
   }
+  using ros2::Ros2Qos;
+  const bool ros2_plan =
+      ros2::Ros2Writer<ros2::Path>::create(*p, "uav0/plan", Ros2Qos::latched()).ok();
+  const bool ros2_clock = ros2::Ros2Writer<ros2::Clock>::create(*p, "clock", Ros2Qos::clock()).ok();
+  const bool ros2_pose0 =
+      ros2::Ros2Writer<ros2::PoseStamped>::create(*p, "uav0/pose", Ros2Qos::sensorData()).ok();
+  const bool ros2_pose1 =
+      ros2::Ros2Writer<ros2::PoseStamped>::create(*p, "uav1/pose", Ros2Qos::sensorData()).ok();
+  auto b = [](bool v) { return v ? "true" : "false"; };
   std::printf(
       "{\"participant\":true,\"hello_writer\":%s,\"matched\":%s,\"hello_written\":%s,"
-      "\"plan_writer\":%s,\"tick_writer\":%s}\n",
-      hello ? "true" : "false", matched ? "true" : "false", written ? "true" : "false",
-      plan ? "true" : "false", tick ? "true" : "false");
+      "\"plan_writer\":%s,\"tick_writer\":%s,\"ros2_plan_writer\":%s,"
+      "\"ros2_clock_writer\":%s,\"ros2_uav0_pose_writer\":%s,\"ros2_uav1_pose_writer\":%s}\n",
+      b(bool(hello)), b(matched), b(written), b(bool(plan)), b(bool(tick)), b(ros2_plan),
+      b(ros2_clock), b(ros2_pose0), b(ros2_pose1));
   return 0;
 }

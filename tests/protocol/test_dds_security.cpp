@@ -187,6 +187,18 @@ TEST_F(DdsSecurity, UavMayNotWriteTheStationsTopics) {
   EXPECT_TRUE(report.value("hello_writer", false)) << report.dump();
   EXPECT_FALSE(report.value("plan_writer", true)) << report.dump();
   EXPECT_FALSE(report.value("tick_writer", true)) << report.dump();
+  // The same on the ROS 2 wire: no plans, no clock, and no other UAV's topics.
+  EXPECT_FALSE(report.value("ros2_plan_writer", true)) << report.dump();
+  EXPECT_FALSE(report.value("ros2_clock_writer", true)) << report.dump();
+  EXPECT_TRUE(report.value("ros2_uav0_pose_writer", false)) << report.dump();
+  EXPECT_FALSE(report.value("ros2_uav1_pose_writer", true)) << report.dump();
+}
+
+TEST_F(DdsSecurity, StationMayWriteItsRos2TopicsButNotAUavs) {
+  const auto report = probe(config(fleet(), "station"), 0, 500);
+  EXPECT_TRUE(report.value("ros2_plan_writer", false)) << report.dump();
+  EXPECT_TRUE(report.value("ros2_clock_writer", false)) << report.dump();
+  EXPECT_FALSE(report.value("ros2_uav0_pose_writer", true)) << report.dump();
 }
 
 TEST_F(DdsSecurity, MissingFilesAreAClearError) {
