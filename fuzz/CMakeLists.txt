@@ -17,6 +17,7 @@ endfunction()
 gs_add_fuzzer(fuzz_json LIBS gs_protocol)
 gs_add_fuzzer(fuzz_scenario LIBS gs_protocol)
 gs_add_fuzzer(fuzz_dds_sample LIBS gs_protocol_internal)
+gs_add_fuzzer(fuzz_ros2 LIBS gs_protocol)
 gs_add_fuzzer(fuzz_map_snapshot LIBS gs_mapping)
 gs_add_fuzzer(fuzz_ply
   SOURCES ${CMAKE_SOURCE_DIR}/sim_clients/src/ply_reader.cpp

@@ -154,3 +154,14 @@ for i in range(7):
     n = 64 + 96 * i
     put("dds_sample", "random%d" % i, bytes(rnd.randrange(256) for _ in range(n)) + bytes([i]))
 put("dds_sample", "zeros", bytes(512))
+
+# --- ROS 2 wire: type byte (see fuzz_ros2.cpp) + a CDR sample; seeds are the golden fixtures ---
+with open(os.path.join(repo, "tests", "protocol", "ros2_golden", "golden.json")) as f:
+    golden = {g["type"]: bytes.fromhex(g["hex"]) for g in json.load(f)["fixtures"]}
+ros2_types = ["sensor_msgs/Image", "sensor_msgs/CameraInfo", "geometry_msgs/PoseStamped",
+              "std_msgs/String", "nav_msgs/Path", "rosgraph_msgs/Clock", "tf2_msgs/TFMessage",
+              "visualization_msgs/MarkerArray"]
+for i, t in enumerate(ros2_types):
+    put("ros2", t.replace("/", "_"), bytes([i]) + golden[t])
+status = '{"state":"flying","plan_stamp_ns":5,"waypoint":2,"distance_m":1.5}'.encode() + b"\0"
+put("ros2", "status_json", bytes([3, 0, 1, 0, 0]) + struct.pack("<I", len(status)) + status)

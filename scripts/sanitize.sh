@@ -5,7 +5,7 @@
 #                      integration tests (ctest -L unit; -L integration -LE 'chaos|browser')
 #   tsan  build-tsan/  GS_TSAN (ThreadSanitizer, gcc): the server's tests (tests/server, the
 #                      REST load test included) and the fleet and REST integration tests
-#                      (test_gsd_fleet, test_gsd_rest), gsd and uav-sim themselves under TSan;
+#                      (test_gsd_fleet, test_gsd_rest, test_ros2_wire), gsd and uav-sim under TSan;
 #                      any race report, from a test or from a gsd/uav-sim it started, fails it
 #   fuzz  build-fuzz/  every libFuzzer harness for GS_FUZZ_SECONDS (20) over its corpus
 # Usage: bash scripts/sanitize.sh [asan|tsan|fuzz]...   (default: all three, in that order)
@@ -50,10 +50,10 @@ asan_stage() {
 }
 
 # The TSan stage runs its test binaries directly (not through ctest, whose test discovery would
-# want every test binary of the tree built): tests/server's, then the two integration tests.
+# want every test binary of the tree built): tests/server's, then three integration tests.
 tsan_tests=(test_event_bus test_uav_registry test_fleet_registry test_fleet_separation
             test_mission_clock test_map_pipeline test_frame_upload test_map_config
-            test_http_api test_http_load test_gsd_fleet test_gsd_rest)
+            test_http_api test_http_load test_gsd_fleet test_gsd_rest test_ros2_wire)
 
 run_tsan_test() {  # run_tsan_test BUILD_DIR TEST LOG
   (cd "$1" && env GS_BIN_DIR="$1/bin" GS_SOURCE_DIR="$root" \

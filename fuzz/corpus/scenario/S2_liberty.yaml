@@ -13,11 +13,13 @@ planner: {delta_pose: 3.6, d_v: 2.5, d_v_max: 5.0, lambda_tc: 0.17, lambda_ic: 0
 # The statue has no pedestal and no ground in this mesh: its front reaches y = -9.9 near the
 # ground, so the UAVs start 2.6-4.1 m in front of it (camera range 1-5 m) and the start-up
 # sweep already sees surface; from farther away it sees nothing and the mission ends at once.
-# Every pair starts >= 2 m apart (2 x collision radius), so the fleet is separated from t = 0.
+# Every pair starts >= 2.5 m apart, the separation every plan keeps (2 x collision radius +
+# separation margin): 2 m starts left the pairs at the bare floor, with no margin for a plan
+# received a step late, and two UAVs came within 1.80 m (issue 20).
 uavs:
   - {start: [0, -12.5, 2, 90]}
-  - {start: [2, -12.5, 2, 90]}
-  - {start: [-2, -12.5, 2, 90]}
-  - {start: [4, -13.5, 2, 90]}
-  - {start: [-4, -13.5, 2, 90]}
+  - {start: [3, -12.5, 2, 90]}
+  - {start: [-3, -12.5, 2, 90]}
+  - {start: [5, -14.5, 2, 90]}
+  - {start: [-5, -14.5, 2, 90]}
 timeout: 14400
