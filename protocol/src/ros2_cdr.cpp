@@ -47,6 +47,7 @@ Result<Msg> deserialize(const uint8_t* data, size_t size, size_t max_bytes) {
   if (data[0] != 0x00 || (data[1] != 0x00 && data[1] != 0x01)) {
     return makeError("encapsulation", "not plain CDR (XCDR1) in either byte order");
   }
+  if (size == 4) return makeError(ddsTypeName<Msg>(), "no body after the CDR header");
   const bool little_endian = data[1] == 0x01;
   constexpr bool kHostLittle = std::endian::native == std::endian::little;
   // The normalizer checks every length and value against the type and swaps bytes in place.

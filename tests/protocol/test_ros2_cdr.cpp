@@ -165,6 +165,9 @@ TEST(Ros2Cdr, MalformedBytesAreRefusedWithAReason) {
   bad[4 + 16] = 0xff;  // the poses count (after stamp 8 + frame_id "map" 8)
   bad[4 + 17] = 0xff;
   EXPECT_FALSE((deserialize<Path>(bad.data(), bad.size()).ok()));
+  // A header without a body (found by fuzz_ros2: the empty body reached Cyclone as null).
+  const std::vector<uint8_t> header_only = {0, 1, 0, 0};
+  EXPECT_FALSE(deserialize<CameraInfo>(header_only.data(), header_only.size()).ok());
   // Not CDR at all, and XCDR2 (ROS 2 sends XCDR1 only).
   const std::vector<uint8_t> pl = {0, 3, 0, 0, 0, 0, 0, 0};
   EXPECT_EQ(deserialize<Time>(pl.data(), pl.size()).error().field, "encapsulation");
