@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -220,6 +221,46 @@ TEST(MissionRun, Ros2WireUnderSecurityCompletesLikeTheNativeFreeRunningRun) {
   EXPECT_GE(ros2["coverage_pct"].get<double>(), 90.0);
   EXPECT_NEAR(ros2["coverage_pct"].get<double>(), native["coverage_pct"].get<double>(), 3.0);
   EXPECT_GT(ros2["frames"].get<int>(), native["frames"].get<int>() / 2);
+  fs::remove_all(dir);
+}
+
+// The real power plant over the ROS 2 wire, 3 UAVs, against the native run of the same seed,
+// both free-running and cut at 600 s of sim time (a minute each here): the same coverage
+// within a few points (timing differs run to run), and both safe. The whole missions are in
+// docs/EXPERIMENTS.md (scripts/ros2_compare.sh).
+TEST(MissionRun, Ros2WireOnThePowerPlantMapsLikeTheNativeWire) {
+  const char* env = std::getenv("GS_SCENE_DIR");
+  const fs::path scenes = env != nullptr ? fs::path(env) : fs::path();
+  if (scenes.empty() || !fs::exists(scenes / "powerplant_65m.ply")) {
+    GTEST_SKIP() << "GS_SCENE_DIR lacks powerplant_65m.ply (../shared/scenes); skipping";
+  }
+  const auto dir = tempDir("mission_ros2_plant");
+  std::string yaml = readFile(sourceDir() / "sim_clients/scenarios/S1_powerplant.yaml");
+  yaml = std::regex_replace(yaml, std::regex("timeout: [0-9]+"), "timeout: 600");
+  std::ofstream(dir / "plant.yaml") << yaml;
+  std::map<std::string, json> runs;
+  for (const std::string wire : {"native", "ros2"}) {
+    Process p;
+    ASSERT_TRUE(p.start({(binDir() / "mission").string(), "run", "--scenario",
+                         (dir / "plant.yaml").string(), "--scene-dir", scenes.string(), "--uavs",
+                         "3", "--seed", "1000", "--out", (dir / wire).string(), "--timeout", "400",
+                         wire == "ros2" ? "--ros2" : "--free-running"},
+                        dir / (wire + ".log")));
+    const int rc = p.wait(std::chrono::seconds(480));
+    EXPECT_EQ(rc, 3) << p.log();  // aborted at the sim-time limit, as asked
+    runs[wire] = json::parse(readFile(dir / wire / "metrics.json"), nullptr, false);
+    ASSERT_FALSE(runs[wire].is_discarded()) << p.log();
+  }
+  const json& n = runs["native"];
+  const json& r = runs["ros2"];
+  EXPECT_EQ(r["end_reason"], n["end_reason"]);
+  EXPECT_EQ(r["fleet_authenticated"], true);
+  EXPECT_EQ(r["surface_crossings"], 0);
+  EXPECT_EQ(n["surface_crossings"], 0);
+  EXPECT_GE(r["min_separation_m"].get<double>(), 2.0);
+  EXPECT_GT(r["coverage_pct"].get<double>(), 30.0);
+  EXPECT_NEAR(r["coverage_pct"].get<double>(), n["coverage_pct"].get<double>(), 6.0);
+  EXPECT_GT(r["frames"].get<int>(), n["frames"].get<int>() * 8 / 10);
   fs::remove_all(dir);
 }
 
