@@ -182,7 +182,9 @@ int runMission(RunOptions opt) {
     for (size_t i = 1; i < children.size(); ++i) {
       if (!children[i].running || poll(children[i])) continue;
       const int st = children[i].status;
-      if (WIFEXITED(st) && WEXITSTATUS(st) == 0) continue;
+      // 0: the station said complete, 1: the station said aborted (uav-sim's exit codes): the
+      // mission's end, which gsd reports itself. Anything else is the UAV's own failure.
+      if (WIFEXITED(st) && (WEXITSTATUS(st) == 0 || WEXITSTATUS(st) == 1)) continue;
       if (WIFEXITED(st)) {
         child_failure = children[i].name + " failed (" + describeExit(children[i]) +
                         "): " + failureLine(children[i].log);

@@ -253,7 +253,8 @@ TEST(MissionRun, Ros2WireOnThePowerPlantMapsLikeTheNativeWire) {
   }
   const json& n = runs["native"];
   const json& r = runs["ros2"];
-  EXPECT_EQ(r["end_reason"], n["end_reason"]);
+  EXPECT_EQ(n["end_reason"], "sim-time limit reached");
+  EXPECT_EQ(r["end_reason"], "sim-time limit reached");
   EXPECT_EQ(r["fleet_authenticated"], true);
   EXPECT_EQ(r["surface_crossings"], 0);
   EXPECT_EQ(n["surface_crossings"], 0);
@@ -596,6 +597,29 @@ TEST(MissionRun, BadArgumentsFailClearly) {
                       dir / "log"));
   EXPECT_EQ(p.wait(std::chrono::seconds(30)), 2);
   EXPECT_NE(p.log().find("UAV starts"), std::string::npos) << p.log();
+  fs::remove_all(dir);
+}
+
+// A mission cut by its sim-time limit ends "aborted" for that reason: the UAVs' exit on the
+// station's "aborted" is the end gsd reports, not a UAV failure (it used to be reported as
+// "uav-sim 0 failed (exit code 1)").
+TEST(MissionRun, SimTimeLimitIsTheReportedEndNotAUavFailure) {
+  const auto dir = tempDir("mission_time_limit");
+  fs::create_directories(dir);
+  std::string yaml = readFile(sourceDir() / "sim_clients/scenarios/box_small.yaml");
+  yaml = std::regex_replace(yaml, std::regex("timeout: [0-9]+"), "timeout: 15");
+  ASSERT_NE(yaml.find("timeout: 15"), std::string::npos);
+  std::ofstream(dir / "short.yaml") << yaml;
+  Process p;
+  ASSERT_TRUE(p.start({(binDir() / "mission").string(), "run", "--scenario",
+                       (dir / "short.yaml").string(), "--uavs", "2", "--out",
+                       (dir / "o").string()},
+                      dir / "log"));
+  EXPECT_EQ(p.wait(std::chrono::seconds(120)), 3) << p.log();
+  const json m = json::parse(readFile(dir / "o" / "metrics.json"), nullptr, false);
+  ASSERT_FALSE(m.is_discarded()) << p.log();
+  EXPECT_EQ(m["state"], "aborted");
+  EXPECT_EQ(m["end_reason"], "sim-time limit reached") << p.log();
   fs::remove_all(dir);
 }
 
