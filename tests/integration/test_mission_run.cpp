@@ -241,11 +241,11 @@ TEST(MissionRun, Ros2WireOnThePowerPlantMapsLikeTheNativeWire) {
   std::map<std::string, json> runs;
   for (const std::string wire : {"native", "ros2"}) {
     Process p;
-    ASSERT_TRUE(p.start({(binDir() / "mission").string(), "run", "--scenario",
-                         (dir / "plant.yaml").string(), "--scene-dir", scenes.string(), "--uavs",
-                         "3", "--seed", "1000", "--out", (dir / wire).string(), "--timeout", "400",
-                         wire == "ros2" ? "--ros2" : "--free-running"},
-                        dir / (wire + ".log")));
+    ASSERT_TRUE(p.start(
+        {(binDir() / "mission").string(), "run", "--scenario", (dir / "plant.yaml").string(),
+         "--scene-dir", scenes.string(), "--uavs", "3", "--seed", "1000", "--out",
+         (dir / wire).string(), "--timeout", "400", wire == "ros2" ? "--ros2" : "--free-running"},
+        dir / (wire + ".log")));
     const int rc = p.wait(std::chrono::seconds(480));
     EXPECT_EQ(rc, 3) << p.log();  // aborted at the sim-time limit, as asked
     runs[wire] = json::parse(readFile(dir / wire / "metrics.json"), nullptr, false);
@@ -612,8 +612,7 @@ TEST(MissionRun, SimTimeLimitIsTheReportedEndNotAUavFailure) {
   std::ofstream(dir / "short.yaml") << yaml;
   Process p;
   ASSERT_TRUE(p.start({(binDir() / "mission").string(), "run", "--scenario",
-                       (dir / "short.yaml").string(), "--uavs", "2", "--out",
-                       (dir / "o").string()},
+                       (dir / "short.yaml").string(), "--uavs", "2", "--out", (dir / "o").string()},
                       dir / "log"));
   EXPECT_EQ(p.wait(std::chrono::seconds(120)), 3) << p.log();
   const json m = json::parse(readFile(dir / "o" / "metrics.json"), nullptr, false);

@@ -3,6 +3,8 @@
 // hand-made ROS 2 UAV whose bad inputs are refused, naming the UAV and the field.
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include "gs/protocol/ros2/convert.h"
 #include "gs/protocol/ros2/dds.h"
 #include "gs/protocol/scenario.h"
@@ -129,10 +131,15 @@ TEST(Ros2Wire, BadRos2InputsAreRefusedNamingTheUavAndFieldAndChangeNothing) {
   ASSERT_TRUE(status_w->waitForReaders(1, 10s));
   ASSERT_TRUE(image_w->waitForReaders(1, 10s));
 
-  auto logHas = [&](const std::string& needle) {
-    for (int i = 0; i < 200; ++i) {
-      if (gsd.process.log().find(needle) != std::string::npos) return true;
-      std::this_thread::sleep_for(25ms);
+  // Sends until gsd's log shows `needle` (10 s at most): sensor topics are best effort, and a
+  // sample written right after discovery may be lost (seen under TSan).
+  auto sendUntilLogged = [&](const std::function<void()>& send, const std::string& needle) {
+    for (int i = 0; i < 100; ++i) {
+      send();
+      for (int k = 0; k < 4; ++k) {
+        if (gsd.process.log().find(needle) != std::string::npos) return true;
+        std::this_thread::sleep_for(25ms);
+      }
     }
     return false;
   };
@@ -140,44 +147,47 @@ TEST(Ros2Wire, BadRos2InputsAreRefusedNamingTheUavAndFieldAndChangeNothing) {
   protocol::CameraModel camera = protocol::scenarioCamera(*protocol::loadScenario(scenario));
   ros2::CameraInfo info = ros2::toRosCameraInfo(0, camera, 0);
   info.d[0] = 0.2;
-  ASSERT_FALSE(info_w->write(info));
-  EXPECT_TRUE(logHas("ROS 2 UAV 0 camera_info sample refused: d[0]")) << gsd.process.log();
+  EXPECT_TRUE(
+      sendUntilLogged([&] { info_w->write(info); }, "ROS 2 UAV 0 camera_info sample refused: d[0]"))
+      << gsd.process.log();
   EXPECT_EQ(gsd.get("/api/v1/status")["uavs_registered"], 0);
 
   // A good camera registers it (after the 1 s between attempts).
-  std::this_thread::sleep_for(1100ms);
-  ASSERT_FALSE(info_w->write(ros2::toRosCameraInfo(0, camera, 0)));
-  EXPECT_TRUE(logHas("ROS 2 UAV 0 registered")) << gsd.process.log();
+  EXPECT_TRUE(sendUntilLogged([&] { info_w->write(ros2::toRosCameraInfo(0, camera, 0)); },
+                              "ROS 2 UAV 0 registered"))
+      << gsd.process.log();
 
   // Bad status JSON: refused, the field named.
-  ASSERT_FALSE(status_w->write(ros2::String{R"({"state":"landing"})"}));
-  EXPECT_TRUE(logHas("ROS 2 UAV 0 status sample refused: status.state")) << gsd.process.log();
+  EXPECT_TRUE(sendUntilLogged([&] { status_w->write(ros2::String{R"({"state":"landing"})"}); },
+                              "ROS 2 UAV 0 status sample refused: status.state"))
+      << gsd.process.log();
 
   // A pose in the wrong frame: refused.
   ros2::PoseStamped pose = ros2::toRosPose(protocol::Pose{}, 1000);
   pose.header.frame_id = "odom";
-  ASSERT_FALSE(pose_w->write(pose));
-  EXPECT_TRUE(logHas("ROS 2 UAV 0 pose sample refused: header.frame_id")) << gsd.process.log();
+  EXPECT_TRUE(sendUntilLogged([&] { pose_w->write(pose); },
+                              "ROS 2 UAV 0 pose sample refused: header.frame_id"))
+      << gsd.process.log();
 
   // An RGB image with a valid pose: refused as a frame, counted, naming the field.
   pose.header.frame_id = "map";
   pose.pose.position = {0, -5.5, 1.5};
-  ASSERT_FALSE(pose_w->write(pose));
   protocol::DepthImage d;
   d.width = camera.width;
   d.height = camera.height;
   d.depth_mm.assign(size_t{d.width} * d.height, 2000);
   ros2::Image image = ros2::toRosDepth(0, d, 1000);
   image.encoding = "rgb8";
-  ASSERT_FALSE(image_w->write(image));
-  EXPECT_TRUE(logHas("DepthFrame sample refused: encoding: from ROS 2 UAV 0")) << gsd.process.log();
-  EXPECT_EQ(gsd.get("/api/v1/status")["frames_integrated"], 0);
-  json status = gsd.get("/api/v1/status");
-  for (int i = 0; i < 100 && status["frames_rejected"] != 1; ++i) {
-    std::this_thread::sleep_for(50ms);
-    status = gsd.get("/api/v1/status");
-  }
-  EXPECT_EQ(status["frames_rejected"], 1);
+  EXPECT_TRUE(sendUntilLogged(
+      [&] {
+        pose_w->write(pose);
+        image_w->write(image);
+      },
+      "DepthFrame sample refused: encoding: from ROS 2 UAV 0"))
+      << gsd.process.log();
+  const json status = gsd.get("/api/v1/status");
+  EXPECT_EQ(status["frames_integrated"], 0);
+  EXPECT_GE(status["frames_rejected"].get<int>(), 1);  // each refused image counts
   fs::remove_all(dir);
 }
 
