@@ -279,9 +279,7 @@ Status Writer<Msg>::unregister(uint32_t uav_id) {
 
 template <typename Msg>
 uint32_t Writer<Msg>::matchedReaders() const {
-  dds_publication_matched_status_t st{};
-  if (writer_ <= 0 || dds_get_publication_matched_status(writer_, &st) < 0) return 0;
-  return st.current_count;
+  return detail::matchedReaders(writer_);
 }
 
 template <typename Msg>
@@ -291,8 +289,7 @@ bool Writer<Msg>::waitForReaders(uint32_t count, std::chrono::milliseconds timeo
 
 template <typename Msg>
 bool Writer<Msg>::waitForAcks(std::chrono::milliseconds timeout) const {
-  if (writer_ <= 0) return false;
-  return dds_wait_for_acks(writer_, DDS_MSECS(timeout.count())) == DDS_RETCODE_OK;
+  return detail::waitForAcks(writer_, timeout);
 }
 
 // ---------------------------------------------------------------- Reader
@@ -328,6 +325,53 @@ void detail::SenderCache::onMatched(dds_entity_t reader,
   }
 }
 
+std::optional<Error> detail::openReader(dds_entity_t parent, dds_entity_t participant,
+                                        dds_entity_t topic, const dds_qos_t* qos,
+                                        SenderCache* senders, const std::string& name,
+                                        ReaderHandles* out) {
+  dds_listener_t* listener = dds_create_listener(senders);
+  dds_lset_subscription_matched(listener, &SenderCache::onMatched);
+  const dds_entity_t reader = dds_create_reader(parent, topic, qos, listener);
+  dds_delete_listener(listener);
+  if (reader < 0) return ddsError("dds_create_reader(" + name + ")", reader);
+  out->reader = reader;
+  out->condition = dds_create_readcondition(reader, DDS_ANY_STATE);
+  if (out->condition < 0) return ddsError("dds_create_readcondition", out->condition);
+  out->waitset = dds_create_waitset(participant);
+  if (out->waitset < 0) return ddsError("dds_create_waitset", out->waitset);
+  const dds_return_t rc = dds_waitset_attach(out->waitset, out->condition, 0);
+  if (rc < 0) return ddsError("dds_waitset_attach", rc);
+  return std::nullopt;
+}
+
+void detail::closeReader(ReaderHandles* h) {
+  if (h->waitset > 0) dds_delete(h->waitset);
+  if (h->reader > 0) dds_delete(h->reader);
+  *h = {};
+}
+
+bool detail::waitForData(int32_t waitset, std::chrono::milliseconds timeout) {
+  if (waitset <= 0) return false;
+  return dds_waitset_wait(waitset, nullptr, 0, DDS_MSECS(timeout.count())) > 0;
+}
+
+uint32_t detail::matchedWriters(int32_t reader) {
+  dds_subscription_matched_status_t st{};
+  if (reader <= 0 || dds_get_subscription_matched_status(reader, &st) < 0) return 0;
+  return st.current_count;
+}
+
+uint32_t detail::matchedReaders(int32_t writer) {
+  dds_publication_matched_status_t st{};
+  if (writer <= 0 || dds_get_publication_matched_status(writer, &st) < 0) return 0;
+  return st.current_count;
+}
+
+bool detail::waitForAcks(int32_t writer, std::chrono::milliseconds timeout) {
+  if (writer <= 0) return false;
+  return dds_wait_for_acks(writer, DDS_MSECS(timeout.count())) == DDS_RETCODE_OK;
+}
+
 template <typename Msg>
 Result<Reader<Msg>> Reader<Msg>::create(std::shared_ptr<Participant> participant) {
   if (!participant) return makeError("dds", "null participant");
@@ -338,22 +382,14 @@ Result<Reader<Msg>> Reader<Msg>::create(std::shared_ptr<Participant> participant
   reader.participant_ = participant;
   reader.senders_ = std::make_shared<detail::SenderCache>();
   dds_qos_t* qos = makeQos(T::qos(), participant->config());
-  dds_listener_t* listener = dds_create_listener(reader.senders_.get());
-  dds_lset_subscription_matched(listener, &detail::SenderCache::onMatched);
-  reader.reader_ = dds_create_reader(participant->subscriber(), *topic, qos, listener);
-  dds_delete_listener(listener);
+  detail::ReaderHandles h;
+  auto e = detail::openReader(participant->subscriber(), participant->handle(), *topic, qos,
+                              reader.senders_.get(), T::kName, &h);
   dds_delete_qos(qos);
-  if (reader.reader_ < 0) {
-    const dds_return_t rc = reader.reader_;
-    reader.reader_ = 0;
-    return ddsError(std::string("dds_create_reader(") + T::kName + ")", rc);
-  }
-  reader.condition_ = dds_create_readcondition(reader.reader_, DDS_ANY_STATE);
-  reader.waitset_ = dds_create_waitset(participant->handle());
-  if (reader.condition_ < 0) return ddsError("dds_create_readcondition", reader.condition_);
-  if (reader.waitset_ < 0) return ddsError("dds_create_waitset", reader.waitset_);
-  const dds_return_t rc = dds_waitset_attach(reader.waitset_, reader.condition_, 0);
-  if (rc < 0) return ddsError("dds_waitset_attach", rc);
+  reader.reader_ = h.reader;
+  reader.waitset_ = h.waitset;
+  reader.condition_ = h.condition;
+  if (e) return *e;  // the destructor closes what was made
   return reader;
 }
 
@@ -383,9 +419,8 @@ Reader<Msg>& Reader<Msg>::operator=(Reader&& other) noexcept {
 
 template <typename Msg>
 void Reader<Msg>::close() {
-  // Deleting the reader deletes its read condition; the waitset belongs to the participant.
-  if (waitset_ > 0) dds_delete(waitset_);
-  if (reader_ > 0) dds_delete(reader_);
+  detail::ReaderHandles h{reader_, waitset_, condition_};
+  detail::closeReader(&h);
   reader_ = waitset_ = condition_ = 0;
 }
 
@@ -468,15 +503,12 @@ std::string Reader<Msg>::senderOf(uint64_t publication_handle) {
 
 template <typename Msg>
 bool Reader<Msg>::waitForData(std::chrono::milliseconds timeout) {
-  if (waitset_ <= 0) return false;
-  return dds_waitset_wait(waitset_, nullptr, 0, DDS_MSECS(timeout.count())) > 0;
+  return detail::waitForData(waitset_, timeout);
 }
 
 template <typename Msg>
 uint32_t Reader<Msg>::matchedWriters() const {
-  dds_subscription_matched_status_t st{};
-  if (reader_ <= 0 || dds_get_subscription_matched_status(reader_, &st) < 0) return 0;
-  return st.current_count;
+  return detail::matchedWriters(reader_);
 }
 
 template <typename Msg>

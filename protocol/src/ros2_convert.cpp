@@ -36,22 +36,6 @@ Status checkFrame(const std::string& frame_id, const std::string& field) {
   return std::nullopt;
 }
 
-const char* stateName(UavStatus s) {
-  switch (s) {
-    case UavStatus::kIdle:
-      return "idle";
-    case UavStatus::kFlying:
-      return "flying";
-    case UavStatus::kCapturing:
-      return "capturing";
-    case UavStatus::kDone:
-      return "done";
-    case UavStatus::kLost:
-      return "lost";
-  }
-  return "idle";
-}
-
 }  // namespace
 
 std::string bodyFrame(uint32_t uav_id) { return "uav" + std::to_string(uav_id) + "/base_link"; }
@@ -266,7 +250,7 @@ Result<CameraModel> fromRosCameraInfo(const CameraInfo& info, const CameraModel&
 }
 
 String toRosStatus(const UavReport& report) {
-  nlohmann::json j = {{"state", stateName(report.status)},
+  nlohmann::json j = {{"state", std::string(toString(report.status))},
                       {"plan_stamp_ns", report.plan_stamp_ns},
                       {"waypoint", report.waypoint_index},
                       {"distance_m", report.distance_flown_m}};
@@ -281,17 +265,18 @@ Result<UavReport> fromRosStatus(const String& text, const ValidationLimits& limi
   const auto state = j.find("state");
   if (state == j.end() || !state->is_string()) return makeError("status.state", "missing");
   const std::string s = *state;
-  if (s == "idle")
-    r.status = UavStatus::kIdle;
-  else if (s == "flying")
-    r.status = UavStatus::kFlying;
-  else if (s == "capturing")
-    r.status = UavStatus::kCapturing;
-  else if (s == "done")
-    r.status = UavStatus::kDone;
-  else
+  bool known = false;
+  for (UavStatus candidate :
+       {UavStatus::kIdle, UavStatus::kFlying, UavStatus::kCapturing, UavStatus::kDone}) {
+    if (s == toString(candidate)) {
+      r.status = candidate;
+      known = true;
+    }
+  }
+  if (!known) {
     return makeError("status.state",
                      "'" + s.substr(0, 32) + "' is not idle, flying, capturing or done");
+  }
   auto integer = [&](const char* key, auto& out) -> Status {
     const auto it = j.find(key);
     if (it == j.end()) return std::nullopt;  // optional, stays 0

@@ -133,9 +133,7 @@ Status Ros2Writer<Msg>::write(const Msg& message) {
 
 template <typename Msg>
 uint32_t Ros2Writer<Msg>::matchedReaders() const {
-  dds_publication_matched_status_t st{};
-  if (writer_ <= 0 || dds_get_publication_matched_status(writer_, &st) < 0) return 0;
-  return st.current_count;
+  return protocol::detail::matchedReaders(writer_);
 }
 
 template <typename Msg>
@@ -145,8 +143,7 @@ bool Ros2Writer<Msg>::waitForReaders(uint32_t count, std::chrono::milliseconds t
 
 template <typename Msg>
 bool Ros2Writer<Msg>::waitForAcks(std::chrono::milliseconds timeout) const {
-  if (writer_ <= 0) return false;
-  return dds_wait_for_acks(writer_, DDS_MSECS(timeout.count())) == DDS_RETCODE_OK;
+  return protocol::detail::waitForAcks(writer_, timeout);
 }
 
 // ---------------------------------------------------------------- Ros2Reader
@@ -162,22 +159,15 @@ Result<Ros2Reader<Msg>> Ros2Reader<Msg>::create(std::shared_ptr<Participant> par
   reader.ros_name_ = ros_name;
   reader.senders_ = std::make_shared<protocol::detail::SenderCache>();
   dds_qos_t* qos = makeQos(qos_spec, participant->config());
-  dds_listener_t* listener = dds_create_listener(reader.senders_.get());
-  dds_lset_subscription_matched(listener, &protocol::detail::SenderCache::onMatched);
-  reader.reader_ = dds_create_reader(participant->handle(), *topic, qos, listener);
-  dds_delete_listener(listener);
+  // The participant as parent: an implicit subscriber in the default partition, as ROS 2 has.
+  protocol::detail::ReaderHandles h;
+  auto e = protocol::detail::openReader(participant->handle(), participant->handle(), *topic, qos,
+                                        reader.senders_.get(), ddsTopicName(ros_name), &h);
   dds_delete_qos(qos);
-  if (reader.reader_ < 0) {
-    const dds_return_t rc = reader.reader_;
-    reader.reader_ = 0;
-    return ddsError("dds_create_reader(" + ddsTopicName(ros_name) + ")", rc);
-  }
-  reader.condition_ = dds_create_readcondition(reader.reader_, DDS_ANY_STATE);
-  reader.waitset_ = dds_create_waitset(participant->handle());
-  if (reader.condition_ < 0) return ddsError("dds_create_readcondition", reader.condition_);
-  if (reader.waitset_ < 0) return ddsError("dds_create_waitset", reader.waitset_);
-  const dds_return_t rc = dds_waitset_attach(reader.waitset_, reader.condition_, 0);
-  if (rc < 0) return ddsError("dds_waitset_attach", rc);
+  reader.reader_ = h.reader;
+  reader.waitset_ = h.waitset;
+  reader.condition_ = h.condition;
+  if (e) return *e;  // the destructor closes what was made
   return reader;
 }
 
@@ -209,8 +199,8 @@ Ros2Reader<Msg>& Ros2Reader<Msg>::operator=(Ros2Reader&& other) noexcept {
 
 template <typename Msg>
 void Ros2Reader<Msg>::close() {
-  if (waitset_ > 0) dds_delete(waitset_);
-  if (reader_ > 0) dds_delete(reader_);
+  protocol::detail::ReaderHandles h{reader_, waitset_, condition_};
+  protocol::detail::closeReader(&h);
   reader_ = waitset_ = condition_ = 0;
 }
 
@@ -245,15 +235,12 @@ Ros2Batch<Msg> Ros2Reader<Msg>::take(size_t max_samples) {
 
 template <typename Msg>
 bool Ros2Reader<Msg>::waitForData(std::chrono::milliseconds timeout) {
-  if (waitset_ <= 0) return false;
-  return dds_waitset_wait(waitset_, nullptr, 0, DDS_MSECS(timeout.count())) > 0;
+  return protocol::detail::waitForData(waitset_, timeout);
 }
 
 template <typename Msg>
 uint32_t Ros2Reader<Msg>::matchedWriters() const {
-  dds_subscription_matched_status_t st{};
-  if (reader_ <= 0 || dds_get_subscription_matched_status(reader_, &st) < 0) return 0;
-  return st.current_count;
+  return protocol::detail::matchedWriters(reader_);
 }
 
 template <typename Msg>

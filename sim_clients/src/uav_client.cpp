@@ -25,20 +25,26 @@ using protocol::Writer;
 
 }  // namespace
 
+std::optional<RaycastScene> detail::loadRaycastScene(const UavClientConfig& config) {
+  auto mesh = loadScene(config.scenario, config.scene_dir);
+  if (!mesh) {
+    spdlog::error("UAV {}: scene: {}", config.id, mesh.error().message());
+    return std::nullopt;
+  }
+  auto scene = RaycastScene::build(*mesh);
+  if (!scene) {
+    spdlog::error("UAV {}: ray-cast scene: {}", config.id, scene.error().message());
+    return std::nullopt;
+  }
+  return std::move(scene).value();
+}
+
 int UavClient::run() {
   if (config_.ros2) return runRos2();
   const auto& sc = config_.scenario;
   const uint32_t id = config_.id;
-  auto mesh = loadScene(sc, config_.scene_dir);
-  if (!mesh) {
-    spdlog::error("UAV {}: scene: {}", id, mesh.error().message());
-    return 2;
-  }
-  auto scene = RaycastScene::build(*mesh);
-  if (!scene) {
-    spdlog::error("UAV {}: ray-cast scene: {}", id, scene.error().message());
-    return 2;
-  }
+  auto scene = detail::loadRaycastScene(config_);
+  if (!scene) return 2;
   DepthCameraConfig cam_cfg = depthCameraConfig(sc);
   cam_cfg.threads = config_.camera_threads;
   const DepthCamera camera(cam_cfg);

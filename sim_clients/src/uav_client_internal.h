@@ -4,14 +4,21 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <optional>
 #include <vector>
 
 #include "gs/protocol/messages.h"
 #include "gs/sim/depth_camera.h"
 #include "gs/sim/frames.h"
 #include "gs/sim/kinematics.h"
+#include "gs/sim/raycast_scene.h"
+#include "gs/sim/scenes.h"
+#include "gs/sim/uav_client.h"
 
 namespace gs::sim::detail {
+
+// The scene this UAV's camera sees, or nothing after logging why (the UAV then exits 2).
+std::optional<RaycastScene> loadRaycastScene(const UavClientConfig& config);
 
 inline protocol::CameraModel cameraModel(const DepthCameraConfig& c,
                                          const Eigen::Isometry3d& T_B_C) {

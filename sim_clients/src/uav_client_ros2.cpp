@@ -38,16 +38,8 @@ protocol::Status statusOf(const protocol::Result<T>& r) {
 int UavClient::runRos2() {
   const auto& sc = config_.scenario;
   const uint32_t id = config_.id;
-  auto mesh = loadScene(sc, config_.scene_dir);
-  if (!mesh) {
-    spdlog::error("UAV {}: scene: {}", id, mesh.error().message());
-    return 2;
-  }
-  auto scene = RaycastScene::build(*mesh);
-  if (!scene) {
-    spdlog::error("UAV {}: ray-cast scene: {}", id, scene.error().message());
-    return 2;
-  }
+  auto scene = detail::loadRaycastScene(config_);
+  if (!scene) return 2;
   DepthCameraConfig cam_cfg = depthCameraConfig(sc);
   cam_cfg.threads = config_.camera_threads;
   const DepthCamera camera(cam_cfg);
