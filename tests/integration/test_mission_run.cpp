@@ -229,6 +229,10 @@ TEST(MissionRun, Ros2WireUnderSecurityCompletesLikeTheNativeFreeRunningRun) {
 // within a few points (timing differs run to run), and both safe. The whole missions are in
 // docs/EXPERIMENTS.md (scripts/ros2_compare.sh).
 TEST(MissionRun, Ros2WireOnThePowerPlantMapsLikeTheNativeWire) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "two free-running missions compared by what they map in 60 s of wall time: "
+                  "not meaningful with processes several times slower (sanitizer build)";
+#endif
   const char* env = std::getenv("GS_SCENE_DIR");
   const fs::path scenes = env != nullptr ? fs::path(env) : fs::path();
   if (scenes.empty() || !fs::exists(scenes / "powerplant_65m.ply")) {
