@@ -205,7 +205,10 @@ const std::vector<std::string> kStationTopics = {"gs_PathAssignment", "gs_Missio
 // ROS 2 on the wire (protocol/ros2/dds.h): no partition, names under any namespace prefix.
 // Each UAV may write only its own topics, as on the native wire.
 std::vector<std::string> ros2UavPublishes(const std::string& uav) {
-  return {"rt/*" + uav + "/camera/depth/*", "rt/*" + uav + "/pose", "rt/*" + uav + "/status"};
+  // rt/tf is everyone's: the station takes a UAV's pose from it only from that UAV's
+  // participant (FleetRegistry's identity check).
+  return {"rt/*" + uav + "/camera/depth/*", "rt/*" + uav + "/pose", "rt/*" + uav + "/status",
+          "rt/tf"};
 }
 std::vector<std::string> ros2UavSubscribes(const std::string& uav) {
   return {"rt/*" + uav + "/plan", "rt/*clock", "rt/*gs/mission_state"};

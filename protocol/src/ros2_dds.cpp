@@ -27,6 +27,7 @@ dds_qos_t* makeQos(const Ros2Qos& spec, const DdsConfig& config) {
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, depth);
   // Keyless: one instance. Nothing from the wire makes DDS hold more than depth samples.
   dds_qset_resource_limits(qos, depth, 1, depth);
+  if (spec.ignore_own) dds_qset_ignorelocal(qos, DDS_IGNORELOCAL_PARTICIPANT);
   const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
   dds_qset_data_representation(qos, 1, &xcdr1);
   return qos;

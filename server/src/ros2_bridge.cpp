@@ -63,6 +63,8 @@ struct Ros2Bridge::UavInput {
     Clock::time_point arrived;
   };
   std::deque<Pending> pending;
+  // Poses of this UAV that came on rt/tf (map -> uav<k>/base_link), with their senders.
+  std::vector<std::pair<ros2::PoseStamped, std::string>> tf_poses;
   bool have_pose = false;
   Clock::time_point last_pose_wall{};
   ros2::UavReport report;
@@ -79,6 +81,7 @@ struct Ros2Bridge::Endpoints {
   std::vector<std::unique_ptr<UavInput>> uavs;
   Ros2Writer<ros2::Clock> clock;
   Ros2Writer<ros2::TFMessage> tf;
+  Ros2Reader<ros2::TFMessage> tf_in;  // UAVs that give their pose as tf
   Ros2Writer<ros2::Marker> ises;
   Ros2Writer<ros2::MarkerArray> mesh;
   Ros2Writer<ros2::String> mission_state;
@@ -101,18 +104,22 @@ protocol::Result<std::unique_ptr<Ros2Bridge>> Ros2Bridge::create(
   const std::string& ns = config.ns;
   auto clock = Ros2Writer<ros2::Clock>::create(p, ns + "clock", Ros2Qos::clock());
   auto tf = Ros2Writer<ros2::TFMessage>::create(p, "tf", Ros2Qos::tf());
+  Ros2Qos tf_in_qos = Ros2Qos::tf();
+  tf_in_qos.ignore_own = true;  // not the station's own map -> uav<k>/base_link
+  auto tf_in = Ros2Reader<ros2::TFMessage>::create(p, "tf", tf_in_qos);
   auto ises = Ros2Writer<ros2::Marker>::create(p, ns + "gs/ises", Ros2Qos::latched());
   auto mesh = Ros2Writer<ros2::MarkerArray>::create(
       p, ns + "gs/mesh", Ros2Qos{true, true, static_cast<uint32_t>(kMeshChunksMax)});
   auto state = Ros2Writer<ros2::String>::create(p, ns + "gs/mission_state", Ros2Qos::latched());
-  for (const protocol::Status& s :
-       {statusOf(clock), statusOf(tf), statusOf(ises), statusOf(mesh), statusOf(state)}) {
+  for (const protocol::Status& s : {statusOf(clock), statusOf(tf), statusOf(tf_in), statusOf(ises),
+                                    statusOf(mesh), statusOf(state)}) {
     if (s) return *s;
   }
   auto ep = std::unique_ptr<Endpoints>(new Endpoints{p,
                                                      {},
                                                      std::move(clock).value(),
                                                      std::move(tf).value(),
+                                                     std::move(tf_in).value(),
                                                      std::move(ises).value(),
                                                      std::move(mesh).value(),
                                                      std::move(state).value()});
@@ -326,7 +333,8 @@ bool Ros2Bridge::readUav(uint32_t id) {
     u.hello_sent = true;
     u.gone = false;
     u.sender = infos.senders[i];
-    u.seq = 0;  // a registration starts the UAV's frame numbers afresh
+    u.seq = 0;               // a registration starts the UAV's frame numbers afresh
+    u.pose_history.clear();  // poses from before it was bound to its participant
     spdlog::info("ROS 2 UAV {} registered ({}x{} camera)", id, camera->width, camera->height);
   }
 
@@ -349,20 +357,32 @@ bool Ros2Bridge::readUav(uint32_t id) {
   };
 
   auto poses = u.poses.take(16);
-  any = any || !poses.empty();
+  any = any || !poses.empty() || !u.tf_poses.empty();
   for (size_t i = 0; i < poses.messages.size(); ++i) {
-    auto pose = ros2::fromRosPose(poses.messages[i], limits);
+    u.tf_poses.emplace_back(std::move(poses.messages[i]), poses.senders[i]);  // one queue
+  }
+  for (const auto& [message, sender] : u.tf_poses) {
+    auto pose = ros2::fromRosPose(message, limits);
     if (!pose) {
       refuse(id, "pose", pose.error());
       continue;
     }
-    const int64_t stamp = ros2::fromRosTime(poses.messages[i].header.stamp);
+    // A pose is the UAV's only if it comes from the participant that registered the UAV
+    // (on rt/tf anyone may write uav<k>/base_link; the mission checks the state's sender too).
+    if (u.hello_sent && sender != u.sender) {
+      refuse(id, "pose",
+             protocol::makeError("sender",
+                                 "not the participant that registered UAV " + std::to_string(id)));
+      continue;
+    }
+    const int64_t stamp = ros2::fromRosTime(message.header.stamp);
     u.pose_history.emplace_back(stamp, *pose);
     while (u.pose_history.size() > kPoseHistory) u.pose_history.pop_front();
     u.have_pose = true;
     u.last_pose_wall = now;
-    sendState(poses.senders[i]);
+    sendState(sender);
   }
+  u.tf_poses.clear();
 
   auto statuses = u.statuses.take(16);
   any = any || !statuses.empty();
@@ -457,6 +477,23 @@ void Ros2Bridge::readLoop() {
                                       std::chrono::duration<double>(config_.mesh_period_s));
   while (running_) {
     bool any = false;
+    // rt/tf carries every UAV's frame: each map -> uav<k>/base_link goes to UAV k's poses.
+    auto tfs = ep_->tf_in.take(16);
+    for (size_t i = 0; i < tfs.messages.size(); ++i) {
+      for (const auto& t : tfs.messages[i].transforms) {
+        for (uint32_t id = 0; id < ep_->uavs.size(); ++id) {
+          if (t.header.frame_id != ros2::kWorldFrame || t.child_frame_id != ros2::bodyFrame(id)) {
+            continue;
+          }
+          ros2::PoseStamped p;
+          p.header = t.header;
+          p.pose.position = {t.transform.translation.x, t.transform.translation.y,
+                             t.transform.translation.z};
+          p.pose.orientation = t.transform.rotation;
+          ep_->uavs[id]->tf_poses.emplace_back(std::move(p), tfs.senders[i]);
+        }
+      }
+    }
     for (uint32_t id = 0; id < ep_->uavs.size(); ++id) any = readUav(id) || any;
     const auto now = Clock::now();
     if (now >= next_outputs) {

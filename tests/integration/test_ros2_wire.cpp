@@ -191,5 +191,60 @@ TEST(Ros2Wire, BadRos2InputsAreRefusedNamingTheUavAndFieldAndChangeNothing) {
   fs::remove_all(dir);
 }
 
+// A ROS 2 UAV that gives its pose only as tf (map -> uav0/base_link on rt/tf): its images are
+// paired with those poses and integrated; the same tf from another participant is refused.
+TEST(Ros2Wire, PoseFromTfIsUsedOnlyFromTheUavsOwnParticipant) {
+  const auto dir = tempDir("ros2_tf");
+  const auto scenario = (sourceDir() / "sim_clients/scenarios/box_small.yaml").string();
+  Gsd gsd(dir, scenario, 1, {"--ros2", "--free-running", "--linger", "60"});
+  ASSERT_TRUE(gsd.ok()) << gsd.process.log();
+  auto uav = rosParticipant(gsd.domain());
+  auto intruder = rosParticipant(gsd.domain());
+  ASSERT_TRUE(uav && intruder);
+  const ros2::Ros2Qos sensor{true, false, 5};
+  auto info_w =
+      ros2::Ros2Writer<ros2::CameraInfo>::create(uav, "uav0/camera/depth/camera_info", sensor);
+  auto image_w =
+      ros2::Ros2Writer<ros2::Image>::create(uav, "uav0/camera/depth/image_rect_raw", sensor);
+  auto tf_w = ros2::Ros2Writer<ros2::TFMessage>::create(uav, "tf", ros2::Ros2Qos::tf());
+  auto forged_w = ros2::Ros2Writer<ros2::TFMessage>::create(intruder, "tf", ros2::Ros2Qos::tf());
+  ASSERT_TRUE(info_w.ok() && image_w.ok() && tf_w.ok() && forged_w.ok());
+  ASSERT_TRUE(image_w->waitForReaders(1, 10s));
+  ASSERT_TRUE(tf_w->waitForReaders(1, 10s));
+  const protocol::CameraModel camera = protocol::scenarioCamera(*protocol::loadScenario(scenario));
+  protocol::Pose T_W_B;
+  T_W_B.translation = {-5.5, -5.5, 1.5};
+  T_W_B.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(0.785, Eigen::Vector3d::UnitZ()));
+  protocol::DepthImage d;
+  d.width = camera.width;
+  d.height = camera.height;
+  d.depth_mm.assign(size_t{d.width} * d.height, 3000);
+  json status;
+  for (int i = 0; i < 100; ++i) {
+    const int64_t stamp = 1'000'000'000 + i * 100'000'000;
+    info_w->write(ros2::toRosCameraInfo(0, camera, stamp));
+    tf_w->write(ros2::TFMessage{{ros2::toRosTransform(0, T_W_B, stamp)}});
+    image_w->write(ros2::toRosDepth(0, d, stamp));
+    std::this_thread::sleep_for(100ms);
+    status = gsd.get("/api/v1/status");
+    if (status.is_object() && status["frames_received"].get<int>() >= 1) break;
+  }
+  ASSERT_TRUE(status.is_object());
+  EXPECT_GE(status["frames_received"].get<int>(), 1) << gsd.process.log();
+  EXPECT_EQ(status["frames_rejected"], 0) << gsd.process.log();
+
+  protocol::Pose elsewhere = T_W_B;
+  elsewhere.translation.x() = 5.0;
+  bool refused = false;
+  for (int i = 0; i < 100 && !refused; ++i) {
+    forged_w->write(ros2::TFMessage{{ros2::toRosTransform(0, elsewhere, 5'000'000'000)}});
+    std::this_thread::sleep_for(50ms);
+    refused =
+        gsd.process.log().find("ROS 2 UAV 0 pose sample refused: sender") != std::string::npos;
+  }
+  EXPECT_TRUE(refused) << gsd.process.log();
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace gs::testing

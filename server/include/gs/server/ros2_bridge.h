@@ -8,6 +8,7 @@
 //   reads   P uav<k>/camera/depth/image_rect_raw  sensor_msgs/Image (16UC1 mm or 32FC1 m)
 //           P uav<k>/camera/depth/camera_info     sensor_msgs/CameraInfo
 //           P uav<k>/pose                         geometry_msgs/PoseStamped (map, ENU)
+//           tf: map -> uav<k>/base_link            the same pose, from the UAV's participant
 //           P uav<k>/status                       std_msgs/String (ros2/convert.h)
 //   writes  P uav<k>/plan                         nav_msgs/Path (latched)
 // and for everyone: P clock (rosgraph_msgs/Clock, the station's sim time at every tick),

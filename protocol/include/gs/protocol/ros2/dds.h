@@ -27,6 +27,9 @@ struct Ros2Qos {
   bool reliable = true;
   bool transient_local = false;
   uint32_t depth = 10;  // keep-last
+  // Readers: skip samples this participant wrote itself (a station reading rt/tf, which it
+  // also writes). Not a ROS 2 QoS: DDS's ignore-local.
+  bool ignore_own = false;
 
   // rclcpp's profiles: SensorDataQoS (cameras, poses), the default (reliable, volatile, 10),
   // the profile of latched topics (plans: a late subscriber gets the newest), tf's, /clock's.
