@@ -154,11 +154,13 @@ Ros2Bridge::~Ros2Bridge() { stop(); }
 void Ros2Bridge::start() {
   if (running_.exchange(true)) return;
   thread_ = std::thread([this] { readLoop(); });
+  outputs_thread_ = std::thread([this] { outputsLoop(); });
 }
 
 void Ros2Bridge::stop() {
   if (!running_.exchange(false)) return;
   if (thread_.joinable()) thread_.join();
+  if (outputs_thread_.joinable()) outputs_thread_.join();
   // The last word (complete / aborted) and the final mesh reach every ROS 2 reader before
   // the station goes.
   publishOutputs(true);
@@ -472,9 +474,6 @@ void Ros2Bridge::forwardFrames(uint32_t id) {
 }
 
 void Ros2Bridge::readLoop() {
-  auto next_outputs = Clock::now();
-  auto next_mesh = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                      std::chrono::duration<double>(config_.mesh_period_s));
   while (running_) {
     bool any = false;
     // rt/tf carries every UAV's frame: each map -> uav<k>/base_link goes to UAV k's poses.
@@ -495,23 +494,37 @@ void Ros2Bridge::readLoop() {
       }
     }
     for (uint32_t id = 0; id < ep_->uavs.size(); ++id) any = readUav(id) || any;
-    const auto now = Clock::now();
-    if (now >= next_outputs) {
-      const bool mesh = now >= next_mesh;
-      publishOutputs(mesh);
-      next_outputs = now + std::chrono::duration_cast<Clock::duration>(
-                               std::chrono::duration<double>(config_.outputs_period_s));
-      if (mesh) {
-        next_mesh = now + std::chrono::duration_cast<Clock::duration>(
-                              std::chrono::duration<double>(config_.mesh_period_s));
-      }
-    }
     if (!any) {
       if (ep_->uavs.empty()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
       } else {
         ep_->uavs[0]->images.waitForData(std::chrono::milliseconds(2));
       }
+    }
+  }
+}
+
+// The outputs on a thread of their own: a large mesh takes a while to extract and send, and
+// the inputs (best effort, keep last 5) must not wait for it.
+void Ros2Bridge::outputsLoop() {
+  auto next_mesh = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double>(config_.mesh_period_s));
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(config_.outputs_period_s));
+  auto next = Clock::now();
+  while (running_) {
+    const auto now = Clock::now();
+    if (now < next) {
+      std::this_thread::sleep_for(
+          std::min<Clock::duration>(next - now, std::chrono::milliseconds(20)));
+      continue;
+    }
+    const bool mesh = now >= next_mesh;
+    publishOutputs(mesh);
+    next = now + period;
+    if (mesh) {
+      next_mesh = now + std::chrono::duration_cast<Clock::duration>(
+                            std::chrono::duration<double>(config_.mesh_period_s));
     }
   }
 }

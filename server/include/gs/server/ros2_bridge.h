@@ -72,6 +72,7 @@ class Ros2Bridge : public FleetLink {
   Ros2Bridge(Ros2BridgeConfig config, Mission* mission, FleetLink* native,
              std::unique_ptr<Endpoints> endpoints);
   void readLoop();
+  void outputsLoop();
   bool readUav(uint32_t id);  // true if anything arrived
   void forwardFrames(uint32_t id);
   void publishOutputs(bool with_mesh);
@@ -84,7 +85,8 @@ class Ros2Bridge : public FleetLink {
   std::mutex send_mutex_;  // plan stamps, sim time
   std::map<uint32_t, std::deque<std::pair<int64_t, uint64_t>>> plan_stamps_;  // stamp -> plan
   int64_t sim_time_ns_ = 0;
-  std::thread thread_;
+  std::thread thread_;          // inputs
+  std::thread outputs_thread_;  // tf, ISEs, mesh, mission state
   std::atomic<bool> running_{false};
   std::atomic<uint64_t> frames_forwarded_{0};
   std::atomic<uint64_t> inputs_refused_{0};
