@@ -35,6 +35,10 @@ int main(int argc, char** argv) {
   run->add_option("--scene-dir", opt.scene_dir,
                   "directory of real scene meshes (else GS_SCENE_DIR)");
   run->add_option("--timeout", opt.timeout, "wall-clock limit (s)")->capture_default_str();
+  run->add_option("--domain", opt.domain,
+                  "DDS domain of the run (ROS_DOMAIN_ID for ROS 2 tools); default: random, so "
+                  "that parallel runs never hear each other")
+      ->check(CLI::Range(0, 230));
   run->add_option("--http", opt.http, "gsd REST address (port 0 = any free port)")
       ->capture_default_str();
   run->add_option("--step", opt.step, "sim seconds per clock tick")->capture_default_str();

@@ -59,7 +59,8 @@ int runMission(RunOptions opt) {
   }
   // A domain and partition of its own, so that parallel runs never hear each other.
   std::random_device rd;
-  const uint32_t domain = 1 + (static_cast<uint32_t>(getpid()) ^ rd()) % 230;
+  const uint32_t domain = opt.domain >= 0 ? static_cast<uint32_t>(opt.domain)
+                                          : 1 + (static_cast<uint32_t>(getpid()) ^ rd()) % 230;
   const std::string partition = "mission-" + std::to_string(getpid()) + "-" + randomHex(6);
   const std::string token = randomHex(24);
   std::string scen_abs = fs::absolute(opt.scenario_file).string();
@@ -142,6 +143,12 @@ int runMission(RunOptions opt) {
     return 1;
   }
   const std::string host = opt.http.substr(0, opt.http.rfind(':'));
+  if (opt.ros2) {
+    std::cout << "mission: ROS 2 topics on DDS domain " << domain << " (ROS_DOMAIN_ID=" << domain
+              << (opt.security_dir.empty() ? ")"
+                                           : "; DDS Security on: only the fleet's keys may join)")
+              << std::endl;
+  }
   std::cout << "mission: dashboard http://" << host << ":" << port << "/  (token " << token
             << ")\nmission: logs in " << logs.string() << std::endl;
   for (int i = 0; i < opt.uavs; ++i) {

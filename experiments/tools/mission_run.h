@@ -11,6 +11,7 @@ namespace gs::experiments {
 struct RunOptions {
   std::string scenario_file, planner = "tsga", out_dir, scene_dir, http = "127.0.0.1:0";
   int uavs = 3;
+  int domain = -1;  // DDS domain (ROS_DOMAIN_ID for ROS 2 tools); -1: random per run
   std::uint64_t seed = 1, start_set = 0;
   double timeout = 3600.0, linger = 0.0, step = 0.2, coverage_every = 0.0;
   bool no_eval = false, free_running = false, charge = false, no_security = false;

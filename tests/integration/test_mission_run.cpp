@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "gs/protocol/ros2/dds.h"
 #include "process.h"
 
 namespace gs::testing {
@@ -228,6 +229,44 @@ TEST(MissionRun, Ros2WireUnderSecurityCompletesLikeTheNativeFreeRunningRun) {
 // both free-running and cut at 600 s of sim time (a minute each here): the same coverage
 // within a few points (timing differs run to run), and both safe. The whole missions are in
 // docs/EXPERIMENTS.md (scripts/ros2_compare.sh).
+// The acceptance, literally: a plain DDS reader using the ROS 2 types receives
+// nav_msgs/Path plans on rt/uav0/plan while `mission run --ros2` flies (without DDS Security,
+// which would keep this reader out).
+TEST(MissionRun, Ros2PlansReachAPlainDdsReaderDuringTheRun) {
+  const auto dir = tempDir("mission_ros2_reader");
+  const uint32_t domain = testDomain(77);
+  protocol::DdsConfig c;
+  c.domain_id = domain;
+  auto participant = protocol::Participant::create(c);
+  ASSERT_TRUE(participant.ok()) << participant.error().message();
+  auto plans = protocol::ros2::Ros2Reader<protocol::ros2::Path>::create(
+      *participant, "uav0/plan", protocol::ros2::Ros2Qos::latched());
+  ASSERT_TRUE(plans.ok());
+  Process mission;
+  ASSERT_TRUE(
+      mission.start({(binDir() / "mission").string(), "run", "--scenario",
+                     (sourceDir() / "sim_clients/scenarios/box_small.yaml").string(), "--uavs", "2",
+                     "--seed", "5", "--ros2", "--no-security", "--domain", std::to_string(domain),
+                     "--out", (dir / "o").string(), "--timeout", "240"},
+                    dir / "log"));
+  size_t received = 0, poses = 0;
+  while (mission.running()) {
+    for (const auto& p : plans->take().messages) {
+      ++received;
+      poses += p.poses.size();
+      EXPECT_EQ(p.header.frame_id, "map");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_EQ(mission.wait(std::chrono::seconds(10)), 0) << mission.log();
+  EXPECT_GT(received, 1u) << mission.log();
+  EXPECT_GT(poses, 0u);
+  EXPECT_NE(mission.log().find("ROS 2 topics on DDS domain " + std::to_string(domain)),
+            std::string::npos)
+      << mission.log();
+  fs::remove_all(dir);
+}
+
 TEST(MissionRun, Ros2WireOnThePowerPlantMapsLikeTheNativeWire) {
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
   GTEST_SKIP() << "two free-running missions compared by what they map in 60 s of wall time: "
