@@ -516,6 +516,51 @@ bool Reader<Msg>::waitForWriters(uint32_t count, std::chrono::milliseconds timeo
   return waitUntil(timeout, [&] { return matchedWriters() >= count; });
 }
 
+// ---------------------------------------------------------------- WaitSet
+
+Result<WaitSet> WaitSet::create(std::shared_ptr<Participant> participant) {
+  if (!participant) return makeError("dds", "null participant");
+  WaitSet w;
+  w.participant_ = std::move(participant);
+  w.waitset_ = dds_create_waitset(w.participant_->handle());
+  if (w.waitset_ < 0) {
+    const dds_return_t rc = w.waitset_;
+    w.waitset_ = 0;
+    return ddsError("dds_create_waitset", rc);
+  }
+  return w;
+}
+
+WaitSet::WaitSet(WaitSet&& other) noexcept
+    : participant_(std::move(other.participant_)), waitset_(other.waitset_) {
+  other.waitset_ = 0;
+}
+
+WaitSet& WaitSet::operator=(WaitSet&& other) noexcept {
+  if (this != &other) {
+    if (waitset_ > 0) dds_delete(waitset_);
+    participant_ = std::move(other.participant_);
+    waitset_ = other.waitset_;
+    other.waitset_ = 0;
+  }
+  return *this;
+}
+
+WaitSet::~WaitSet() {
+  if (waitset_ > 0) dds_delete(waitset_);
+}
+
+Status WaitSet::attachCondition(int32_t condition) {
+  if (waitset_ <= 0 || condition <= 0) return makeError("dds", "waitset or reader not open");
+  const dds_return_t rc = dds_waitset_attach(waitset_, condition, 0);
+  if (rc < 0) return ddsError("dds_waitset_attach", rc);
+  return std::nullopt;
+}
+
+bool WaitSet::wait(std::chrono::milliseconds timeout) {
+  return detail::waitForData(waitset_, timeout);
+}
+
 #define GS_INSTANTIATE(MSG)              \
   template const char* topicName<MSG>(); \
   template class Writer<MSG>;            \

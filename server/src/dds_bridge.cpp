@@ -16,6 +16,7 @@ struct DdsBridge::Endpoints {
   Writer<protocol::PathAssignment> plans;
   Writer<protocol::ClockTick> ticks;
   Writer<protocol::MissionState> mission;
+  protocol::WaitSet inputs;  // every reader above: a step ack wakes the loop at once
 };
 
 protocol::Result<std::unique_ptr<DdsBridge>> DdsBridge::create(const protocol::DdsConfig& config,
@@ -41,10 +42,16 @@ protocol::Result<std::unique_ptr<DdsBridge>> DdsBridge::create(const protocol::D
   if (!ticks.ok()) return ticks.error();
   auto ms = Writer<protocol::MissionState>::create(p);
   if (!ms.ok()) return ms.error();
+  auto inputs = protocol::WaitSet::create(p);
+  if (!inputs.ok()) return inputs.error();
+  for (const protocol::Status& e : {inputs->attach(*hellos), inputs->attach(*frames),
+                                    inputs->attach(*states), inputs->attach(*steps)}) {
+    if (e) return *e;
+  }
   auto ep = std::unique_ptr<Endpoints>(
       new Endpoints{p, std::move(hellos).value(), std::move(frames).value(),
                     std::move(states).value(), std::move(steps).value(), std::move(plans).value(),
-                    std::move(ticks).value(), std::move(ms).value()});
+                    std::move(ticks).value(), std::move(ms).value(), std::move(inputs).value()});
   return std::unique_ptr<DdsBridge>(new DdsBridge(mission, std::move(ep)));
 }
 
@@ -97,7 +104,9 @@ void DdsBridge::readLoop() {
     }
     any = any || !steps.empty();
 
-    if (!any) ep_->frames.waitForData(std::chrono::milliseconds(2));
+    // Woken by whichever input comes first (it used to wait on the frames alone, so a step
+    // ack waited out the 2 ms: most of a lockstep tick's wall time).
+    if (!any) ep_->inputs.wait(std::chrono::milliseconds(20));
   }
 }
 

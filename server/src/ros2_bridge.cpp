@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <optional>
+
 #include "gs/protocol/ros2/convert.h"
 
 namespace gs::server {
@@ -85,6 +87,7 @@ struct Ros2Bridge::Endpoints {
   Ros2Writer<ros2::Marker> ises;
   Ros2Writer<ros2::MarkerArray> mesh;
   Ros2Writer<ros2::String> mission_state;
+  std::optional<protocol::WaitSet> inputs;  // every reader: the loop wakes on any input
 };
 
 protocol::Result<std::unique_ptr<Ros2Bridge>> Ros2Bridge::create(
@@ -122,7 +125,8 @@ protocol::Result<std::unique_ptr<Ros2Bridge>> Ros2Bridge::create(
                                                      std::move(tf_in).value(),
                                                      std::move(ises).value(),
                                                      std::move(mesh).value(),
-                                                     std::move(state).value()});
+                                                     std::move(state).value(),
+                                                     std::nullopt});
   for (uint32_t id = 0; id < config.uavs; ++id) {
     auto images = Ros2Reader<ros2::Image>::create(
         p, uavTopic(ns, id, "camera/depth/image_rect_raw"), Ros2Qos::sensorData());
@@ -141,6 +145,16 @@ protocol::Result<std::unique_ptr<Ros2Bridge>> Ros2Bridge::create(
         std::move(images).value(), std::move(infos).value(), std::move(poses).value(),
         std::move(statuses).value(), std::move(plan).value()));
   }
+  auto inputs = protocol::WaitSet::create(p);
+  if (!inputs.ok()) return inputs.error();
+  if (auto e = inputs->attach(ep->tf_in)) return *e;
+  for (const auto& u : ep->uavs) {
+    for (const protocol::Status& e : {inputs->attach(u->images), inputs->attach(u->infos),
+                                      inputs->attach(u->poses), inputs->attach(u->statuses)}) {
+      if (e) return *e;
+    }
+  }
+  ep->inputs.emplace(std::move(inputs).value());
   return std::unique_ptr<Ros2Bridge>(
       new Ros2Bridge(std::move(config), mission, native, std::move(ep)));
 }
@@ -494,13 +508,8 @@ void Ros2Bridge::readLoop() {
       }
     }
     for (uint32_t id = 0; id < ep_->uavs.size(); ++id) any = readUav(id) || any;
-    if (!any) {
-      if (ep_->uavs.empty()) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
-      } else {
-        ep_->uavs[0]->images.waitForData(std::chrono::milliseconds(2));
-      }
-    }
+    // Woken by whichever input comes first; the timeout bounds how late a lost UAV is seen.
+    if (!any) ep_->inputs->wait(std::chrono::milliseconds(20));
   }
 }
 

@@ -79,6 +79,30 @@ TEST(Dds, EveryTopicDeliversBetweenTwoParticipants) {
   expectDelivered(sampleStepDone());
 }
 
+TEST(Dds, WaitSetWakesOnAnyOfItsReaders) {
+  auto station = participant();
+  auto uav = participant();
+  ASSERT_TRUE(station && uav);
+  auto hellos = Reader<UavHello>::create(station);
+  auto steps = Reader<StepDone>::create(station);
+  ASSERT_TRUE(hellos.ok() && steps.ok());
+  auto inputs = WaitSet::create(station);
+  ASSERT_TRUE(inputs.ok()) << inputs.error().message();
+  ASSERT_FALSE(inputs->attach(*hellos));
+  ASSERT_FALSE(inputs->attach(*steps));
+  EXPECT_FALSE(inputs->wait(50ms));  // nothing pending
+  auto writer = Writer<StepDone>::create(uav);
+  ASSERT_TRUE(writer.ok());
+  ASSERT_TRUE(writer->waitForReaders(1, 5s));
+  ASSERT_FALSE(writer->write(sampleStepDone()));
+  // The second reader's sample wakes it, long before the timeout.
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_TRUE(inputs->wait(5s));
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 2s);
+  EXPECT_EQ(steps->take().messages.size(), 1u);
+  EXPECT_FALSE(inputs->wait(50ms));  // taken: nothing pending again
+}
+
 TEST(Dds, EachMessageNamesTheParticipantThatWroteIt) {
   auto a = participant();
   auto b = participant();

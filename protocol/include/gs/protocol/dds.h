@@ -181,6 +181,8 @@ class Reader {
   bool waitForData(std::chrono::milliseconds timeout);
   uint32_t matchedWriters() const;
   bool waitForWriters(uint32_t count, std::chrono::milliseconds timeout) const;
+  // Its read condition (any sample or instance change), for a WaitSet over several readers.
+  int32_t readCondition() const { return condition_; }
 
  private:
   Reader() = default;
@@ -192,6 +194,30 @@ class Reader {
   int32_t reader_ = 0;
   int32_t waitset_ = 0;
   int32_t condition_ = 0;
+};
+
+// Waits on several readers at once: a thread that serves many topics wakes as soon as any of
+// them has data, rather than polling one of them with a timeout.
+class WaitSet {
+ public:
+  static Result<WaitSet> create(std::shared_ptr<Participant> participant);
+  WaitSet(WaitSet&& other) noexcept;
+  WaitSet& operator=(WaitSet&& other) noexcept;
+  ~WaitSet();
+
+  // Any reader with a readCondition(): Reader<Msg>, ros2::Ros2Reader<Msg>.
+  template <typename AnyReader>
+  Status attach(const AnyReader& reader) {
+    return attachCondition(reader.readCondition());
+  }
+  // True when an attached reader has data (or an instance changed); false on timeout.
+  bool wait(std::chrono::milliseconds timeout);
+
+ private:
+  WaitSet() = default;
+  Status attachCondition(int32_t condition);
+  std::shared_ptr<Participant> participant_;
+  int32_t waitset_ = 0;
 };
 
 }  // namespace gs::protocol

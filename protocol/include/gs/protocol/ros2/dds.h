@@ -90,6 +90,7 @@ class Ros2Reader {
   uint32_t matchedWriters() const;
   bool waitForWriters(uint32_t count, std::chrono::milliseconds timeout) const;
   const std::string& rosName() const { return ros_name_; }
+  int32_t readCondition() const { return condition_; }  // for a protocol::WaitSet
 
  private:
   Ros2Reader() = default;
