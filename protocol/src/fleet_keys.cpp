@@ -216,7 +216,7 @@ std::vector<std::string> ros2UavSubscribes(const std::string& uav) {
 const std::vector<std::string> kRos2StationPublishes = {"rt/*uav*/plan", "rt/*clock", "rt/tf",
                                                         "rt/*gs/*"};
 const std::vector<std::string> kRos2StationSubscribes = {"rt/*uav*/camera/depth/*", "rt/*uav*/pose",
-                                                         "rt/*uav*/status"};
+                                                         "rt/*uav*/status", "rt/tf"};
 
 // One publish or subscribe rule; an empty partition = the default partition (ROS 2's).
 std::string rulePart(const char* tag, const std::vector<std::string>& topics,

@@ -58,12 +58,15 @@ int main(int argc, char** argv) {
       ros2::Ros2Writer<ros2::PoseStamped>::create(*p, "uav0/pose", Ros2Qos::sensorData()).ok();
   const bool ros2_pose1 =
       ros2::Ros2Writer<ros2::PoseStamped>::create(*p, "uav1/pose", Ros2Qos::sensorData()).ok();
+  const bool ros2_tf_reader =
+      ros2::Ros2Reader<ros2::TFMessage>::create(*p, "tf", Ros2Qos::tf()).ok();
   auto b = [](bool v) { return v ? "true" : "false"; };
   std::printf(
       "{\"participant\":true,\"hello_writer\":%s,\"matched\":%s,\"hello_written\":%s,"
       "\"plan_writer\":%s,\"tick_writer\":%s,\"ros2_plan_writer\":%s,"
-      "\"ros2_clock_writer\":%s,\"ros2_uav0_pose_writer\":%s,\"ros2_uav1_pose_writer\":%s}\n",
+      "\"ros2_clock_writer\":%s,\"ros2_uav0_pose_writer\":%s,\"ros2_uav1_pose_writer\":%s,"
+      "\"ros2_tf_reader\":%s}\n",
       b(bool(hello)), b(matched), b(written), b(bool(plan)), b(bool(tick)), b(ros2_plan),
-      b(ros2_clock), b(ros2_pose0), b(ros2_pose1));
+      b(ros2_clock), b(ros2_pose0), b(ros2_pose1), b(ros2_tf_reader));
   return 0;
 }

@@ -199,6 +199,7 @@ TEST_F(DdsSecurity, StationMayWriteItsRos2TopicsButNotAUavs) {
   EXPECT_TRUE(report.value("ros2_plan_writer", false)) << report.dump();
   EXPECT_TRUE(report.value("ros2_clock_writer", false)) << report.dump();
   EXPECT_FALSE(report.value("ros2_uav0_pose_writer", true)) << report.dump();
+  EXPECT_TRUE(report.value("ros2_tf_reader", false)) << report.dump();  // UAVs' poses as tf
 }
 
 TEST_F(DdsSecurity, MissingFilesAreAClearError) {
