@@ -106,10 +106,21 @@ int UavClient::runRos2() {
     }
     last_status_wall = Clock::now();
   };
+  std::string station;  // the participant whose plans are followed
   auto takePlans = [&] {
     auto batch = plan_r->take();
-    for (const auto& path : batch.messages) {
+    for (size_t i = 0; i < batch.messages.size(); ++i) {
+      const auto& path = batch.messages[i];
       const int64_t stamp = ros2::fromRosTime(path.header.stamp);
+      // A resumed station goes on from its checkpoint's sim time, so its first plans may be
+      // stamped before the last one of the station that crashed: follow the new one.
+      if (!batch.senders[i].empty() && batch.senders[i] != station) {
+        if (!station.empty()) {
+          spdlog::warn("UAV {}: plans now come from another station participant (restarted)", id);
+          plan_stamp = 0;
+        }
+        station = batch.senders[i];
+      }
       if (stamp <= plan_stamp) continue;
       auto plan = ros2::fromRosPath(path, id, static_cast<uint64_t>(stamp));
       if (!plan) {
