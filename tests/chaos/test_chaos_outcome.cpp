@@ -113,14 +113,20 @@ TEST(ChaosOutcome, AFleetThatRejoinsInTimeCompletes) {
 TEST(ChaosOutcome, ARestartedUavResumesWhereItWasAndItsDistanceAddsUp) {
   const auto dir = tempDir("chaos_resume_uav");
   // Short steps: the mission lasts long enough in wall time to be killed in the middle.
-  Fleet f(dir, 1, {"--rejoin-timeout", "60", "--step", "0.05"});
+  Fleet f(dir, 1, {"--rejoin-timeout", "60", "--step", "0.02"});
   ASSERT_TRUE(f.gsd.ok()) << f.gsd.process.log();
   f.gsd.collectEvents();
   const std::string state = (dir / "uav0.state").string();
   Process first, again;
   ASSERT_TRUE(f.startUav(first, 0, "0", {"--state-file", state}));
   ASSERT_TRUE(f.waitForPlanFor(0, 60s)) << f.gsd.process.log();
-  std::this_thread::sleep_for(1500ms);  // fly a little of the plan (the mission takes ~5 s)
+  // Fly a little of the plan, then kill: by what the UAV saved, not by wall time (a faster
+  // station once finished the whole mission inside a fixed sleep).
+  for (int i = 0; i < 3000 && f.gsd.process.running(); ++i) {
+    const json s = json::parse(fs::exists(state) ? readFile(state) : "", nullptr, false);
+    if (s.is_object() && s.value("distance_flown_m", 0.0) > 1.0) break;
+    std::this_thread::sleep_for(5ms);
+  }
   first.kill(SIGKILL);
   ASSERT_TRUE(fs::exists(state));
   const json saved = json::parse(readFile(state), nullptr, false);
@@ -168,7 +174,13 @@ std::string killAndResume(const std::string& name, const std::vector<std::string
   Process u0, u1;
   EXPECT_TRUE(first->startUav(u0, 0, "0") && first->startUav(u1, 1, "1"));
   EXPECT_TRUE(first->waitForPlanFor(1, 60s)) << first->gsd.process.log();
-  std::this_thread::sleep_for(1500ms);
+  // Kill in the middle of the mission by its sim time (box_small ends near 60 s), not after a
+  // fixed wall time, which a faster station outruns.
+  for (int i = 0; i < 3000 && first->gsd.process.running(); ++i) {
+    const json s = first->gsd.get("/api/v1/status");
+    if (s.is_object() && s.value("sim_time_s", 0.0) > 15.0) break;
+    std::this_thread::sleep_for(10ms);
+  }
   EXPECT_TRUE(first->gsd.process.running()) << "the mission ended before the kill";
   const json before = first->gsd.get("/api/v1/status");
   first->gsd.process.kill(SIGKILL);
