@@ -4,10 +4,12 @@ include(GoogleTest)
 # those tests skip with a message). Override with -DGS_SCENE_DIR=... or the env var.
 set(GS_SCENE_DIR "${CMAKE_SOURCE_DIR}/../shared/scenes" CACHE PATH "Directory of real scene meshes")
 
-# gs_add_gtest(NAME SOURCES ... LIBS ... [LABELS ...] [TIMEOUT s])
+# gs_add_gtest(NAME SOURCES ... LIBS ... [LABELS ...] [TIMEOUT s] [RESOURCE_LOCK name])
+# RESOURCE_LOCK: the binary's tests never run at the same time as each other (or as other
+# tests naming the same lock).
 # One GoogleTest binary; each TEST becomes a ctest test carrying the labels.
 function(gs_add_gtest name)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT;RESOURCE_LOCK" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
   gs_set_warnings(${name})
@@ -26,10 +28,14 @@ function(gs_add_gtest name)
   # LABELS would keep the first label and read the others as property names. One label made
   # of all of them ("slow-integration-chaos") still answers ctest's -L / -LE, which are regexes.
   string(REPLACE ";" "-" labels "${labels}")
+  set(lock "")
+  if(ARG_RESOURCE_LOCK)
+    set(lock RESOURCE_LOCK ${ARG_RESOURCE_LOCK})
+  endif()
   gtest_discover_tests(${name}
     DISCOVERY_MODE PRE_TEST
     DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${labels}" TIMEOUT ${ARG_TIMEOUT})
+    PROPERTIES LABELS "${labels}" TIMEOUT ${ARG_TIMEOUT} ${lock})
 endfunction()
 
 # gs_add_benchmark(NAME SOURCES ... LIBS ...): built by the test command, never run by ctest.

@@ -26,14 +26,9 @@ std::string uavTopic(const std::string& ns, uint32_t id, const char* name) {
   return ns + "uav" + std::to_string(id) + "/" + name;
 }
 
-protocol::UavStatus statusOf(protocol::UavStatus reported) {
+protocol::UavStatus nativeStatus(protocol::UavStatus reported) {
   // A ROS 2 UAV's "done" (its plan flown to the end) is what a native UAV calls idle.
   return reported == protocol::UavStatus::kDone ? protocol::UavStatus::kIdle : reported;
-}
-
-template <typename T>
-protocol::Status statusOf(const protocol::Result<T>& r) {
-  return r.ok() ? protocol::Status{} : protocol::Status{r.error()};
 }
 
 }  // namespace
@@ -114,8 +109,8 @@ protocol::Result<std::unique_ptr<Ros2Bridge>> Ros2Bridge::create(
   auto mesh = Ros2Writer<ros2::MarkerArray>::create(
       p, ns + "gs/mesh", Ros2Qos{true, true, static_cast<uint32_t>(kMeshChunksMax)});
   auto state = Ros2Writer<ros2::String>::create(p, ns + "gs/mission_state", Ros2Qos::latched());
-  for (const protocol::Status& s : {statusOf(clock), statusOf(tf), statusOf(tf_in), statusOf(ises),
-                                    statusOf(mesh), statusOf(state)}) {
+  for (const protocol::Status& s : {clock.status(), tf.status(), tf_in.status(), ises.status(),
+                                    mesh.status(), state.status()}) {
     if (s) return *s;
   }
   auto ep = std::unique_ptr<Endpoints>(new Endpoints{p,
@@ -138,7 +133,7 @@ protocol::Result<std::unique_ptr<Ros2Bridge>> Ros2Bridge::create(
         Ros2Reader<ros2::String>::create(p, uavTopic(ns, id, "status"), Ros2Qos::reliableDefault());
     auto plan = Ros2Writer<ros2::Path>::create(p, uavTopic(ns, id, "plan"), Ros2Qos::latched());
     for (const protocol::Status& s :
-         {statusOf(images), statusOf(infos), statusOf(poses), statusOf(statuses), statusOf(plan)}) {
+         {images.status(), infos.status(), poses.status(), statuses.status(), plan.status()}) {
       if (s) return *s;
     }
     ep->uavs.push_back(std::make_unique<UavInput>(
@@ -296,7 +291,6 @@ void Ros2Bridge::publishOutputs(bool with_mesh) {
 // ---------------------------------------------------------------- ROS 2 -> station
 
 void Ros2Bridge::refuse(uint32_t id, const std::string& topic, const protocol::Error& error) {
-  ++inputs_refused_;
   UavInput& u = *ep_->uavs[id];
   // Images count as refused frames, as on the native wire (mission metrics); the rest is
   // reported at most every 2 s per UAV and topic: a misconfigured UAV repeats the same bad field at
@@ -360,7 +354,7 @@ bool Ros2Bridge::readUav(uint32_t id) {
     s.uav_id = id;
     s.stamp_ns = u.pose_history.back().first;
     s.T_W_B = u.pose_history.back().second;
-    s.status = statusOf(u.report.status);
+    s.status = nativeStatus(u.report.status);
     {
       std::lock_guard lock(send_mutex_);
       for (const auto& [stamp, plan_id] : plan_stamps_[id]) {
@@ -475,11 +469,7 @@ void Ros2Bridge::forwardFrames(uint32_t id) {
         frame.T_W_B = *pose;
         frame.image = std::move(depth).value();
         // The mission counts and logs what it refuses itself.
-        if (mission_->onFrame(std::move(frame), p.sender)) {
-          ++inputs_refused_;
-        } else {
-          ++frames_forwarded_;
-        }
+        (void)mission_->onFrame(std::move(frame), p.sender);
       }
     }
     if (e) refuse(id, "image", *e);

@@ -64,13 +64,8 @@ int UavClient::run() {
   auto plan_r = Reader<protocol::PathAssignment>::create(p);
   auto mission_r = Reader<protocol::MissionState>::create(p);
   for (const protocol::Status& s :
-       {hello_w.ok() ? protocol::Status{} : protocol::Status{hello_w.error()},
-        frame_w.ok() ? protocol::Status{} : protocol::Status{frame_w.error()},
-        state_w.ok() ? protocol::Status{} : protocol::Status{state_w.error()},
-        step_w.ok() ? protocol::Status{} : protocol::Status{step_w.error()},
-        tick_r.ok() ? protocol::Status{} : protocol::Status{tick_r.error()},
-        plan_r.ok() ? protocol::Status{} : protocol::Status{plan_r.error()},
-        mission_r.ok() ? protocol::Status{} : protocol::Status{mission_r.error()}}) {
+       {hello_w.status(), frame_w.status(), state_w.status(), step_w.status(), tick_r.status(),
+        plan_r.status(), mission_r.status()}) {
     if (s) {
       spdlog::error("UAV {}: DDS endpoint: {}", id, s->message());
       return 2;

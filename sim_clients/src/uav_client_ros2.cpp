@@ -26,15 +26,6 @@ namespace gs::sim {
 namespace ros2 = protocol::ros2;
 using Clock = std::chrono::steady_clock;
 
-namespace {
-
-template <typename T>
-protocol::Status statusOf(const protocol::Result<T>& r) {
-  return r.ok() ? protocol::Status{} : protocol::Status{r.error()};
-}
-
-}  // namespace
-
 int UavClient::runRos2() {
   const auto& sc = config_.scenario;
   const uint32_t id = config_.id;
@@ -69,8 +60,8 @@ int UavClient::runRos2() {
   auto mission_r =
       ros2::Ros2Reader<ros2::String>::create(p, ns + "gs/mission_state", ros2::Ros2Qos::latched());
   for (const protocol::Status& s :
-       {statusOf(image_w), statusOf(info_w), statusOf(pose_w), statusOf(status_w),
-        statusOf(clock_r), statusOf(plan_r), statusOf(mission_r)}) {
+       {image_w.status(), info_w.status(), pose_w.status(), status_w.status(), clock_r.status(),
+        plan_r.status(), mission_r.status()}) {
     if (s) {
       spdlog::error("UAV {}: ROS 2 endpoint: {}", id, s->message());
       return 2;

@@ -16,6 +16,9 @@ struct Error {
   std::string message() const { return field.empty() ? reason : field + ": " + reason; }
 };
 
+// Status for checks that produce no value: empty optional = success.
+using Status = std::optional<Error>;
+
 template <typename T>
 class Result {
  public:
@@ -29,6 +32,8 @@ class Result {
   T& value() & { return std::get<T>(v_); }
   T&& value() && { return std::get<T>(std::move(v_)); }
   const Error& error() const { return std::get<Error>(v_); }
+  // The error alone (empty when ok), e.g. to check a list of results in one loop.
+  Status status() const { return ok() ? Status{} : Status{error()}; }
 
   const T* operator->() const { return &value(); }
   T* operator->() { return &value(); }
@@ -38,9 +43,6 @@ class Result {
  private:
   std::variant<T, Error> v_;
 };
-
-// Status for checks that produce no value: empty optional = success.
-using Status = std::optional<Error>;
 
 inline Error makeError(std::string field, std::string reason) {
   return Error{std::move(field), std::move(reason)};

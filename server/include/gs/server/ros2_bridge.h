@@ -62,10 +62,6 @@ class Ros2Bridge : public FleetLink {
   protocol::Status sendTick(const protocol::ClockTick& tick) override;
   protocol::Status sendMissionState(const protocol::MissionState& state) override;
 
-  // Counters for logs and tests.
-  uint64_t framesForwarded() const { return frames_forwarded_; }
-  uint64_t inputsRefused() const { return inputs_refused_; }
-
  private:
   struct Endpoints;
   struct UavInput;
@@ -88,8 +84,6 @@ class Ros2Bridge : public FleetLink {
   std::thread thread_;          // inputs
   std::thread outputs_thread_;  // tf, ISEs, mesh, mission state
   std::atomic<bool> running_{false};
-  std::atomic<uint64_t> frames_forwarded_{0};
-  std::atomic<uint64_t> inputs_refused_{0};
 };
 
 }  // namespace gs::server
