@@ -11,6 +11,7 @@ set(GS_PLANNER_SOURCES
   src/round.cpp
   src/round_cache.cpp
   src/mission_planner.cpp
+  src/keep_out.cpp
   src/intra_paths.cpp
   src/tsp/local_search.cpp
   src/tsp/atsp.cpp

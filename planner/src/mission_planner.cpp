@@ -14,6 +14,7 @@
 #include "gs/planner/round.h"
 #include "gs/planner/tsp/atsp.h"
 #include "intra_paths.h"
+#include "keep_out.h"
 
 namespace gs::planner {
 namespace {
@@ -47,7 +48,8 @@ struct MissionPlanner::State {
   std::vector<mapping::BlockIndex> pending_changes;
   std::unordered_map<mapping::GlobalVoxelIndex, int, mapping::Index3Hash> visits;
   std::unordered_set<mapping::Index3, mapping::Index3Hash> swept;  // recovery sweeps done
-  std::unordered_map<uint32_t, int> relocations;  // per UAV, since it last had a cluster
+  std::unordered_map<uint32_t, int> relocations;           // per UAV, since it last had a cluster
+  std::unordered_map<uint32_t, int> unposed_explorations;  // the same, for ISEs without poses
   std::unordered_set<mapping::Index3, mapping::Index3Hash> explored;  // frontier cells flown to
   // Per ISE: plans in which a pose seeing it was skipped for having no path from the pose before.
   std::unordered_map<mapping::GlobalVoxelIndex, int, mapping::Index3Hash> dead_ends;
@@ -67,6 +69,7 @@ Status validate(const MissionPlannerConfig& c) {
   if (!(c.viewpoints.frontier_shift >= 0.0 && c.viewpoints.frontier_shift < 1.0))
     return bad("frontier_shift must be in [0, 1)");
   if (c.min_member_ises < 1) return bad("min_member_ises must be >= 1");
+  if (c.max_unposed_explorations < 0) return bad("max_unposed_explorations must be >= 0");
   if (!(c.replan.replan_fraction > 0.0 && c.replan.replan_fraction <= 1.0))
     return bad("replan_fraction must be in (0, 1]");
   if (!(std::isfinite(c.lambda_tc) && c.lambda_tc >= 0.0) ||
@@ -139,14 +142,23 @@ bool MissionPlanner::shouldReplan(const std::vector<mapping::GlobalVoxelIndex>& 
 }
 
 FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
-                               const std::vector<UavPlanningInput>& uavs) {
+                               const std::vector<UavPlanningInput>& uavs,
+                               std::span<const KeepOut> keep_out) {
   FleetPlan out;
   if (!status_.ok()) {
     out.status = status_;
     return out;
   }
   try {
-    return planRound(map, uavs);
+    for (const auto& k : keep_out) {
+      if (!isFinite(k.center_W) || !std::isfinite(k.radius) || k.radius < 0.0) {
+        out.status = Status::error(ErrorCode::kBadArgument,
+                                   "planner: keep_out of uav " + std::to_string(k.uav_id) +
+                                       " is not finite or has a negative radius");
+        return out;
+      }
+    }
+    return planRound(map, uavs, keep_out);
   } catch (const std::exception& e) {
     // The allocation and TSP libraries check their preconditions by throwing; a round that
     // breaks one is a failed round, not a station that stops.
@@ -156,7 +168,8 @@ FleetPlan MissionPlanner::plan(const mapping::Mapper& map,
 }
 
 FleetPlan MissionPlanner::planRound(const mapping::Mapper& map,
-                                    const std::vector<UavPlanningInput>& uavs) {
+                                    const std::vector<UavPlanningInput>& uavs,
+                                    std::span<const KeepOut> keep_out) {
   const auto t_start = Clock::now();
   FleetPlan out;
   State& st = *state_;
@@ -272,7 +285,10 @@ FleetPlan MissionPlanner::planRound(const mapping::Mapper& map,
                            static_cast<int>(std::floor(p.z())));
   };
   auto sweepIfStuck = [&](int k, UavPath& path) {
-    if (!path.clusters.empty()) st.relocations[uavs[k].id] = 0;
+    if (!path.clusters.empty()) {
+      st.relocations[uavs[k].id] = 0;
+      st.unposed_explorations[uavs[k].id] = 0;
+    }
     if (!path.waypoints.empty() || out.nothing_left) return;
     Eigen::Vector3d p = uavs[k].pose.position_W;
     if (!st.swept.insert(spotOf(p)).second) {
@@ -331,11 +347,19 @@ FleetPlan MissionPlanner::planRound(const mapping::Mapper& map,
     }
     return obstacles;
   };
-  // No surface seen yet: nothing for the ISE pipeline to plan, so explore the bounds. Each
-  // asking UAV, in input order, takes the nearest (roadmap length) frontier cell not flown to
-  // before nor taken this round, flies there and looks around on the spot.
-  if (out.nothing_left && config_.explore_without_surface && !planned.empty() &&
-      !surfaceSeen(layer, map.config().hit_obstacles ? &map.hits() : nullptr)) {
+  // No surface seen yet: nothing for the ISE pipeline to plan, so explore the bounds. Surface
+  // seen, but no ISE left has a pose in the free space known so far (a lone UAV that mapped a
+  // little from a start high on the structure): explore the frontiers within camera range of
+  // those ISEs, a bounded number of times per UAV between plans with clusters, before calling
+  // the mission complete. Each asking UAV, in input order, takes the nearest (roadmap length)
+  // frontier cell not flown to before nor taken this round, flies there and looks around.
+  const bool surface_seen = !out.nothing_left || planned.empty() ||
+                            surfaceSeen(layer, map.config().hit_obstacles ? &map.hits() : nullptr);
+  const bool explore_bounds = out.nothing_left && config_.explore_without_surface && !surface_seen;
+  const bool explore_unposed = out.nothing_left && surface_seen && !planned.empty() &&
+                               !round.unreachable_ises.empty() &&
+                               config_.max_unposed_explorations > 0;
+  if (explore_bounds || explore_unposed) {
     FrontierConfig fc;
     fc.cell_size = config_.frontier_cell;
     const double clearance = config_.map_view.unknown_clearance >= 0.0
@@ -344,9 +368,18 @@ FleetPlan MissionPlanner::planRound(const mapping::Mapper& map,
     const std::vector<FrontierTarget> targets = frontierTargets(layer, *st.view, clearance, fc);
     std::vector<QueryId> target_query;
     std::vector<size_t> target_of;
+    // Near an ISE without a pose: within the camera's range plus the clearance a pose keeps.
+    const double near = config_.viewpoints.camera.max_range + clearance;
+    auto nearUnposed = [&](const Eigen::Vector3d& p_W) {
+      for (uint32_t i : round.unreachable_ises) {
+        if ((layer.voxelCenter(ise_inputs[i].voxel) - p_W).norm() <= near) return true;
+      }
+      return false;
+    };
     for (size_t i = 0; i < targets.size(); ++i) {
       QueryId q = 0;
       if (st.explored.count(targets[i].cell)) continue;
+      if (explore_unposed && !nearUnposed(targets[i].pose.position_W)) continue;
       if (!st.round->addQuery(targets[i].pose.position_W, &q).ok()) continue;
       target_query.push_back(q);
       target_of.push_back(i);
@@ -355,6 +388,10 @@ FleetPlan MissionPlanner::planRound(const mapping::Mapper& map,
     std::vector<char> taken(target_query.size(), 0);
     for (size_t a = 0; a < planned.size() && !target_query.empty(); ++a) {
       const int k = planned[a];
+      if (explore_unposed &&
+          st.unposed_explorations[uavs[k].id] >= config_.max_unposed_explorations) {
+        continue;
+      }
       const QueryId src[1] = {round.uav_query[k]};
       const SearchResult s = st.round->roadmap().searchTargets(src, target_query);
       int best = -1;
@@ -385,6 +422,7 @@ FleetPlan MissionPlanner::planRound(const mapping::Mapper& map,
       }
       path.length_m = leg.length;
       path.exploring = true;
+      if (explore_unposed) ++st.unposed_explorations[uavs[k].id];
       out.nothing_left = false;
     }
   }
@@ -462,6 +500,7 @@ FleetPlan MissionPlanner::planRound(const mapping::Mapper& map,
     QueryId at = round.uav_query[k];
     int prev_node = M + k;
     std::set<uint32_t> seen_ises;
+    const KeepOutSpheres keep = keepOutSpheresFor(keep_out, uavs[k].id, uavs[k].pose.position_W);
     for (int c : alloc.assignments[a].clusters) {
       if (config_.horizon_clusters > 0 &&
           static_cast<int>(path.clusters.size()) >= config_.horizon_clusters) {
@@ -482,9 +521,29 @@ FleetPlan MissionPlanner::planRound(const mapping::Mapper& map,
           leg_obstacles = firstLegObstacles(k, st.round->roadmap().queryPosition(at),
                                             round.viewpoints[vp].pose.position_W);
         }
-        if (!st.round->roadmap()
-                 .findPath(at, round.viewpoint_query[vp], leg_obstacles, &leg)
-                 .ok()) {
+        // A pose where another UAV will stay: left for a later round, or, beside a lost UAV,
+        // a dead end (given up in the end: it will not move away).
+        const int inside = keep.containing(round.viewpoints[vp].pose.position_W);
+        if (inside >= 0) {
+          if (keep.lasting[inside]) {
+            for (uint32_t i : round.visible[vp]) ++st.dead_ends[ise_inputs[i].voxel];
+          }
+          continue;
+        }
+        Status found =
+            st.round->roadmap().findPath(at, round.viewpoint_query[vp], leg_obstacles, &leg);
+        // A leg through a keep-out is searched again around every keep-out.
+        const int crossed = found.ok() ? keep.crossedBy(leg.waypoints_W) : -1;
+        if (crossed >= 0) {
+          std::vector<SphereObstacle> around = leg_obstacles;
+          around.insert(around.end(), keep.spheres.begin(), keep.spheres.end());
+          found = st.round->roadmap().findPath(at, round.viewpoint_query[vp], around, &leg);
+          if (!found.ok() && !keep.lasting[crossed]) {
+            blocked_by_uav = true;  // around a UAV that will move on: a later round
+            break;
+          }
+        }
+        if (!found.ok()) {
           if (!leg_obstacles.empty()) {
             blocked_by_uav = true;  // another UAV in the way now: leave it for a later round
             break;

@@ -93,6 +93,21 @@ bool FleetSeparation::deconflict(uint32_t id, const UavRegistry& registry, doubl
   return true;
 }
 
+std::vector<planner::KeepOut> FleetSeparation::keepOuts(const UavRegistry& registry, double now_s,
+                                                        std::span<const uint32_t> asking) const {
+  std::vector<planner::KeepOut> out;
+  if (!config_.enabled) return out;
+  for (const auto& [id, _] : registry.distancesFlown()) {
+    const UavRecord* r = registry.find(id);
+    if (r == nullptr || !r->state_received) continue;
+    // An asking UAV gets a new plan this round: where it is now is no place it stays.
+    if (!r->lost && std::find(asking.begin(), asking.end(), id) != asking.end()) continue;
+    out.push_back(
+        {id, predicted(*r, now_s).knots().back().p_W, config_.separation.min_separation, r->lost});
+  }
+  return out;
+}
+
 void FleetSeparation::planSent(uint32_t id, const UavRecord& r, double now_s,
                                const std::vector<planner::PlannedWaypoint>& waypoints) {
   sent_[id] = planner::Trajectory::fromPlan(

@@ -127,12 +127,23 @@ bool PlanningStep::step(double sim_time_s) {
   // Every UAV idle with nothing to do and nothing new mapped: no reachable work is left.
   if (!any_needs) return all_idle && all_stale;
 
+  std::vector<uint32_t> asking;
+  for (const auto& in : inputs) {
+    if (in.needs_plan) asking.push_back(in.id);
+  }
+  std::vector<planner::KeepOut> keep_out;
+  {
+    std::lock_guard lock(mutex_);  // before the fleet's lock, as in publish()
+    fleet_->read([&](const UavRegistry& registry) {
+      keep_out = separation_->keepOuts(registry, sim_time_s, asking);
+    });
+  }
   // Exclusive: the planner takes the changed-block list, and integration must not change the
   // map under a running round.
   const planner::FleetPlan plan =
       map_->update([&](const mapping::Mapper& mapper, const auto& changed) {
         planner_->mapChanged(changed);
-        return planner_->plan(mapper, inputs);
+        return planner_->plan(mapper, inputs, keep_out);
       });
   if (!plan.status.ok()) {
     uint64_t n = 0;

@@ -1,11 +1,13 @@
 // coveringMembers: the subset of a cluster's poses a UAV flies to; MissionPlanner's config checks;
-// exploration of a map with no surface.
+// exploration of a map with no surface, and of frontiers near ISEs without a pose; legs routed
+// around where other UAVs will stay (KeepOut).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <memory>
 #include <vector>
 
+#include "analytic_scene.h"
 #include "gs/planner/mission_planner.h"
 
 namespace gs::planner {
@@ -107,6 +109,9 @@ TEST(MissionPlannerConfig, BadAlgorithmFirstClusterShiftThresholdOrFractionIsRef
   c.min_member_ises = 0;
   expectRefused(c, "min_member_ises");
   c.min_member_ises = 1;
+  c.max_unposed_explorations = -1;
+  expectRefused(c, "max_unposed_explorations");
+  c.max_unposed_explorations = 3;
   for (double f : {0.0, 1.5, std::nan("")}) {
     c.replan.replan_fraction = f;
     expectRefused(c, "replan_fraction");
@@ -252,6 +257,164 @@ TEST(MissionPlannerExploration, ARestoredMemoryPlansAsTheOriginalWould) {
   MissionPlanner fresh(exploringConfig(bounds));
   EXPECT_NE(fresh.plan(*map, {u}).paths[0].waypoints.back().position_W,
             a.paths[0].waypoints.back().position_W);
+}
+
+// A wall 12 m wide and 4 m high at x = 8 m, seen by a UAV at the origin: frames facing the wall
+// and a look around. The planner's δ_pose puts the wall's viewpoints in the mapped free space.
+struct WallSite {
+  Aabb bounds;
+  Eigen::Vector3d start{0, 0, 2};
+  std::unique_ptr<mapping::Mapper> map;
+  UavPlanningInput uav;
+  explicit WallSite(bool look_around = true) {
+    bounds.min = Eigen::Vector3d(-10, -10, 0);
+    bounds.max = Eigen::Vector3d(14, 10, 6);
+    mapping::Mapper::Config mc;
+    mc.layer.voxel_size = 0.3;
+    mc.layer.bounds = bounds;
+    mc.update_mesh = false;
+    map = std::make_unique<mapping::Mapper>(mc);
+    mapping::testing::AnalyticScene scene;
+    scene.boxes.push_back({Eigen::Vector3d(8, -6, 0), Eigen::Vector3d(9, 6, 4)});
+    const mapping::CameraIntrinsics k{80, 80, 80, 60, 1.0, 9.5};
+    for (double yaw_deg : {-50.0, -25.0, 0.0, 25.0, 50.0, 90.0, 180.0, 270.0}) {
+      if (!look_around && std::abs(yaw_deg) > 60.0) continue;
+      const double a = yaw_deg * 3.14159265358979 / 180.0;
+      mapping::testing::RenderedFrame f;
+      const Eigen::Vector3d target = start + Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);
+      mapping::testing::render(scene, mapping::testing::lookAt(start, target), k, 160, 120, &f);
+      EXPECT_TRUE(map->integrate(f.frame).ok());
+    }
+    uav.id = 7;
+    uav.pose.position_W = start;
+    uav.needs_plan = true;
+  }
+};
+
+MissionPlannerConfig wallConfig(const Aabb& bounds) {
+  MissionPlannerConfig c = exploringConfig(bounds);
+  c.viewpoints.camera.max_range = 9.5;
+  c.viewpoints.delta_pose = 4.0;
+  return c;
+}
+
+double closestTo(const UavPath& p, const Eigen::Vector3d& start, const Eigen::Vector3d& c) {
+  double best = (start - c).norm();
+  Eigen::Vector3d a = start;
+  for (const auto& w : p.waypoints) {
+    const Eigen::Vector3d d = w.position_W - a;
+    const double t =
+        d.squaredNorm() > 0 ? std::clamp((c - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+    best = std::min(best, (a + t * d - c).norm());
+    a = w.position_W;
+  }
+  return best;
+}
+
+TEST(MissionPlannerKeepOut, ALegThroughAKeepOutGoesAroundItAndOthersAreUnchanged) {
+  const WallSite site;
+  const MissionPlannerConfig c = wallConfig(site.bounds);
+  const FleetPlan plain = MissionPlanner(c).plan(*site.map, {site.uav});
+  ASSERT_TRUE(plain.status.ok()) << plain.status.message;
+  const UavPath& p0 = plain.paths.at(0);
+  ASSERT_GE(p0.waypoints.size(), 2u) << "the wall gives the UAV viewpoints to fly to";
+  // A keep-out on the middle of the plan's longest leg, away from every viewpoint it flies to.
+  Eigen::Vector3d a = site.start, centre = Eigen::Vector3d::Zero();
+  double longest = 0.0;
+  for (const auto& w : p0.waypoints) {
+    if ((w.position_W - a).norm() > longest) {
+      longest = (w.position_W - a).norm();
+      centre = 0.5 * (a + w.position_W);
+    }
+    a = w.position_W;
+  }
+  double radius = 0.5 * longest - 0.3;
+  for (const auto& w : p0.waypoints) {
+    if (w.capture) radius = std::min(radius, (w.position_W - centre).norm() - 0.3);
+  }
+  radius = std::min(radius, (site.start - centre).norm() - 0.3);
+  ASSERT_GT(radius, 0.3) << "no leg long enough to put a keep-out on";
+
+  const std::vector<KeepOut> keep = {{3, centre, radius, false}};
+  const FleetPlan routed = MissionPlanner(c).plan(*site.map, {site.uav}, keep);
+  ASSERT_TRUE(routed.status.ok());
+  const UavPath& p1 = routed.paths.at(0);
+  ASSERT_FALSE(p1.waypoints.empty()) << "routed around, not refused";
+  EXPECT_GE(closestTo(p1, site.start, centre), radius - 1e-9);
+  EXPECT_LT(closestTo(p0, site.start, centre), radius);
+  EXPECT_GT(p1.length_m, p0.length_m);
+  EXPECT_EQ(p1.waypoints.back().position_W, p0.waypoints.back().position_W);
+
+  // Its own keep-out does not apply to a UAV; one nowhere near its legs changes nothing.
+  const std::vector<KeepOut> own = {{site.uav.id, centre, radius, false}};
+  const std::vector<KeepOut> far = {{3, Eigen::Vector3d(-8, 8, 5), 2.5, true}};
+  for (const auto& k : {own, far}) {
+    const FleetPlan same = MissionPlanner(c).plan(*site.map, {site.uav}, k);
+    ASSERT_EQ(same.paths.at(0).waypoints.size(), p0.waypoints.size());
+    for (size_t i = 0; i < p0.waypoints.size(); ++i)
+      EXPECT_EQ(same.paths[0].waypoints[i].position_W, p0.waypoints[i].position_W);
+  }
+}
+
+TEST(MissionPlannerKeepOut, APoseInsideAKeepOutIsSkippedAndAUavInsideOneMayOnlyLeave) {
+  const WallSite site;
+  const MissionPlannerConfig c = wallConfig(site.bounds);
+  const FleetPlan plain = MissionPlanner(c).plan(*site.map, {site.uav});
+  const UavPath& p0 = plain.paths.at(0);
+  ASSERT_FALSE(p0.waypoints.empty());
+  const Eigen::Vector3d first_pose = p0.waypoints.back().position_W;
+  // A lost UAV hovering on a viewpoint: the plan flies to none within 1 m of it.
+  const std::vector<KeepOut> lost = {{3, first_pose, 1.0, true}};
+  const FleetPlan skipped = MissionPlanner(c).plan(*site.map, {site.uav}, lost);
+  for (const auto& w : skipped.paths.at(0).waypoints) {
+    if (w.capture) {
+      EXPECT_GE((w.position_W - first_pose).norm(), 1.0);
+    }
+  }
+
+  // A keep-out the UAV starts inside of, 1 m away: the plan never comes nearer than that.
+  const Eigen::Vector3d beside = site.start + Eigen::Vector3d(0.0, 1.0, 0.0);
+  const std::vector<KeepOut> near = {{3, beside, 2.5, true}};
+  const FleetPlan leaving = MissionPlanner(c).plan(*site.map, {site.uav}, near);
+  ASSERT_TRUE(leaving.status.ok());
+  ASSERT_FALSE(leaving.paths.at(0).waypoints.empty()) << "it may move away";
+  EXPECT_GE(closestTo(leaving.paths[0], site.start, beside), 0.9);
+
+  const std::vector<KeepOut> bad = {{3, Eigen::Vector3d(std::nan(""), 0, 0), 1.0, false}};
+  const FleetPlan refused = MissionPlanner(c).plan(*site.map, {site.uav}, bad);
+  EXPECT_FALSE(refused.status.ok());
+  EXPECT_NE(refused.status.message.find("keep_out"), std::string::npos);
+}
+
+// The wall seen only ahead, and a δ_pose that puts its viewpoints behind the UAV (x = -1), in
+// space never seen: its ISEs have no pose in the mapped free space. Frontiers near them are
+// explored (a bounded number of times) before nothing is left.
+TEST(MissionPlannerExploration, IsesWithoutAPoseAreExploredForBeforeTheMissionEnds) {
+  const WallSite site(/*look_around=*/false);
+  MissionPlannerConfig c = wallConfig(site.bounds);
+  c.viewpoints.delta_pose = 9.0;
+  c.viewpoints.distance_factors.clear();  // the nominal pose only
+  c.viewpoints.tilt_angles_deg.clear();
+  c.max_unposed_explorations = 2;
+  MissionPlanner planner(c);
+  int explored = 0;
+  FleetPlan p;
+  for (int round = 0; round < 6; ++round) {
+    p = planner.plan(*site.map, {site.uav});
+    ASSERT_TRUE(p.status.ok());
+    ASSERT_TRUE(p.paths.at(0).clusters.empty()) << "the wall's ISEs have poses here";
+    ASSERT_GT(p.ises_no_pose, 0u);
+    if (!p.paths[0].exploring) break;
+    ++explored;
+    EXPECT_FALSE(p.nothing_left);
+  }
+  EXPECT_EQ(explored, 2);  // the map did not change: the budget ends it
+  EXPECT_TRUE(p.nothing_left);
+
+  c.max_unposed_explorations = 0;  // the paper's rule: no pose anywhere is the end
+  const FleetPlan off = MissionPlanner(c).plan(*site.map, {site.uav});
+  EXPECT_TRUE(off.nothing_left);
+  EXPECT_TRUE(off.paths.at(0).waypoints.empty());
 }
 
 }  // namespace

@@ -60,6 +60,10 @@ struct MissionPlannerConfig {
   // reachable the bounds are known and nothing is left (the station ends "no surface found").
   bool explore_without_surface = true;
   double frontier_cell = 2.0;  // [m] FrontierConfig::cell_size
+  // Surface seen and no reachable ISE left, but some have no pose in the free space known so
+  // far: each asking UAV first explores a frontier within camera range of them, at most this
+  // many times between plans that give it a cluster (0: end at once, as the paper does).
+  int max_unposed_explorations = 3;
   // RoundConfig::reuse_between_rounds (false only to measure what reuse saves: same plans).
   bool reuse_between_rounds = true;
 };
@@ -77,6 +81,19 @@ struct UavPlanningInput {
   bool needs_plan = false;     // false: keeps its plan; its scheduled ISEs are held
   bool finished_plan = false;  // reached the end of its previous plan (a visit happened)
   std::vector<mapping::GlobalVoxelIndex> scheduled_ises;  // of its current plan
+};
+
+// Where another UAV will stay a while (issue 20): the hover at the end of the plan it keeps
+// flying, or where a lost UAV was last seen (it may have come down there). Every leg of a new
+// plan is routed around it by `radius`, the separation the station keeps between UAVs, so
+// that the separation check need not cut the plan short where it passes; a UAV already
+// nearer may move away but not closer. Only a leg that would pass inside is re-searched with
+// these spheres, so plans that pass nowhere near are the same as without them.
+struct KeepOut {
+  uint32_t uav_id = 0;  // whose: a UAV's own keep-out does not apply to it
+  Eigen::Vector3d center_W = Eigen::Vector3d::Zero();
+  double radius = 0.0;   // [m] centre to centre
+  bool lasting = false;  // a lost UAV: what only a pose inside sees is given up, not waited for
 };
 
 struct UavPath {
@@ -166,7 +183,8 @@ class MissionPlanner {
   // must be passed every round: the roadmap reads it between rounds. Never throws: a round that
   // fails (a stage's error, or a broken precondition inside the allocation or TSP libraries,
   // which throw std::invalid_argument) returns FleetPlan::status not ok.
-  FleetPlan plan(const mapping::Mapper& map, const std::vector<UavPlanningInput>& uavs);
+  FleetPlan plan(const mapping::Mapper& map, const std::vector<UavPlanningInput>& uavs,
+                 std::span<const KeepOut> keep_out = {});
   const Status& status() const { return status_; }
 
   // The station could not send a plan of a round (the separation check found no way to keep
@@ -189,7 +207,8 @@ class MissionPlanner {
 
  private:
   struct State;
-  FleetPlan planRound(const mapping::Mapper& map, const std::vector<UavPlanningInput>& uavs);
+  FleetPlan planRound(const mapping::Mapper& map, const std::vector<UavPlanningInput>& uavs,
+                      std::span<const KeepOut> keep_out);
   MissionPlannerConfig config_;
   Status status_;
   ParallelFor parallel_for_;

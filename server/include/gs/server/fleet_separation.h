@@ -12,6 +12,7 @@
 // next waypoint); the separation's margin covers what that cannot know.
 #include <cstdint>
 #include <map>
+#include <span>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -40,6 +41,11 @@ class FleetSeparation {
   // `shortened` (optional) tells whether trailing waypoints were dropped.
   bool deconflict(uint32_t id, const UavRegistry& registry, double now_s,
                   std::vector<planner::PlannedWaypoint>* waypoints, bool* shortened = nullptr);
+  // Where the UAVs not in `asking` will stay a while, for the planner to route every leg of
+  // the asking UAVs' plans around (planner::KeepOut): the hover at the end of each one's
+  // predicted trajectory, and where each lost UAV was last seen. Empty when disabled.
+  std::vector<planner::KeepOut> keepOuts(const UavRegistry& registry, double now_s,
+                                         std::span<const uint32_t> asking) const;
   // The plan was sent: its trajectory is what the next plans are checked against.
   void planSent(uint32_t id, const UavRecord& r, double now_s,
                 const std::vector<planner::PlannedWaypoint>& waypoints);
