@@ -6,7 +6,7 @@ namespace gs::planner {
 
 namespace {
 // [m] how far inside its own distance a UAV already within a keep-out may not go.
-constexpr double kLeaveMargin = 0.05;
+constexpr double kLeaveMargin = 5e-4;  // inside the separation check's own 1e-3
 }  // namespace
 
 int KeepOutSpheres::containing(const Eigen::Vector3d& p_W) const {

@@ -321,6 +321,35 @@ TEST(ChaosOutcome, StoppingAUavAtItsFirstPlanDoesNotCompleteWithWorkLeft) {
   fs::remove_all(dir);
 }
 
+// A UAV lost on its start spot, 1 m from another (box_small's neighbouring starts): the other
+// flies the mission alone, around the lost UAV's spot, to a true end. A chaos run once ended
+// such a mission "complete" at 34 % coverage: every plan past a lost UAV was refused and the
+// refusals gave up every ISE (that run's UAV was lost after moving; this start-spot case
+// did not reproduce it, the planner's keep-outs now route around any lost UAV).
+TEST(ChaosOutcome, AUavLostBesideAnotherAtTheStartDoesNotEndTheMissionEarly) {
+  const auto dir = tempDir("chaos_lost_beside");
+  Fleet f(dir, 2);
+  ASSERT_TRUE(f.gsd.ok()) << f.gsd.process.log();
+  f.gsd.collectEvents();
+  Process u0, u1;
+  ASSERT_TRUE(f.startUav(u0, 0, "0") && f.startUav(u1, 1, "1"));
+  // At its first frame UAV 0 is still looking around on its start spot.
+  ASSERT_TRUE(f.gsd.waitForEvent(
+      [](const std::string& t, const json& d) { return t == "frame" && d["uav"] == 0; }, 60s))
+      << f.gsd.process.log();
+  u0.kill(SIGKILL);
+  EXPECT_EQ(f.gsd.process.wait(300s), 0) << f.gsd.process.log();
+  const json m = f.metrics();
+  expectComplete(m);
+  EXPECT_LT(m["path_length_per_uav_m"]["0"].get<double>(), 0.2) << "lost off its start spot";
+  // One UAV maps box_small in about 36 frames, leaving a handful unreachable; the early end
+  // gave up every ISE.
+  EXPECT_LT(m["ises_unreachable"].get<int>(), 20) << m.dump();
+  EXPECT_GT(m["frames"].get<int>(), 25) << m.dump();
+  EXPECT_EQ(m["separation"]["plans_refused"], 0) << m.dump();
+  fs::remove_all(dir);
+}
+
 // Writes a hello for `id` from a participant of its own (a ghost, or a second process).
 std::shared_ptr<protocol::Participant> sayHello(
     const Gsd& gsd, uint32_t id, std::unique_ptr<protocol::Writer<protocol::UavHello>>* keep) {

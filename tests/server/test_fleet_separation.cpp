@@ -119,6 +119,30 @@ TEST_F(FleetSeparationTest, ALostUavIsWhereItWasLastSeen) {
   EXPECT_EQ(by_its_spot.size(), 1u);
 }
 
+// What the planner routes the asking UAVs around: the hover ending each plan still flown, and a
+// lost UAV where it was last seen; never the asking UAVs themselves.
+TEST_F(FleetSeparationTest, KeepOutsAreWherePlansEndAndWhereLostUavsWere) {
+  FleetSeparation sep(scenario(), {});
+  sep.planSent(0, *registry_.find(0), 0.0, first_);
+  const uint32_t asking_1[] = {1};
+  auto k = sep.keepOuts(registry_, 3.0, asking_1);
+  ASSERT_EQ(k.size(), 1u);
+  EXPECT_EQ(k[0].uav_id, 0u);
+  EXPECT_TRUE(k[0].center_W.isApprox(Eigen::Vector3d(6, 0, 2)));  // its plan's end
+  EXPECT_DOUBLE_EQ(k[0].radius, scenario().uav.minSeparation());
+  EXPECT_FALSE(k[0].lasting);
+  const uint32_t asking_both[] = {0, 1};
+  EXPECT_TRUE(sep.keepOuts(registry_, 3.0, asking_both).empty());
+  registry_.markLost(0);  // lost: where it was last seen, whether it asks or not
+  k = sep.keepOuts(registry_, 3.0, asking_both);
+  ASSERT_EQ(k.size(), 1u);
+  EXPECT_TRUE(k[0].center_W.isApprox(Eigen::Vector3d(-6, 0, 2)));
+  EXPECT_TRUE(k[0].lasting);
+  FleetSeparationConfig off;
+  off.enabled = false;
+  EXPECT_TRUE(FleetSeparation(scenario(), off).keepOuts(registry_, 3.0, asking_1).empty());
+}
+
 TEST_F(FleetSeparationTest, DisabledLeavesPlansAlone) {
   FleetSeparationConfig config;
   config.enabled = false;
