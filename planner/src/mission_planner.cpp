@@ -347,87 +347,108 @@ FleetPlan MissionPlanner::planRound(const mapping::Mapper& map,
     }
     return obstacles;
   };
-  // No surface seen yet: nothing for the ISE pipeline to plan, so explore the bounds. Surface
-  // seen, but no ISE left has a pose in the free space known so far (a lone UAV that mapped a
-  // little from a start high on the structure): explore the frontiers within camera range of
-  // those ISEs, a bounded number of times per UAV between plans with clusters, before calling
-  // the mission complete. Each asking UAV, in input order, takes the nearest (roadmap length)
+  // Frontier exploration (exploration/frontiers.h): a UAV takes the nearest (roadmap length)
   // frontier cell not flown to before nor taken this round, flies there and looks around.
-  const bool surface_seen = !out.nothing_left || planned.empty() ||
-                            surfaceSeen(layer, map.config().hit_obstacles ? &map.hits() : nullptr);
-  const bool explore_bounds = out.nothing_left && config_.explore_without_surface && !surface_seen;
-  const bool explore_unposed = out.nothing_left && surface_seen && !planned.empty() &&
-                               !round.unreachable_ises.empty() &&
-                               config_.max_unposed_explorations > 0;
-  if (explore_bounds || explore_unposed) {
+  // Targets are computed once per round, on first use; `near_unreachable` keeps only cells
+  // within camera range (plus the pose clearance) of an ISE no UAV can reach a pose for.
+  const double clearance = config_.map_view.unknown_clearance >= 0.0
+                               ? config_.map_view.unknown_clearance
+                               : config_.map_view.collision_radius;
+  std::vector<FrontierTarget> targets;
+  std::vector<QueryId> target_query;
+  std::vector<size_t> target_of;
+  std::vector<char> taken;
+  bool targets_ready = false;
+  auto prepareTargets = [&](bool near_unreachable) {
+    if (targets_ready) return;
+    targets_ready = true;
     FrontierConfig fc;
     fc.cell_size = config_.frontier_cell;
-    const double clearance = config_.map_view.unknown_clearance >= 0.0
-                                 ? config_.map_view.unknown_clearance
-                                 : config_.map_view.collision_radius;
-    const std::vector<FrontierTarget> targets = frontierTargets(layer, *st.view, clearance, fc);
-    std::vector<QueryId> target_query;
-    std::vector<size_t> target_of;
-    // Near an ISE without a pose: within the camera's range plus the clearance a pose keeps.
+    targets = frontierTargets(layer, *st.view, clearance, fc);
+    std::vector<Eigen::Vector3d> unreachable_W;
+    for (const auto* list : {&round.unreachable_ises, &round.unreached_ises}) {
+      for (uint32_t i : *list) unreachable_W.push_back(layer.voxelCenter(ise_inputs[i].voxel));
+    }
     const double near = config_.viewpoints.camera.max_range + clearance;
-    auto nearUnposed = [&](const Eigen::Vector3d& p_W) {
-      for (uint32_t i : round.unreachable_ises) {
-        if ((layer.voxelCenter(ise_inputs[i].voxel) - p_W).norm() <= near) return true;
+    auto nearUnreachable = [&](const Eigen::Vector3d& p_W) {
+      for (const auto& v : unreachable_W) {
+        if ((v - p_W).norm() <= near) return true;
       }
       return false;
     };
     for (size_t i = 0; i < targets.size(); ++i) {
       QueryId q = 0;
       if (st.explored.count(targets[i].cell)) continue;
-      if (explore_unposed && !nearUnposed(targets[i].pose.position_W)) continue;
+      if (near_unreachable && !nearUnreachable(targets[i].pose.position_W)) continue;
       if (!st.round->addQuery(targets[i].pose.position_W, &q).ok()) continue;
       target_query.push_back(q);
       target_of.push_back(i);
     }
+    taken.assign(target_query.size(), 0);
     out.frontiers = target_query.size();
-    std::vector<char> taken(target_query.size(), 0);
-    for (size_t a = 0; a < planned.size() && !target_query.empty(); ++a) {
-      const int k = planned[a];
-      if (explore_unposed &&
-          st.unposed_explorations[uavs[k].id] >= config_.max_unposed_explorations) {
-        continue;
-      }
-      const QueryId src[1] = {round.uav_query[k]};
-      const SearchResult s = st.round->roadmap().searchTargets(src, target_query);
-      int best = -1;
-      for (size_t t = 0; t < target_query.size(); ++t) {
-        const double d = s.query_distance[target_query[t]];
-        if (taken[t] || !std::isfinite(d)) continue;
-        if (best < 0 || d < s.query_distance[target_query[best]]) best = static_cast<int>(t);
-      }
-      if (best < 0) continue;
-      const FrontierTarget& target = targets[target_of[best]];
-      RoadmapPath leg;
-      const auto obstacles = firstLegObstacles(
-          k, st.round->roadmap().queryPosition(round.uav_query[k]), target.pose.position_W);
-      if (!st.round->roadmap()
-               .findPath(round.uav_query[k], target_query[best], obstacles, &leg)
-               .ok()) {
-        continue;  // another UAV in the way now: a later round
-      }
-      taken[best] = 1;
-      st.explored.insert(target.cell);
-      UavPath& path = out.paths[a];
-      for (size_t w = 1; w + 1 < leg.waypoints_W.size(); ++w) {
-        path.waypoints.push_back({leg.waypoints_W[w], target.pose.yaw, false});
-      }
-      for (int i = 0; i < 4; ++i) {
-        path.waypoints.push_back(
-            {target.pose.position_W, wrapAngle(target.pose.yaw + i * 1.5707963267948966), true});
-      }
-      path.length_m = leg.length;
-      path.exploring = true;
-      if (explore_unposed) ++st.unposed_explorations[uavs[k].id];
-      out.nothing_left = false;
+  };
+  auto exploreFrontier = [&](int k, UavPath& path) {
+    if (target_query.empty()) return false;
+    const QueryId src[1] = {round.uav_query[k]};
+    const SearchResult s = st.round->roadmap().searchTargets(src, target_query);
+    int best = -1;
+    for (size_t t = 0; t < target_query.size(); ++t) {
+      const double d = s.query_distance[target_query[t]];
+      if (taken[t] || !std::isfinite(d)) continue;
+      if (best < 0 || d < s.query_distance[target_query[best]]) best = static_cast<int>(t);
     }
+    if (best < 0) return false;
+    const FrontierTarget& target = targets[target_of[best]];
+    RoadmapPath leg;
+    const auto obstacles = firstLegObstacles(
+        k, st.round->roadmap().queryPosition(round.uav_query[k]), target.pose.position_W);
+    if (!st.round->roadmap().findPath(round.uav_query[k], target_query[best], obstacles, &leg).ok())
+      return false;  // another UAV in the way now: a later round
+    taken[best] = 1;
+    st.explored.insert(target.cell);
+    path.waypoints.clear();
+    for (size_t w = 1; w + 1 < leg.waypoints_W.size(); ++w) {
+      path.waypoints.push_back({leg.waypoints_W[w], target.pose.yaw, false});
+    }
+    for (int i = 0; i < 4; ++i) {
+      path.waypoints.push_back(
+          {target.pose.position_W, wrapAngle(target.pose.yaw + i * 1.5707963267948966), true});
+    }
+    path.length_m = leg.length;
+    path.exploring = true;
+    out.nothing_left = false;
+    return true;
+  };
+  // Surface seen, but a UAV is given nothing while some ISEs have no pose in the free space
+  // known so far, or no path to one (a lone UAV that mapped a little from a start high on the
+  // structure): it explores the frontiers near those ISEs, a bounded number of times between
+  // plans with clusters, before its look-around sweeps and the mission's end.
+  const bool any_unreachable = !round.unreachable_ises.empty() || !round.unreached_ises.empty();
+  auto stuck = [&](int k, UavPath& path) {
+    if (path.waypoints.empty() && !path.blocked && any_unreachable &&
+        config_.max_unposed_explorations > 0) {
+      int& n = st.unposed_explorations[uavs[k].id];
+      if (n < config_.max_unposed_explorations) {
+        prepareTargets(/*near_unreachable=*/true);
+        if (exploreFrontier(k, path)) {
+          ++n;
+          return;
+        }
+      }
+    }
+    sweepIfStuck(k, path);
+  };
+  // No surface seen yet: nothing for the ISE pipeline to plan, so every asking UAV, in input
+  // order, explores the bounds.
+  if (out.nothing_left && config_.explore_without_surface && !planned.empty() &&
+      !surfaceSeen(layer, map.config().hit_obstacles ? &map.hits() : nullptr)) {
+    prepareTargets(/*near_unreachable=*/false);
+    for (size_t a = 0; a < planned.size(); ++a) exploreFrontier(planned[a], out.paths[a]);
   }
   if (M == 0 || planned.empty()) {
-    for (size_t a = 0; a < planned.size(); ++a) sweepIfStuck(planned[a], out.paths[a]);
+    for (size_t a = 0; a < planned.size(); ++a) {
+      if (out.paths[a].waypoints.empty()) stuck(planned[a], out.paths[a]);
+    }
     out.ms_total = msSince(t_start);
     return out;
   }
@@ -574,7 +595,7 @@ FleetPlan MissionPlanner::planRound(const mapping::Mapper& map,
       prev_node = c;
     }
     for (uint32_t i : seen_ises) path.scheduled_ises.push_back(ise_inputs[i].voxel);
-    sweepIfStuck(k, path);
+    stuck(k, path);
   }
   out.ms_by_stage.push_back({"paths", msSince(t_paths)});
   out.ms_total = msSince(t_start);

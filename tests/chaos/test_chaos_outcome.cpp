@@ -323,9 +323,9 @@ TEST(ChaosOutcome, StoppingAUavAtItsFirstPlanDoesNotCompleteWithWorkLeft) {
 
 // A UAV lost on its start spot, 1 m from another (box_small's neighbouring starts): the other
 // flies the mission alone, around the lost UAV's spot, to a true end. A chaos run once ended
-// such a mission "complete" at 34 % coverage: every plan past a lost UAV was refused and the
-// refusals gave up every ISE (that run's UAV was lost after moving; this start-spot case
-// did not reproduce it, the planner's keep-outs now route around any lost UAV).
+// such a mission "complete" at 34 % coverage: every plan past the lost UAV was refused, and
+// the refusals gave up every ISE. The lost UAV's spot is now a keep-out every leg goes around
+// (without it this mission, tried here, flies its plans' stubs until the 900 s limit).
 TEST(ChaosOutcome, AUavLostBesideAnotherAtTheStartDoesNotEndTheMissionEarly) {
   const auto dir = tempDir("chaos_lost_beside");
   Fleet f(dir, 2);
@@ -333,15 +333,16 @@ TEST(ChaosOutcome, AUavLostBesideAnotherAtTheStartDoesNotEndTheMissionEarly) {
   f.gsd.collectEvents();
   Process u0, u1;
   ASSERT_TRUE(f.startUav(u0, 0, "0") && f.startUav(u1, 1, "1"));
-  // At its first frame UAV 0 is still looking around on its start spot.
+  // At its first frame UAV 1 is still looking around on its start spot, 1 m east of UAV 0,
+  // on UAV 0's way to the box.
   ASSERT_TRUE(f.gsd.waitForEvent(
-      [](const std::string& t, const json& d) { return t == "frame" && d["uav"] == 0; }, 60s))
+      [](const std::string& t, const json& d) { return t == "frame" && d["uav"] == 1; }, 60s))
       << f.gsd.process.log();
-  u0.kill(SIGKILL);
+  u1.kill(SIGKILL);
   EXPECT_EQ(f.gsd.process.wait(300s), 0) << f.gsd.process.log();
   const json m = f.metrics();
   expectComplete(m);
-  EXPECT_LT(m["path_length_per_uav_m"]["0"].get<double>(), 0.2) << "lost off its start spot";
+  EXPECT_LT(m["path_length_per_uav_m"]["1"].get<double>(), 0.2) << "lost off its start spot";
   // One UAV maps box_small in about 36 frames, leaving a handful unreachable; the early end
   // gave up every ISE.
   EXPECT_LT(m["ises_unreachable"].get<int>(), 20) << m.dump();
