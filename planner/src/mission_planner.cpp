@@ -350,7 +350,7 @@ FleetPlan MissionPlanner::planRound(const mapping::Mapper& map,
   // Frontier exploration (exploration/frontiers.h): a UAV takes the nearest (roadmap length)
   // frontier cell not flown to before nor taken this round, flies there and looks around.
   // Targets are computed once per round, on first use; `near_unreachable` keeps only cells
-  // within camera range (plus the pose clearance) of an ISE no UAV can reach a pose for.
+  // within camera range (plus the pose clearance) of an ISE with no pose in known free space.
   const double clearance = config_.map_view.unknown_clearance >= 0.0
                                ? config_.map_view.unknown_clearance
                                : config_.map_view.collision_radius;
@@ -366,8 +366,8 @@ FleetPlan MissionPlanner::planRound(const mapping::Mapper& map,
     fc.cell_size = config_.frontier_cell;
     targets = frontierTargets(layer, *st.view, clearance, fc);
     std::vector<Eigen::Vector3d> unreachable_W;
-    for (const auto* list : {&round.unreachable_ises, &round.unreached_ises}) {
-      for (uint32_t i : *list) unreachable_W.push_back(layer.voxelCenter(ise_inputs[i].voxel));
+    for (uint32_t i : round.unreachable_ises) {
+      unreachable_W.push_back(layer.voxelCenter(ise_inputs[i].voxel));
     }
     const double near = config_.viewpoints.camera.max_range + clearance;
     auto nearUnreachable = [&](const Eigen::Vector3d& p_W) {
@@ -419,14 +419,15 @@ FleetPlan MissionPlanner::planRound(const mapping::Mapper& map,
     out.nothing_left = false;
     return true;
   };
-  // Surface seen, but a UAV is given nothing while some ISEs have no pose in the free space
-  // known so far, or no path to one (a lone UAV that mapped a little from a start high on the
-  // structure): it explores the frontiers near those ISEs, a bounded number of times between
-  // plans with clusters, before its look-around sweeps and the mission's end.
-  const bool any_unreachable = !round.unreachable_ises.empty() || !round.unreached_ises.empty();
+  // Surface seen, but no ISE left has a pose in the free space known so far (a lone UAV that
+  // mapped a little from a start high on the structure): each asking UAV explores the
+  // frontiers near those ISEs, a bounded number of times between plans with clusters, before
+  // the mission is complete. Only then: a UAV given nothing while other ISEs have poses
+  // it cannot reach yet sweeps and relocates instead (exploring there too was tried: S1 with
+  // 3 UAVs took 6.6 % longer for 0.3 % more coverage, and the lone S2 UAV was not helped).
+  const bool only_unposed_left = out.nothing_left && !round.unreachable_ises.empty();
   auto stuck = [&](int k, UavPath& path) {
-    if (path.waypoints.empty() && !path.blocked && any_unreachable &&
-        config_.max_unposed_explorations > 0) {
+    if (path.waypoints.empty() && only_unposed_left && config_.max_unposed_explorations > 0) {
       int& n = st.unposed_explorations[uavs[k].id];
       if (n < config_.max_unposed_explorations) {
         prepareTargets(/*near_unreachable=*/true);

@@ -60,9 +60,9 @@ struct MissionPlannerConfig {
   // reachable the bounds are known and nothing is left (the station ends "no surface found").
   bool explore_without_surface = true;
   double frontier_cell = 2.0;  // [m] FrontierConfig::cell_size
-  // Surface seen, and a UAV is given nothing while some ISEs have no pose in the free space
-  // known so far or no path to one: it explores a frontier within camera range of them, at
-  // most this many times between plans that give it a cluster (0: never; the paper ends there).
+  // Surface seen and no reachable ISE left, but some have no pose in the free space known so
+  // far: each asking UAV first explores a frontier within camera range of them, at most this
+  // many times between plans that give it a cluster (0: end at once, as the paper does).
   int max_unposed_explorations = 3;
   // RoundConfig::reuse_between_rounds (false only to measure what reuse saves: same plans).
   bool reuse_between_rounds = true;
