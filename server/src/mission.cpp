@@ -368,11 +368,14 @@ MissionPhase Mission::run() {
     }
     // What is left unseen is part of the outcome: a fleet that could reach no more of the
     // structure is done, but not with all of it.
-    const size_t unreachable = planning_.stats().ises_unreachable;
+    const PlanningStats ps = planning_.stats();
     return MissionEnd{MissionPhase::kComplete,
-                      unreachable == 0 ? std::string("no reachable ISE left")
-                                       : "no reachable ISE left; " + std::to_string(unreachable) +
-                                             " ISEs unreachable (no pose, no path or given up)"};
+                      ps.ises_unreachable == 0
+                          ? std::string("no reachable ISE left")
+                          : "no reachable ISE left; " + std::to_string(ps.ises_unreachable) +
+                                " ISEs unreachable (" + std::to_string(ps.ises_no_pose) +
+                                " no pose, " + std::to_string(ps.ises_no_path) + " no path, " +
+                                std::to_string(ps.ises_given_up) + " given up)"};
   };
   steps.charged = [this](double t, double hold_s) { planning_.delayAll(t, hold_s); };
   steps.after = [this](uint64_t step) {

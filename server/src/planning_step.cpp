@@ -164,6 +164,9 @@ bool PlanningStep::step(double sim_time_s) {
     for (const auto& [stage, ms] : plan.ms_by_stage) stats_.stage_ms_total[stage] += ms;
     stats_.ises_unreachable = plan.ises_unreachable;
     stats_.ises_reachable = plan.ises - plan.ises_unreachable;
+    stats_.ises_no_pose = plan.ises_no_pose;
+    stats_.ises_no_path = plan.ises_unreached;
+    stats_.ises_given_up = plan.ises_given_up;
   }
   bool any_work = false;
   std::string per_uav;

@@ -90,8 +90,14 @@ TEST(MissionRun, TwoUavsCompleteASmallSceneWithEveryMetric) {
     const std::string reason = m["end_reason"];
     EXPECT_EQ(reason.rfind("no reachable ISE left", 0), 0u) << reason;
     const int unreachable = m["ises_unreachable"];
+    const json& why = m["ises_unreachable_by_why"];
+    EXPECT_EQ(why["no_pose"].get<int>() + why["no_path"].get<int>() + why["given_up"].get<int>(),
+              unreachable)
+        << m.dump();
     if (unreachable > 0) {
-      EXPECT_NE(reason.find(std::to_string(unreachable) + " ISEs unreachable"), std::string::npos)
+      EXPECT_NE(reason.find(std::to_string(unreachable) + " ISEs unreachable (" +
+                            std::to_string(why["no_pose"].get<int>()) + " no pose"),
+                std::string::npos)
           << reason;
     }
   }

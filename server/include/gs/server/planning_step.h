@@ -43,7 +43,10 @@ struct PlanningStats {
   // time goes, for benchmarks and the issue of planning scale. Not checkpointed.
   std::map<std::string, double> stage_ms_total;
   size_t ises_reachable = 0, ises_unreachable = 0;
-  uint64_t exploration_plans = 0;  // paths to a frontier sent while no surface was seen
+  // The last round's unreachable ISEs by why (planner::FleetPlan): no pose in the known free
+  // space, a pose but no path from any UAV, given up after visits, dead ends or refusals.
+  size_t ises_no_pose = 0, ises_no_path = 0, ises_given_up = 0;
+  uint64_t exploration_plans = 0;  // paths to a frontier sent (no surface seen, or no pose)
   uint64_t planning_errors = 0;    // rounds that failed (logged; the UAVs kept their plans)
 };
 
