@@ -12,6 +12,7 @@ set(GS_PLANNER_SOURCES
   src/round_cache.cpp
   src/mission_planner.cpp
   src/keep_out.cpp
+  src/mission_planner_config.cpp
   src/intra_paths.cpp
   src/tsp/local_search.cpp
   src/tsp/atsp.cpp
