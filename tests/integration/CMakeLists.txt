@@ -2,6 +2,9 @@
 gs_add_gtest(test_mission_run SOURCES test_mission_run.cpp
   LIBS gs_protocol nlohmann_json::nlohmann_json LABELS slow integration TIMEOUT 900)
 add_dependencies(test_mission_run mission gsd uav-sim gs-oracle)
+gs_add_gtest(test_mission_run_ros2 SOURCES test_mission_run_ros2.cpp
+  LIBS gs_protocol nlohmann_json::nlohmann_json LABELS slow integration TIMEOUT 900)
+add_dependencies(test_mission_run_ros2 mission gsd uav-sim)
 gs_add_gtest(test_gsd_fleet SOURCES test_gsd_fleet.cpp
   LIBS gs_protocol gs_protocol_internal CycloneDDS::ddsc PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
   LABELS slow integration TIMEOUT 600)
