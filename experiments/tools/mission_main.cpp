@@ -48,6 +48,8 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1e6));
   run->add_flag("--free-running", opt.free_running, "free-running clock instead of lockstep");
+  run->add_flag("--keep-journal", opt.keep_journal,
+                "keep OUT/journal and OUT/checkpoint (gsd's crash-recovery data) after the end");
   run->add_flag("--ros2", opt.ros2,
                 "gsd and every uav-sim on the ROS 2 wire (rt/ topics; implies --free-running)");
   run->add_flag("--charge-planning-time", opt.charge, "UAVs hover while the station plans");

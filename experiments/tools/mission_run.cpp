@@ -269,6 +269,12 @@ int runMission(RunOptions opt) {
   metrics["scenario"] = scenario->name;
   metrics["mission_wall_time_s"] = std::chrono::duration<double>(Clock::now() - t0).count();
   std::ofstream(out / "metrics.json") << metrics.dump(2) << "\n";
+  if (!opt.keep_journal) {
+    // The mission is over and its results are written: the frames journaled for a resume are
+    // not a result (a sweep of S2 runs would otherwise fill the disk, 2 GB a run).
+    std::error_code ec;
+    for (const char* d : {"journal", "checkpoint"}) std::filesystem::remove_all(out / d, ec);
+  }
   printSummary(metrics, *scenario, opt.uavs, opt.planner, out);
   return missionExitCode(rc, metrics);
 }

@@ -16,6 +16,9 @@ struct RunOptions {
   double timeout = 3600.0, linger = 0.0, step = 0.2, coverage_every = 0.0;
   bool no_eval = false, free_running = false, charge = false, no_security = false;
   bool ros2 = false;  // every UAV on the ROS 2 wire (implies free_running)
+  // Keep OUT/journal and OUT/checkpoint, gsd's crash-recovery data, once the mission is over
+  // (false: removed, they are what a resume needs, not a result; an S2 run journals ~2 GB).
+  bool keep_journal = false;
   std::string security_dir;
 };
 

@@ -62,6 +62,9 @@ TEST(MissionRun, TwoUavsCompleteASmallSceneWithEveryMetric) {
   }
   EXPECT_EQ(m["state"], "complete");
   EXPECT_EQ(m["planning_errors"], 0);  // every round of the mission planned
+  // gsd's crash-recovery data is gone once the results are written (--keep-journal keeps it).
+  EXPECT_FALSE(fs::exists(dir / "run" / "journal"));
+  EXPECT_FALSE(fs::exists(dir / "run" / "checkpoint"));
   {
     // Complete says what it could not reach.
     const std::string reason = m["end_reason"];
