@@ -49,6 +49,9 @@ bool finished(const fs::path& dir) {
   const json m = json::parse(in, nullptr, false);
   // `mission run` adds coverage_pct once the evaluation succeeded: without it the run failed.
   if (m.is_discarded() || !m.contains("state") || !m.contains("coverage_pct")) return false;
+  // A run cut off mid-mission (its gsd killed, the disk full) left the state it last wrote.
+  const std::string state = m.value("state", "");
+  if (state != "complete" && state != "aborted") return false;
   // A run stopped by a person (Ctrl-C of the sweep, a stop over REST) says nothing about the
   // planner: it is redone. Any other end, a time limit or lost UAVs included, is a result.
   if (m.value("state", "") == "aborted") {

@@ -315,6 +315,16 @@ TEST(MissionSweep, RunsTheGridResumesAndWritesTheTables) {
   const json evaluated = json::parse(readFile(unevaluated), nullptr, false);
   ASSERT_FALSE(evaluated.is_discarded());
   EXPECT_TRUE(evaluated.contains("coverage_pct")) << evaluated.dump();
+  // Nor is a run cut off mid-mission (gsd killed, the disk full): evaluated, but still
+  // "running" in the metrics gsd last wrote.
+  json cut = redone;
+  cut["state"] = "running";
+  std::ofstream(interrupted) << cut.dump(2);
+  Process again;
+  ASSERT_TRUE(again.start(args, dir / "again.log"));
+  ASSERT_EQ(again.wait(std::chrono::seconds(300)), 0) << again.log();
+  EXPECT_NE(again.log().find("2 already done"), std::string::npos) << again.log();
+  EXPECT_EQ(json::parse(readFile(interrupted), nullptr, false)["state"], "complete");
 
   // The start-set axis: the scenario's own starts (the run above, done) plus trial 0's own
   // randomized start set, seed 1000 x 1 + 0.
