@@ -6,7 +6,6 @@
 #include <cstdlib>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -497,15 +496,12 @@ TEST(Oracle, FlownViewpointsAreMappedAndEvaluatedLikeAMission) {
 // thin disc of free space, from which no valid pose is reachable. It must move and look
 // again rather than end the mission at the start (it used to "complete" at 25 s).
 TEST(MissionRun, SingleUavOnTheStatueExploresBeyondItsStart) {
-  const char* env = std::getenv("GS_SCENE_DIR");
-  const fs::path scenes = env != nullptr ? fs::path(env) : fs::path();
-  if (scenes.empty() || !fs::exists(scenes / "liberty_60m.ply")) {
+  const fs::path scenes = sceneDirWith("liberty_60m.ply");
+  if (scenes.empty()) {
     GTEST_SKIP() << "GS_SCENE_DIR lacks liberty_60m.ply (../shared/scenes); skipping";
   }
   const auto dir = tempDir("mission_statue");
-  std::string yaml = readFile(sourceDir() / "sim_clients/scenarios/S2_liberty.yaml");
-  yaml = std::regex_replace(yaml, std::regex("timeout: [0-9]+"), "timeout: 240");
-  std::ofstream(dir / "statue.yaml") << yaml;
+  ASSERT_TRUE(writeScenarioWithTimeout("S2_liberty.yaml", 240, dir / "statue.yaml"));
   Process p;
   ASSERT_TRUE(p.start({(binDir() / "mission").string(), "run", "--scenario",
                        (dir / "statue.yaml").string(), "--scene-dir", scenes.string(), "--uavs",
@@ -542,10 +538,7 @@ TEST(MissionRun, BadArgumentsFailClearly) {
 TEST(MissionRun, SimTimeLimitIsTheReportedEndNotAUavFailure) {
   const auto dir = tempDir("mission_time_limit");
   fs::create_directories(dir);
-  std::string yaml = readFile(sourceDir() / "sim_clients/scenarios/box_small.yaml");
-  yaml = std::regex_replace(yaml, std::regex("timeout: [0-9]+"), "timeout: 15");
-  ASSERT_NE(yaml.find("timeout: 15"), std::string::npos);
-  std::ofstream(dir / "short.yaml") << yaml;
+  ASSERT_TRUE(writeScenarioWithTimeout("box_small.yaml", 15, dir / "short.yaml"));
   Process p;
   ASSERT_TRUE(p.start({(binDir() / "mission").string(), "run", "--scenario",
                        (dir / "short.yaml").string(), "--uavs", "2", "--out", (dir / "o").string()},

@@ -2,9 +2,6 @@
 // plain DDS reader of the ROS 2 types, the power plant on both wires.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
-#include <fstream>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -87,15 +84,12 @@ TEST(MissionRun, Ros2WireOnThePowerPlantMapsLikeTheNativeWire) {
   GTEST_SKIP() << "two free-running missions compared by what they map in 60 s of wall time: "
                   "not meaningful with processes several times slower (sanitizer build)";
 #endif
-  const char* env = std::getenv("GS_SCENE_DIR");
-  const fs::path scenes = env != nullptr ? fs::path(env) : fs::path();
-  if (scenes.empty() || !fs::exists(scenes / "powerplant_65m.ply")) {
+  const fs::path scenes = sceneDirWith("powerplant_65m.ply");
+  if (scenes.empty()) {
     GTEST_SKIP() << "GS_SCENE_DIR lacks powerplant_65m.ply (../shared/scenes); skipping";
   }
   const auto dir = tempDir("mission_ros2_plant");
-  std::string yaml = readFile(sourceDir() / "sim_clients/scenarios/S1_powerplant.yaml");
-  yaml = std::regex_replace(yaml, std::regex("timeout: [0-9]+"), "timeout: 600");
-  std::ofstream(dir / "plant.yaml") << yaml;
+  ASSERT_TRUE(writeScenarioWithTimeout("S1_powerplant.yaml", 600, dir / "plant.yaml"));
   std::map<std::string, json> runs;
   for (const std::string wire : {"native", "ros2"}) {
     Process p;
